@@ -1,0 +1,40 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+
+#include "plant/dynamical_system.hpp"
+
+namespace pma {
+
+/// The simulated robot: xi_dot = f_hat(xi) + u + u_dist, integrated by the modified forward Euler scheme
+///     xi_{k+1} = mu * xi_k + h * xi_dot_k,   mu in [0, 1] (mu = 1: plain Euler)     (SPEC section 1).
+class DsPlant {
+ public:
+  /// Throws std::invalid_argument unless f_hat is set, h > 0 and finite, mu in [0, 1] and xi0 finite of size
+  /// f_hat->dim().
+  DsPlant(std::shared_ptr<const DynamicalSystem> f_hat, double h, double mu, Eigen::VectorXd xi0);
+
+  [[nodiscard]] std::size_t dim() const { return f_hat_->dim(); }
+  [[nodiscard]] double h() const { return h_; }
+  [[nodiscard]] double mu() const { return mu_; }
+  [[nodiscard]] std::span<const double> state() const { return {state_.data(), dim()}; }
+  [[nodiscard]] const DynamicalSystem& model() const { return *f_hat_; }
+
+  /// Back to xi_0.
+  void reset();
+
+  /// One step with the control input u and the disturbance d (both of size dim()). Returns false when the new
+  /// state is not finite (the episode runner marks the run diverged).
+  bool step(std::span<const double> u, std::span<const double> d);
+
+ private:
+  std::shared_ptr<const DynamicalSystem> f_hat_;
+  double h_;
+  double mu_;
+  Eigen::VectorXd xi0_;
+  Eigen::VectorXd state_;
+  Eigen::VectorXd xi_dot_;  // scratch, so a step never allocates
+};
+
+}  // namespace pma

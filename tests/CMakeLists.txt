@@ -1,0 +1,12 @@
+# pma_add_test(<name> SOURCES ... DEPS ...): one GoogleTest executable, each TEST registered with ctest.
+# Tests run from the repository root so that scenario paths resolve as in the README.
+function(pma_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main GTest::gmock pma_warnings)
+  target_compile_definitions(${name} PRIVATE PMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT 300)
+endfunction()
+
+add_subdirectory(plant)
