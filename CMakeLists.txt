@@ -31,7 +31,9 @@ pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 
 # Warnings for our own targets only (generated IDL code gets none of them).
 add_library(pma_warnings INTERFACE)
-target_compile_options(pma_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+target_compile_options(pma_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+  # GCC 12 false positive on std::string concatenation at -O3 (GCC bug 105651).
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 if(PMA_WERROR)
   target_compile_options(pma_warnings INTERFACE -Werror)
 endif()

@@ -1,1 +1,2 @@
-# filled as the folder gets content
+# Pure reference generators (SPEC section 3).
+pma_add_library(reference SOURCES reference.cpp DEPS pma::plant Eigen3::Eigen)

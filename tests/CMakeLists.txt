@@ -10,3 +10,5 @@ function(pma_add_test name)
 endfunction()
 
 add_subdirectory(plant)
+add_subdirectory(controller)
+add_subdirectory(disturb)

@@ -1,0 +1,28 @@
+// pma: one program, one subcommand per participant or tool, so a single binary deploys in one image.
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "app/simulate_command.hpp"
+#include "common/config_error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "pma: para-model agent (PMA) control of dynamical-system robot reaching motions.\n"
+      "Run `pma simulate --all` for the paper's experiments in-process."};
+  app.set_version_flag("--version", std::string("pma ") + PMA_VERSION);
+  app.require_subcommand(1);
+  pma::add_simulate_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const pma::ConfigError& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 1;
+  }
+  return 0;
+}

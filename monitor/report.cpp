@@ -1,0 +1,133 @@
+#include "monitor/report.hpp"
+
+#include <unistd.h>
+
+#include <array>
+#include <charconv>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <sys/wait.h>
+
+namespace pma {
+namespace {
+
+void put(std::ostream& out, double x) {
+  std::array<char, 32> buf{};
+  const auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), x);
+  out.write(buf.data(), end - buf.data());
+}
+
+std::string quoted(const std::filesystem::path& p) {
+  std::string s = "'";
+  for (const char c : p.string()) {
+    if (c == '\'') s += "''";  // gnuplot single-quote escaping
+    else s += c;
+  }
+  return s + "'";
+}
+
+void run_gnuplot(const std::string& script, const std::filesystem::path& log) {
+  const std::string command = "gnuplot 2> " + quoted(log).substr(0) + " > /dev/null";
+  FILE* pipe = popen(command.c_str(), "w");
+  if (pipe == nullptr) throw std::runtime_error("plots: cannot start gnuplot");
+  std::fwrite(script.data(), 1, script.size(), pipe);
+  const int status = pclose(pipe);
+  if (status != 0) {
+    std::ifstream in(log);
+    std::stringstream err;
+    err << in.rdbuf();
+    const bool missing = WIFEXITED(status) && WEXITSTATUS(status) == 127;
+    throw std::runtime_error(missing ? std::string("plots: gnuplot is not installed (run scripts/install-deps.sh)")
+                                     : "plots: gnuplot failed: " + err.str());
+  }
+}
+
+const std::array<const char*, 6> kColors{"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf"};
+
+}  // namespace
+
+void write_trajectory_csv(std::ostream& out, const Trajectory& tr, double h) {
+  const Eigen::Index d = tr.xi.rows();
+  out << "k,t";
+  for (const char* name : {"xi_", "ref_", "u_", "d_"}) {
+    for (Eigen::Index i = 0; i < d; ++i) out << ',' << name << i;
+  }
+  out << '\n';
+  for (Eigen::Index k = 0; k < tr.samples(); ++k) {
+    out << k << ',';
+    put(out, static_cast<double>(k) * h);
+    for (const Eigen::MatrixXd* m : {&tr.xi, &tr.reference, &tr.u, &tr.d}) {
+      for (Eigen::Index i = 0; i < d; ++i) {
+        out << ',';
+        put(out, (*m)(i, k));
+      }
+    }
+    out << '\n';
+  }
+}
+
+nlohmann::json metrics_to_json(const Metrics& m) {
+  return {{"ise", m.ise},   {"ise_axis", m.ise_axis},         {"iae", m.iae},
+          {"itae", m.itae}, {"final_error", m.final_error}, {"max_error", m.max_error},
+          {"samples", m.samples}};
+}
+
+void render_plots(const PlotRequest& r) {
+  const auto d = static_cast<int>(r.dim);
+  std::ostringstream s;
+  s << "set datafile separator ','\nset key outside right top\nset grid\n";
+  s << "set terminal pngcairo size 1000,600 noenhanced font 'sans,10'\n";
+  // Column numbers: 1 k, 2 t, then xi_i at 3+i, ref_i at 3+d+i.
+  s << "set output " << quoted(r.out_dir / "time.png") << "\n";
+  s << "set title " << quoted(r.title + ": xi and xi* against time") << "\nset xlabel 't [s]'\nset ylabel 'xi'\n";
+  for (const auto& [t0, t1] : r.shaded_windows) {
+    s << "set object rect from " << t0 << ", graph 0 to " << t1
+      << ", graph 1 fc rgb '#f4cccc' fs solid 0.6 noborder behind\n";
+  }
+  s << "plot ";
+  for (int i = 0; i < d; ++i) {
+    const char* color = kColors[static_cast<std::size_t>(i) % kColors.size()];
+    s << (i ? ", " : "") << quoted(r.csv) << " using 2:" << 3 + i << " skip 1 with lines lw 2 lc rgb '" << color
+      << "' title 'xi_" << i << "', " << quoted(r.csv) << " using 2:" << 3 + d + i
+      << " skip 1 with lines lw 1.5 dt 2 lc rgb '" << color << "' title 'xi*_" << i << "'";
+  }
+  s << "\nunset object\n";
+  if (d >= 2) {
+    s << "set output " << quoted(r.out_dir / "phase.png") << "\n";
+    s << "set title " << quoted(r.title + ": phase plane") << "\nset xlabel 'xi_0'\nset ylabel 'xi_1'\n";
+    s << "set size ratio -1\n";
+    s << "$marks << EOD\n" << r.xi0[0] << ',' << r.xi0[1] << "\n\n\n" << r.target[0] << ',' << r.target[1]
+      << "\nEOD\n";
+    s << "plot " << quoted(r.csv) << " using 3:4 skip 1 with lines lw 2 lc rgb '#1f77b4' title 'xi', "
+      << quoted(r.csv) << " using " << 3 + d << ':' << 4 + d
+      << " skip 1 with lines lw 1.5 dt 2 lc rgb '#d62728' title 'xi*', "
+      << "$marks index 0 using 1:2 with points pt 7 ps 1.5 lc rgb 'black' title 'xi_0', "
+      << "$marks index 1 using 1:2 with points pt 3 ps 2 lw 2 lc rgb '#2ca02c' title 'xi_f'\n";
+  }
+  run_gnuplot(s.str(), r.out_dir / ".gnuplot.log");
+  std::filesystem::remove(r.out_dir / ".gnuplot.log");
+}
+
+StagedOutput::StagedOutput(std::filesystem::path destination) : destination_(std::move(destination)) {
+  const std::filesystem::path parent = destination_.parent_path().empty() ? "." : destination_.parent_path();
+  std::filesystem::create_directories(parent);
+  staging_ = parent / ("." + destination_.filename().string() + ".staging-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(staging_);
+  std::filesystem::create_directories(staging_);
+}
+
+StagedOutput::~StagedOutput() {
+  std::error_code ec;
+  std::filesystem::remove_all(staging_, ec);
+}
+
+void StagedOutput::commit() {
+  std::filesystem::create_directories(destination_);
+  for (const auto& entry : std::filesystem::directory_iterator(staging_)) {
+    std::filesystem::rename(entry.path(), destination_ / entry.path().filename());
+  }
+}
+
+}  // namespace pma

@@ -1,0 +1,58 @@
+#pragma once
+/// @file
+/// Run outputs, shared by `pma simulate` and the monitor participant: the per-step CSV, the JSON summary and the
+/// paper's two plots (xi and xi* against time; the phase plane), written so that a failure leaves no
+/// half-written output behind.
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <ostream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "monitor/metrics.hpp"
+#include "sim/episode.hpp"
+
+namespace pma {
+
+/// Header `k,t,xi_0..,ref_0..,u_0..,d_0..` and one row per step, numbers in shortest round-trip form (so two
+/// runs are bit-identical exactly when their CSV files are byte-identical).
+void write_trajectory_csv(std::ostream& out, const Trajectory& trajectory, double h);
+
+nlohmann::json metrics_to_json(const Metrics& metrics);
+
+struct PlotRequest {
+  std::filesystem::path csv;        ///< written by write_trajectory_csv
+  std::filesystem::path out_dir;
+  std::string title;
+  std::size_t dim = 2;
+  Eigen::VectorXd xi0, target;
+  std::vector<std::pair<double, double>> shaded_windows;  ///< disturbance windows [t_first, t_last], shaded
+};
+
+/// Renders time.png and (for d >= 2, axes 0 and 1) phase.png with gnuplot. Throws std::runtime_error when
+/// gnuplot is missing or fails, with its message.
+void render_plots(const PlotRequest& request);
+
+/// Output written into a hidden staging folder next to the destination and moved into place by commit(); if
+/// commit() is never reached (an exception, a crash) the destination keeps its previous content and the staging
+/// folder is removed.
+class StagedOutput {
+ public:
+  explicit StagedOutput(std::filesystem::path destination);
+  ~StagedOutput();
+  StagedOutput(const StagedOutput&) = delete;
+  StagedOutput& operator=(const StagedOutput&) = delete;
+
+  [[nodiscard]] const std::filesystem::path& dir() const { return staging_; }
+  /// Moves every staged file into the destination (created if needed), replacing files of the same name.
+  void commit();
+
+ private:
+  std::filesystem::path destination_;
+  std::filesystem::path staging_;
+};
+
+}  // namespace pma

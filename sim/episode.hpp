@@ -1,0 +1,47 @@
+#pragma once
+/// @file
+/// The in-process closed loop: one episode of plant, controller, reference and disturbances, with no DDS and no
+/// I/O. `pma simulate`, the optimizer's in-process backend and the lockstep DDS loop all follow this order.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+
+#include "controller/controller.hpp"
+#include "disturb/disturbance_schedule.hpp"
+#include "monitor/metrics.hpp"
+#include "plant/ds_plant.hpp"
+
+namespace pma {
+
+struct EpisodeOptions {
+  /// A state with some |xi_j| above this counts as diverged (SPEC section 6).
+  double divergence_bound = 1e6;
+  /// Keep the per-step trajectory (the optimizer turns it off: metrics only).
+  bool record = true;
+};
+
+/// Per-step samples, column k for step k = 0..N: xi_k, xi*_k, u_k, d_k. u_N and d_N are never applied and are 0.
+struct Trajectory {
+  Eigen::MatrixXd xi, reference, u, d;
+  [[nodiscard]] std::int64_t samples() const { return xi.cols(); }
+};
+
+struct EpisodeResult {
+  Metrics metrics;
+  Trajectory trajectory;  ///< empty unless EpisodeOptions::record
+  bool diverged = false;
+  std::optional<std::int64_t> diverged_at;  ///< the first step whose state was non-finite or out of bound
+  std::int64_t controller_faults = 0;
+};
+
+/// Runs k = 0..N with N = reference.cols() - 1, resetting plant and controller first:
+///     observe xi_k; metrics += (xi_k, xi*_k); if k < N: u_k = controller(k, xi*_k, xi_k), d_k = schedule(k),
+///     xi_{k+1} = plant(xi_k, u_k, d_k).
+/// On divergence the run stops; the trajectory and metrics hold the finite samples before it.
+/// Throws std::invalid_argument on a dimension mismatch between the parts.
+EpisodeResult run_episode(DsPlant& plant, Controller& controller, const Eigen::MatrixXd& reference,
+                          const DisturbanceSchedule& disturbances, const Eigen::VectorXd& target,
+                          const EpisodeOptions& options = {});
+
+}  // namespace pma
