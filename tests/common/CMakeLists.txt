@@ -1,0 +1,3 @@
+pma_add_test(scenario_test
+  SOURCES config_reader_test.cpp scenario_test.cpp csv_table_test.cpp
+  DEPS pma::scenario pma::config)
