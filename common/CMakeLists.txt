@@ -3,8 +3,6 @@ pma_add_library(config
   SOURCES config_reader.cpp csv_table.cpp
   DEPS yaml-cpp Eigen3::Eigen)
 
-if(EXISTS ${PROJECT_SOURCE_DIR}/plant/demonstration_io.cpp) # TEMP until plant_io lands
 pma_add_library(scenario
   SOURCES scenario.cpp
   DEPS pma::config pma::plant pma::plant_io pma::controller pma::disturb pma::reference nlohmann_json::nlohmann_json)
-endif()

@@ -1,0 +1,67 @@
+#pragma once
+/// @file
+/// The "gmr" model of SPEC section 1: f_hat learned from demonstrations by Gaussian Mixture Regression.
+
+#include <cstddef>
+#include <span>
+#include <vector>
+
+#include "plant/demonstration.hpp"
+#include "plant/dynamical_system.hpp"
+#include "plant/gmm.hpp"
+
+namespace pma {
+
+/// Gaussian Mixture Regression over a joint mixture of z = (xi, xi_dot) in R^{2d}. With component k split as
+///     mu^k = [mu_x^k; mu_dot^k],   S^k = [S_x^k  S_xd^k; S_dx^k  S_dd^k]   (d x d blocks),
+/// f_hat is the conditional mean E[xi_dot | xi]:
+///     f_hat(xi) = sum_k h_k(xi) (A_k xi + b_k),   A_k = S_dx^k (S_x^k)^-1,   b_k = mu_dot^k - A_k mu_x^k,
+///     h_k(xi) = pi_k N(xi; mu_x^k, S_x^k) / sum_i pi_i N(xi; mu_x^i, S_x^i).
+/// Everything that does not depend on xi is computed once at construction, so evaluate() costs, per component, one
+/// triangular d x d product (the Mahalanobis distance |L_k^-1 (xi - mu_x^k)|^2 with S_x^k = L_k L_k^T), one exp and
+/// one d x d product, with no allocation (loops unrolled at compile time for d = 1, 2, 3).
+class GmrDs final : public DynamicalSystem {
+ public:
+  /// Cap on the number of components: evaluate() keeps the log-weights in a stack array of this size.
+  static constexpr std::size_t kMaxComponents = 256;
+
+  /// Throws std::invalid_argument unless d >= 1, the mixture has 1..kMaxComponents components, every mean has 2d
+  /// finite entries, every covariance is 2d x 2d, finite and symmetric, with a positive definite S_x block, and the
+  /// weights are positive and sum to 1 within 1e-6.
+  GmrDs(const GaussianMixture& joint, std::size_t d);
+
+  /// Learns the model from demonstrations: every sample (pos_j, vel_j) of every demonstration becomes a column
+  /// z = (pos_j, vel_j) of the joint data, fitted by fit_gmm(data, options).
+  /// The regression then uses one last M-step WITHOUT the regulariser lambda on the S_x block (the moments of the
+  /// fitted responsibilities): with lambda, data from xi_dot = A xi + b would give A_k = A S_x (S_x + lambda I)^-1,
+  /// biased by -A lambda (S_x + lambda I)^-1, which is large for thin components; without it A_k = A exactly. A
+  /// component whose raw S_x is numerically singular (reciprocal condition number below 1e-10, e.g. straight-line
+  /// demonstrations) keeps S_x + lambda I. lambda stays on the S_dd diagonal, which keeps the joint covariance
+  /// positive definite and does not enter f_hat. Components whose mass falls below 1e-6 sample are dropped.
+  /// Throws std::invalid_argument if demos is empty, a demonstration is invalid (see validate_demonstration), the
+  /// demonstrations differ in dimension, or fit_gmm rejects the data or options.
+  [[nodiscard]] static GmrDs fit(const std::vector<Demonstration>& demos, const GmmFitOptions& options);
+
+  [[nodiscard]] std::size_t dim() const override { return d_; }
+  [[nodiscard]] std::size_t components() const { return log_norm_.size(); }
+  /// The joint mixture over (xi, xi_dot) that the regression was built from.
+  [[nodiscard]] const GaussianMixture& mixture() const { return joint_; }
+
+  /// f_hat(xi). xi and xi_dot have size dim() and must not overlap. Const, thread-safe, allocation-free.
+  void evaluate(std::span<const double> xi, std::span<double> xi_dot) const override;
+
+  /// The mixing weights h_k(xi), k = 0..components()-1, written into h (size components()); they sum to 1.
+  void mixing_weights(std::span<const double> xi, std::span<double> h) const;
+
+ private:
+  GaussianMixture joint_;
+  std::size_t d_;
+  // Per component k, flat and contiguous; d x d matrices row-major.
+  std::vector<double> mu_x_;      // K d:    mu_x^k
+  std::vector<double> chol_inv_;  // K d d:  L_k^-1, lower triangular (S_x^-1 = L^-T L^-1 in factored form)
+  std::vector<double> log_norm_;  // K:      log pi_k - 0.5 log det S_x^k (the common -d/2 log 2pi cancels in h_k)
+  std::vector<double> a_;         // K d d:  A_k = S_dx^k (S_x^k)^-1
+  std::vector<double> b_;         // K d:    b_k = mu_dot^k - A_k mu_x^k
+};
+
+}  // namespace pma
