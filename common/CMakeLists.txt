@@ -6,3 +6,6 @@ pma_add_library(config
 pma_add_library(scenario
   SOURCES scenario.cpp
   DEPS pma::config pma::plant pma::plant_io pma::controller pma::disturb pma::reference nlohmann_json::nlohmann_json)
+
+# DDS plumbing: the only library that creates Fast DDS entities. Participants build on it.
+pma_add_library(dds SOURCES dds/dds_node.cpp dds/messages.cpp dds/health.cpp DEPS pma::idl fastrtps fastcdr Eigen3::Eigen)

@@ -92,6 +92,18 @@ YAML::Node load_yaml_with_overrides(const std::filesystem::path& file, const std
   return root;
 }
 
+YAML::Node load_yaml_text(const std::string& text, const std::string& label, ConfigSource& source) {
+  source.file = label;
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(label + ":" + std::to_string(e.mark.line + 1) + ": expected valid YAML: " + e.msg);
+  }
+  if (!root.IsMap()) throw ConfigError(label + ": expected a YAML mapping at the top level");
+  return root;
+}
+
 ConfigMap::ConfigMap(YAML::Node node, std::string path, std::shared_ptr<const ConfigSource> source)
     : node_(std::move(node)), path_(std::move(path)), source_(std::move(source)) {
   if (!node_.IsMap()) {

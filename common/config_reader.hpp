@@ -34,6 +34,9 @@ struct ConfigSource {
 YAML::Node load_yaml_with_overrides(const std::filesystem::path& file, const std::vector<std::string>& overrides,
                                     ConfigSource& source);
 
+/// Parses YAML text (e.g. a resolved scenario received over DDS); `label` names it in messages.
+YAML::Node load_yaml_text(const std::string& text, const std::string& label, ConfigSource& source);
+
 /// A YAML mapping read key by key. Call finish() once every key has been read: unknown keys are then reported.
 class ConfigMap {
  public:

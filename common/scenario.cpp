@@ -318,15 +318,16 @@ nlohmann::json gains_json(const PmaGains& g) {
 
 }  // namespace
 
-Scenario load_scenario(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
-  ConfigSource raw_source;
-  YAML::Node root = load_yaml_with_overrides(file, overrides, raw_source);
+namespace {
+
+Scenario build_scenario(const YAML::Node& root, ConfigSource raw_source, const std::filesystem::path& file,
+                        const std::string& default_name) {
   auto source = std::make_shared<const ConfigSource>(std::move(raw_source));
   ConfigMap top(root, "", source);
 
   Scenario s;
   s.file = file;
-  s.name = top.string("name", file.stem().string());
+  s.name = top.string("name", default_name);
   top.require(!s.name.empty() && s.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
                                                           "0123456789_.-") == std::string::npos &&
                   s.name[0] != '.',
@@ -363,6 +364,20 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
   read_disturbances(top, s);
   top.finish();
   return s;
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  ConfigSource source;
+  YAML::Node root = load_yaml_with_overrides(file, overrides, source);
+  return build_scenario(root, std::move(source), file, file.stem().string());
+}
+
+Scenario load_scenario_text(const std::string& text, const std::string& label) {
+  ConfigSource source;
+  YAML::Node root = load_yaml_text(text, label, source);
+  return build_scenario(root, std::move(source), label, label);
 }
 
 nlohmann::json scenario_to_json(const Scenario& s) {

@@ -87,6 +87,10 @@ struct Scenario {
 /// the file (or override), the key and what was expected.
 Scenario load_scenario(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
 
+/// The same from YAML or JSON text, e.g. the resolved scenario of an EpisodeControl sample; `label` names the
+/// source in messages, and the scenario's name defaults to it.
+Scenario load_scenario_text(const std::string& text, const std::string& label);
+
 /// The fully resolved configuration, defaults included, in the scenario file's own schema (JSON is YAML, so
 /// load_scenario reads it back to the same scenario).
 nlohmann::json scenario_to_json(const Scenario& scenario);

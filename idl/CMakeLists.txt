@@ -1,5 +1,5 @@
 # Every IDL type is generated at build time by fastddsgen into ONE library, pma::idl, so it compiles once.
-set(PMA_IDL_FILES state.idl)
+set(PMA_IDL_FILES pma.idl)
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/generated/idl)
 
 set(gen_sources)

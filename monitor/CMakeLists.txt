@@ -1,5 +1,5 @@
 # Pure metrics core (SPEC section 6).
-pma_add_library(metrics SOURCES metrics.cpp DEPS Eigen3::Eigen)
+pma_add_library(metrics SOURCES metrics.cpp loop_statistics.cpp DEPS Eigen3::Eigen)
 
 # Run outputs (I/O): CSV, JSON summary, gnuplot plots, staged writing.
 pma_add_library(report SOURCES report.cpp DEPS pma::metrics pma::sim nlohmann_json::nlohmann_json)

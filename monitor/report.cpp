@@ -48,23 +48,33 @@ const std::array<const char*, 6> kColors{"#1f77b4", "#d62728", "#2ca02c", "#9467
 
 }  // namespace
 
-void write_trajectory_csv(std::ostream& out, const Trajectory& tr, double h) {
-  const Eigen::Index d = tr.xi.rows();
+void write_trajectory_header(std::ostream& out, std::size_t dim) {
   out << "k,t";
   for (const char* name : {"xi_", "ref_", "u_", "d_"}) {
-    for (Eigen::Index i = 0; i < d; ++i) out << ',' << name << i;
+    for (std::size_t i = 0; i < dim; ++i) out << ',' << name << i;
   }
   out << '\n';
-  for (Eigen::Index k = 0; k < tr.samples(); ++k) {
-    out << k << ',';
-    put(out, static_cast<double>(k) * h);
-    for (const Eigen::MatrixXd* m : {&tr.xi, &tr.reference, &tr.u, &tr.d}) {
-      for (Eigen::Index i = 0; i < d; ++i) {
-        out << ',';
-        put(out, (*m)(i, k));
-      }
+}
+
+void write_trajectory_row(std::ostream& out, std::int64_t k, double h, std::span<const double> xi,
+                          std::span<const double> reference, std::span<const double> u, std::span<const double> d) {
+  out << k << ',';
+  put(out, static_cast<double>(k) * h);
+  for (const std::span<const double> values : {xi, reference, u, d}) {
+    for (const double x : values) {
+      out << ',';
+      put(out, x);
     }
-    out << '\n';
+  }
+  out << '\n';
+}
+
+void write_trajectory_csv(std::ostream& out, const Trajectory& tr, double h) {
+  const auto d = static_cast<std::size_t>(tr.xi.rows());
+  write_trajectory_header(out, d);
+  for (Eigen::Index k = 0; k < tr.samples(); ++k) {
+    write_trajectory_row(out, k, h, {tr.xi.col(k).data(), d}, {tr.reference.col(k).data(), d},
+                         {tr.u.col(k).data(), d}, {tr.d.col(k).data(), d});
   }
 }
 

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <ostream>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -20,6 +21,10 @@ namespace pma {
 /// Header `k,t,xi_0..,ref_0..,u_0..,d_0..` and one row per step, numbers in shortest round-trip form (so two
 /// runs are bit-identical exactly when their CSV files are byte-identical).
 void write_trajectory_csv(std::ostream& out, const Trajectory& trajectory, double h);
+/// The same, one piece at a time (the monitor writes rows as samples arrive).
+void write_trajectory_header(std::ostream& out, std::size_t dim);
+void write_trajectory_row(std::ostream& out, std::int64_t k, double h, std::span<const double> xi,
+                          std::span<const double> reference, std::span<const double> u, std::span<const double> d);
 
 nlohmann::json metrics_to_json(const Metrics& metrics);
 

@@ -8,3 +8,6 @@ pma_add_library(plant_io
   SOURCES demonstration_io.cpp
   DEPS pma::plant)
 target_link_libraries(pma_plant_io PRIVATE PkgConfig::MATIO)
+
+# The plant participant (DDS node).
+pma_add_library(plant_node SOURCES plant_node.cpp DEPS pma::dds pma::scenario pma::metrics spdlog::spdlog)

@@ -1,0 +1,35 @@
+#pragma once
+/// @file
+/// Conversions between the IDL types and the cores, with the size checks Fast DDS does not make (a sequence
+/// longer than its bound makes `write` fail silently), and the participant health helper.
+
+#include <Eigen/Core>
+#include <cmath>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "idl/pma.h"
+
+namespace pma::net {
+
+inline constexpr std::size_t kMaxDim = msg::MAX_DIM;
+inline constexpr std::size_t kMaxRunId = 64;
+
+/// Throws std::invalid_argument unless the run id is 1..64 characters of [A-Za-z0-9_.-].
+void validate_run_id(std::string_view run_id);
+
+/// Copies values into a bounded sequence; throws std::invalid_argument when there are more than `bound`.
+void to_sequence(std::span<const double> values, std::vector<double>& out, std::size_t bound = kMaxDim);
+inline Eigen::Map<const Eigen::VectorXd> as_vector(const std::vector<double>& v) {
+  return {v.data(), static_cast<Eigen::Index>(v.size())};
+}
+
+/// Why a received vector must be rejected ("" when it is fine): wrong dimension or a non-finite entry.
+std::string check_sample(const std::vector<double>& values, std::size_t dim, std::string_view what);
+
+/// Copies a string into a bounded IDL string, cutting it to `bound` characters.
+std::string bounded(std::string_view text, std::size_t bound);
+
+}  // namespace pma::net

@@ -1,0 +1,203 @@
+#include "controller/controller_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <mutex>
+
+#include "common/dds/health.hpp"
+#include "common/dds/messages.hpp"
+#include "common/scenario.hpp"
+#include "controller/pma.hpp"
+#include "idl/pmaPubSubTypes.h"
+
+namespace pma {
+namespace {
+
+struct PendingGains {
+  std::int64_t from_step;
+  std::vector<PmaGains> gains;
+  std::uint32_t request_id;
+};
+
+struct ControllerRun {
+  Scenario scenario;
+  std::unique_ptr<Controller> controller;
+  std::int64_t next_step = 0;
+  std::map<std::int64_t, std::vector<double>> references;
+  std::map<std::int64_t, std::vector<double>> states;
+  std::vector<PendingGains> pending;  // accepted, waiting for their step
+  std::vector<double> u;
+  msg::Command command;
+};
+
+}  // namespace
+
+struct ControllerNode::Impl {
+  ControllerNodeOptions options;
+  net::DdsNode node;
+  net::Writer<msg::Command>& command_writer;
+  net::Writer<msg::GainsAck>& ack_writer;
+  net::HealthReporter health;
+  std::mutex mutex;  // one lock for every run: callbacks of different readers may run concurrently
+  std::map<std::string, ControllerRun> runs;
+
+  explicit Impl(ControllerNodeOptions o)
+      : options(std::move(o)),
+        node(options.domain, "pma-controller", options.transport),
+        command_writer(node.make_writer<msg::CommandPubSubType>(net::topic::kCommand, net::TopicKind::stream)),
+        ack_writer(node.make_writer<msg::GainsAckPubSubType>(net::topic::kGainsAck, net::TopicKind::latest)),
+        health(node, "controller") {
+    node.make_reader<msg::EpisodeControlPubSubType>(net::topic::kEpisode, net::TopicKind::latest,
+                                                    [this](const msg::EpisodeControl& e) { on_episode(e); });
+    node.make_reader<msg::ReferenceSamplePubSubType>(
+        net::topic::kReference, net::TopicKind::stream, [this](const msg::ReferenceSample& r) {
+          on_sample(r.run_id().to_string(), static_cast<std::int64_t>(r.step()), r.xi_ref(), true);
+        });
+    node.make_reader<msg::PlantStatePubSubType>(
+        net::topic::kState, net::TopicKind::stream, [this](const msg::PlantState& s) {
+          on_sample(s.run_id().to_string(), static_cast<std::int64_t>(s.step()), s.xi(), false);
+        });
+    node.make_reader<msg::GainsUpdatePubSubType>(net::topic::kGains, net::TopicKind::queue,
+                                                 [this](const msg::GainsUpdate& g) { on_gains(g); });
+    health.report("ready", options.runs.size() == 1 ? *options.runs.begin() : "");
+  }
+
+  bool serves(const std::string& id) const { return options.runs.empty() || options.runs.count(id) != 0; }
+
+  void on_episode(const msg::EpisodeControl& e) {
+    const std::string id = e.run_id().to_string();
+    if (!serves(id)) return;
+    std::lock_guard lock(mutex);
+    if (e.command() == msg::EPISODE_STOP) {
+      runs.erase(id);
+      health.report("done", id);
+      return;
+    }
+    if (runs.count(id) != 0) return;
+    try {
+      ControllerRun run;
+      run.scenario = load_scenario_text(e.scenario_json().to_string(), id);
+      run.controller = make_controller(run.scenario);
+      run.u.assign(run.scenario.dim(), 0.0);
+      run.command.run_id(id);
+      spdlog::info("run {}: {} controller, d = {}", id, run.controller->name(), run.scenario.dim());
+      runs.emplace(id, std::move(run));
+      health.report("running", id);
+    } catch (const std::exception& ex) {
+      spdlog::error("run {}: cannot build the controller: {}", id, ex.what());
+      health.report("failed", id, ex.what());
+    }
+  }
+
+  void on_sample(const std::string& id, std::int64_t step, const std::vector<double>& values, bool is_reference) {
+    std::lock_guard lock(mutex);
+    const auto it = runs.find(id);
+    if (it == runs.end()) return;
+    ControllerRun& run = it->second;
+    if (step < run.next_step) return;  // a duplicate (late-joiner history): already answered
+    const std::string bad = net::check_sample(values, run.scenario.dim(), is_reference ? "reference" : "state xi");
+    if (!bad.empty()) {
+      spdlog::warn("run {}: sample {} rejected: {}", id, step, bad);  // no command: the plant times out or holds
+      return;
+    }
+    (is_reference ? run.references : run.states)[step] = values;
+    answer_ready(id, run);
+  }
+
+  // Answers every step whose state and reference both arrived, in order.
+  void answer_ready(const std::string& id, ControllerRun& run) {
+    for (;;) {
+      const auto s = run.states.find(run.next_step);
+      const auto r = run.references.find(run.next_step);
+      if (s == run.states.end() || r == run.references.end()) return;
+      apply_due_gains(id, run);
+      const auto start = std::chrono::steady_clock::now();
+      const UpdateStatus status = run.controller->update(run.next_step, r->second, s->second, run.u);
+      const double exec_us =
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+      if (status == UpdateStatus::held_non_finite) {
+        spdlog::warn("run {}: non-finite command at step {}: holding the last finite value", id, run.next_step);
+      }
+      run.command.step(static_cast<std::uint64_t>(run.next_step));
+      run.command.u(run.u);
+      run.command.exec_time_us(exec_us);
+      run.command.held_non_finite(status == UpdateStatus::held_non_finite);
+      if (!command_writer.write(run.command)) spdlog::error("run {}: command {} not written", id, run.next_step);
+      run.states.erase(s);
+      run.references.erase(r);
+      ++run.next_step;
+    }
+  }
+
+  void apply_due_gains(const std::string& id, ControllerRun& run) {
+    auto* pma = dynamic_cast<PmaController*>(run.controller.get());
+    for (auto it = run.pending.begin(); it != run.pending.end();) {
+      if (it->from_step > run.next_step) {
+        ++it;
+        continue;
+      }
+      pma->set_gains(it->gains);  // validated when accepted
+      spdlog::info("run {}: gains of request {} applied at step {}", id, it->request_id, run.next_step);
+      it = run.pending.erase(it);
+    }
+  }
+
+  void on_gains(const msg::GainsUpdate& g) {
+    const std::string id = g.run_id().to_string();
+    if (!serves(id)) return;
+    std::lock_guard lock(mutex);
+    msg::GainsAck ack;
+    ack.run_id(g.run_id());
+    ack.request_id(g.request_id());
+    ack.applied_from_step(-1);
+    std::string reason;
+    const auto it = runs.find(id);
+    if (it == runs.end()) {
+      reason = "unknown run '" + id + "'";
+    } else if (dynamic_cast<PmaController*>(it->second.controller.get()) == nullptr) {
+      reason = "the run's controller is " + std::string(it->second.controller->name()) + ", not pma";
+    } else {
+      ControllerRun& run = it->second;
+      const std::int64_t from = g.apply_from_step() < 0 ? run.next_step : g.apply_from_step();
+      std::vector<PmaGains> gains;
+      for (const auto& set : g.gains()) gains.push_back(PmaGains{set.kp(), set.ki(), set.k_alpha(), set.k_beta()});
+      if (from < run.next_step) {
+        reason = "step " + std::to_string(from) + " has passed (the next step is " + std::to_string(run.next_step) + ")";
+      } else if (from > run.scenario.steps) {
+        reason = "step " + std::to_string(from) + " is after the run's last step " + std::to_string(run.scenario.steps);
+      } else {
+        try {
+          PmaController probe(run.scenario.dim(), run.scenario.controller.pma);
+          probe.set_gains(gains);  // the same validation as the live one, without touching it
+          run.pending.push_back(PendingGains{from, std::move(gains), g.request_id()});
+          ack.applied_from_step(from);
+        } catch (const std::invalid_argument& e) {
+          reason = e.what();
+        }
+      }
+    }
+    ack.accepted(reason.empty());
+    ack.reason(net::bounded(reason, 256));
+    if (reason.empty()) {
+      spdlog::info("run {}: gains request {} accepted, applies from step {}", id, g.request_id(),
+                   ack.applied_from_step());
+    } else {
+      spdlog::warn("run {}: gains request {} refused: {}", id, g.request_id(), reason);
+    }
+    ack_writer.write(ack);
+  }
+};
+
+ControllerNode::ControllerNode(ControllerNodeOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
+ControllerNode::~ControllerNode() = default;
+
+void ControllerNode::serve() {
+  std::atomic<bool> never{false};
+  net::wait_for_shutdown(never);
+  spdlog::info("controller: shutting down");
+}
+
+}  // namespace pma

@@ -1,0 +1,429 @@
+#include "plant/plant_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <condition_variable>
+#include <map>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "common/dds/health.hpp"
+#include "common/dds/messages.hpp"
+#include "common/scenario.hpp"
+#include "idl/pmaPubSubTypes.h"
+#include "monitor/loop_statistics.hpp"
+#include "monitor/metrics.hpp"
+
+namespace pma {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double micros(Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); }
+
+struct Injection {
+  std::int64_t first;
+  std::int64_t last;
+  std::vector<double> values;  // (last - first + 1) x dim
+};
+
+struct ReceivedCommand {
+  msg::Command sample;
+  Clock::time_point arrival;
+};
+
+struct Run {
+  std::string id;
+  Scenario scenario;
+  msg::EpisodeControl control;
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::map<std::uint64_t, ReceivedCommand> commands;
+  std::vector<Injection> injections;
+  std::atomic<std::int64_t> step{-1};  // the last step whose state was published
+  std::atomic<bool> stop{false};
+  std::atomic<std::uint64_t> rejected_samples{0};
+  std::atomic<std::uint64_t> rejected_injections{0};
+  std::atomic<std::uint64_t> late_commands{0};
+  std::thread thread;
+};
+
+void fill(msg::LoopStatistics& out, const SeriesSummary& period, const SeriesSummary& jitter,
+          const SeriesSummary& exec) {
+  out.period_mean_us(period.mean);
+  out.period_p99_us(period.p99);
+  out.period_max_us(period.max);
+  out.jitter_mean_us(jitter.mean);
+  out.jitter_p99_us(jitter.p99);
+  out.jitter_max_us(jitter.max);
+  out.exec_mean_us(exec.mean);
+  out.exec_p99_us(exec.p99);
+  out.exec_max_us(exec.max);
+}
+
+}  // namespace
+
+struct PlantNode::Impl {
+  PlantNodeOptions options;
+  net::DdsNode node;
+  net::Writer<msg::ReferenceSample>& reference_writer;
+  net::Writer<msg::PlantState>& state_writer;
+  net::Writer<msg::DisturbanceAck>& ack_writer;
+  net::Writer<msg::EpisodeSummary>& summary_writer;
+  net::HealthReporter health;
+  std::mutex runs_mutex;
+  std::map<std::string, std::shared_ptr<Run>> runs;
+  net::Reader<msg::Command>* command_reader = nullptr;
+
+  explicit Impl(PlantNodeOptions o)
+      : options(std::move(o)),
+        node(options.domain, "pma-plant", options.transport),
+        reference_writer(node.make_writer<msg::ReferenceSamplePubSubType>(net::topic::kReference,
+                                                                          net::TopicKind::stream)),
+        state_writer(node.make_writer<msg::PlantStatePubSubType>(net::topic::kState, net::TopicKind::stream)),
+        ack_writer(node.make_writer<msg::DisturbanceAckPubSubType>(net::topic::kDisturbanceAck,
+                                                                    net::TopicKind::latest)),
+        summary_writer(node.make_writer<msg::EpisodeSummaryPubSubType>(net::topic::kSummary, net::TopicKind::latest)),
+        health(node, "plant") {
+    command_reader = &node.make_reader<msg::CommandPubSubType>(net::topic::kCommand, net::TopicKind::stream,
+                                                               [this](const msg::Command& c) { on_command(c); });
+    node.make_reader<msg::DisturbanceInjectionPubSubType>(
+        net::topic::kDisturbance, net::TopicKind::queue,
+        [this](const msg::DisturbanceInjection& d) { on_disturbance(d); });
+    node.make_reader<msg::EpisodeControlPubSubType>(net::topic::kEpisode, net::TopicKind::latest,
+                                                    [this](const msg::EpisodeControl& e) { on_episode(e); });
+    health.report("ready", options.runs.size() == 1 ? *options.runs.begin() : "");
+  }
+
+  ~Impl() {
+    std::vector<std::shared_ptr<Run>> all;
+    {
+      std::lock_guard lock(runs_mutex);
+      for (auto& [id, run] : runs) all.push_back(run);
+    }
+    for (auto& run : all) {
+      run->stop.store(true);
+      run->changed.notify_all();
+      if (run->thread.joinable()) run->thread.join();
+    }
+  }
+
+  bool serves(const std::string& id) const { return options.runs.empty() || options.runs.count(id) != 0; }
+
+  std::shared_ptr<Run> find(const std::string& id) {
+    std::lock_guard lock(runs_mutex);
+    const auto it = runs.find(id);
+    return it == runs.end() ? nullptr : it->second;
+  }
+
+  void on_episode(const msg::EpisodeControl& e) {
+    const std::string id = e.run_id().to_string();
+    if (!serves(id)) return;
+    if (e.command() == msg::EPISODE_STOP) {
+      if (auto run = find(id)) {
+        run->stop.store(true);
+        run->changed.notify_all();
+      }
+      return;
+    }
+    std::lock_guard lock(runs_mutex);
+    if (runs.count(id) != 0) return;  // a START already being served
+    auto run = std::make_shared<Run>();
+    run->id = id;
+    run->control = e;
+    try {
+      run->scenario = load_scenario_text(e.scenario_json().to_string(), id);
+    } catch (const std::exception& ex) {
+      spdlog::error("run {}: the scenario of START is invalid: {}", id, ex.what());
+      publish_failure(id, std::string("invalid scenario: ") + ex.what());
+      return;
+    }
+    runs.emplace(id, run);
+    run->thread = std::thread([this, run] { serve_run(*run); });
+  }
+
+  void on_command(const msg::Command& c) {
+    auto run = find(c.run_id().to_string());
+    if (!run) return;
+    const auto now = Clock::now();
+    std::lock_guard lock(run->mutex);
+    if (static_cast<std::int64_t>(c.step()) < run->step.load()) {
+      run->late_commands.fetch_add(1);  // real time: arrived after its tick; lockstep never gets here
+      return;
+    }
+    run->commands[c.step()] = ReceivedCommand{c, now};
+    run->changed.notify_all();
+  }
+
+  void on_disturbance(const msg::DisturbanceInjection& d) {
+    const std::string id = d.run_id().to_string();
+    if (!serves(id)) return;
+    msg::DisturbanceAck ack;
+    ack.run_id(d.run_id());
+    ack.injection_id(d.injection_id());
+    auto run = find(id);
+    std::string reason;
+    if (!run) {
+      reason = "unknown run '" + id + "'";
+    } else {
+      const std::size_t dim = run->scenario.dim();
+      const std::int64_t now = run->step.load();
+      const auto steps = d.last_step() - d.first_step() + 1;
+      if (d.dim() != dim) {
+        reason = "dimension " + std::to_string(d.dim()) + ", the run has " + std::to_string(dim);
+      } else if (steps < 1 || d.values().size() != static_cast<std::size_t>(steps) * dim) {
+        reason = "expected " + std::to_string(std::max<std::int64_t>(steps, 0) * static_cast<std::int64_t>(dim)) +
+                 " values for steps " + std::to_string(d.first_step()) + ".." + std::to_string(d.last_step()) +
+                 ", got " + std::to_string(d.values().size());
+      } else if (d.first_step() <= now) {
+        reason = "window starts at step " + std::to_string(d.first_step()) + " but the run is already at step " +
+                 std::to_string(now);
+      } else {
+        for (std::size_t i = 0; i < d.values().size() && reason.empty(); ++i) {
+          if (!std::isfinite(d.values()[i])) {
+            reason = "value for step " + std::to_string(d.first_step() + static_cast<std::int64_t>(i / dim)) +
+                     ", axis " + std::to_string(i % dim) + " is not finite";
+          }
+        }
+      }
+      if (reason.empty()) {
+        std::lock_guard lock(run->mutex);
+        // Re-check under the lock: the run may have moved on since.
+        if (d.first_step() <= run->step.load()) {
+          reason = "window starts at step " + std::to_string(d.first_step()) + " but the run is already at step " +
+                   std::to_string(run->step.load());
+        } else {
+          run->injections.push_back(Injection{d.first_step(), d.last_step(), d.values()});
+        }
+      }
+      if (!reason.empty()) run->rejected_injections.fetch_add(1);
+    }
+    ack.accepted(reason.empty());
+    ack.reason(net::bounded(reason, 256));
+    if (reason.empty()) {
+      spdlog::info("run {}: disturbance {} ({}) accepted for steps {}..{}", id, d.injection_id(),
+                   d.profile().to_string(), d.first_step(), d.last_step());
+    } else {
+      spdlog::warn("run {}: disturbance {} rejected: {}", id, d.injection_id(), reason);
+    }
+    ack_writer.write(ack);
+  }
+
+  void publish_failure(const std::string& id, const std::string& message) {
+    msg::EpisodeSummary s;
+    s.run_id(id);
+    s.status("failed");
+    s.message(net::bounded(message, 256));
+    summary_writer.write(s);
+    health.report("failed", id, message);
+  }
+
+  void add_disturbance(Run& run, std::int64_t k, std::span<double> d) {
+    run.scenario.schedule->value(k, d);
+    std::lock_guard lock(run.mutex);
+    const std::size_t dim = d.size();
+    for (const Injection& inj : run.injections) {
+      if (k < inj.first || k > inj.last) continue;
+      const std::size_t row = static_cast<std::size_t>(k - inj.first) * dim;
+      for (std::size_t i = 0; i < dim; ++i) d[i] += inj.values[row + i];
+    }
+  }
+
+  void publish(const Run& run, std::int64_t k, std::span<const double> xi, const std::vector<double>& u_applied,
+               const std::vector<double>& d_applied, msg::ReferenceSample& ref, msg::PlantState& state) {
+    const std::size_t dim = run.scenario.dim();
+    ref.step(static_cast<std::uint64_t>(k));
+    net::to_sequence({run.scenario.reference_samples.col(k).data(), dim}, ref.xi_ref());
+    reference_writer.write(ref);
+    state.step(static_cast<std::uint64_t>(k));
+    state.time(static_cast<double>(k) * run.scenario.h);
+    net::to_sequence(xi, state.xi());
+    state.u_applied() = u_applied;
+    state.d_applied() = d_applied;
+    state_writer.write(state);
+  }
+
+  void serve_run(Run& run) {
+    const Scenario& s = run.scenario;
+    const std::size_t dim = s.dim();
+    const bool lockstep = run.control.mode() == msg::LOOP_LOCKSTEP;
+    health.report("running", run.id);
+    spdlog::info("run {}: {} episode of {} steps (h = {})", run.id, lockstep ? "lockstep" : "real-time", s.steps, s.h);
+    const auto wall_start = Clock::now();
+
+    // Lockstep needs a controller before step 0 (TRANSIENT_LOCAL then covers any reader matching later).
+    if (!state_writer.matches().wait_for(1, options.match_timeout) ||
+        !reference_writer.matches().wait_for(1, options.match_timeout) ||
+        !command_reader->matches().wait_for(1, options.match_timeout)) {
+      spdlog::error("run {}: no controller matched within {} ms", run.id, options.match_timeout.count());
+      publish_failure(run.id, "no controller matched within " + std::to_string(options.match_timeout.count()) + " ms");
+      return;
+    }
+
+    DsPlant plant = make_plant(s);
+    MetricsAccumulator metrics(s.h, s.target);
+    std::vector<double> u(dim, 0.0), d(dim, 0.0), u_applied, d_applied;
+    msg::ReferenceSample ref;
+    ref.run_id(run.id);
+    msg::PlantState state;
+    state.run_id(run.id);
+    DurationSeries period, jitter, exec;
+    period.reserve(static_cast<std::size_t>(s.steps));
+    exec.reserve(static_cast<std::size_t>(s.steps));
+    std::uint64_t missing = 0;
+    std::uint64_t controller_faults = 0;
+    std::string status = "ok";
+    std::string message;
+
+    const double tick_s = s.h * (lockstep ? 1.0 : run.control.time_scale());
+    const auto tick = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(tick_s));
+    const auto deadline = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(tick_s * run.control.deadline_fraction()));
+    const double pace = run.control.pace_steps_per_s();
+    const auto t0 = Clock::now();
+    auto last_tick = t0;
+    std::vector<Clock::time_point> published(static_cast<std::size_t>(s.steps) + 1);
+
+    std::int64_t k = 0;
+    for (;; ++k) {
+      if (!lockstep) {
+        // Real time: tick k at t0 + k * period; first step the plant from k-1 with the held command.
+        const auto target = t0 + k * tick;
+        std::this_thread::sleep_until(target);
+        const auto now = Clock::now();
+        if (k > 0) {
+          period.add(micros(now - last_tick));
+          jitter.add(std::abs(micros(now - target)));
+          std::unique_lock lock(run.mutex);
+          const auto it = run.commands.find(static_cast<std::uint64_t>(k - 1));
+          if (it == run.commands.end()) {
+            ++missing;  // zero-order hold of the last command
+          } else {
+            const std::string bad = net::check_sample(it->second.sample.u(), dim, "command u");
+            if (!bad.empty()) {
+              run.rejected_samples.fetch_add(1);
+              spdlog::warn("run {}: command {} rejected: {}", run.id, k - 1, bad);
+            } else {
+              u = it->second.sample.u();
+            }
+            if (it->second.arrival - published[static_cast<std::size_t>(k - 1)] > deadline) {
+              run.late_commands.fetch_add(1);
+            }
+            exec.add(it->second.sample.exec_time_us());
+            controller_faults += it->second.sample.held_non_finite() ? 1 : 0;
+          }
+          run.commands.erase(run.commands.begin(), run.commands.upper_bound(static_cast<std::uint64_t>(k - 1)));
+          lock.unlock();
+          std::fill(d.begin(), d.end(), 0.0);
+          add_disturbance(run, k - 1, d);
+          if (!plant.step(u, d) || !within_bound(plant.state(), s.plant.divergence_bound)) {
+            status = "diverged";
+            message = "state diverged at step " + std::to_string(k);
+            break;
+          }
+          u_applied = u;
+          d_applied = d;
+        }
+        last_tick = now;
+      }
+      metrics.add(k, plant.state(), {s.reference_samples.col(k).data(), dim});
+      published[static_cast<std::size_t>(k)] = Clock::now();
+      {
+        std::lock_guard lock(run.mutex);
+        run.step.store(k);
+      }
+      publish(run, k, plant.state(), u_applied, d_applied, ref, state);
+      if (k == s.steps || run.stop.load()) break;
+      if (!lockstep) continue;
+
+      // Lockstep: wait for u_k.
+      std::unique_lock lock(run.mutex);
+      const bool got = run.changed.wait_for(lock, options.command_timeout, [&] {
+        return run.stop.load() || run.commands.count(static_cast<std::uint64_t>(k)) != 0;
+      });
+      if (run.stop.load()) break;
+      if (!got) {
+        status = "failed";
+        message = "no command for step " + std::to_string(k) + " within " +
+                  std::to_string(options.command_timeout.count()) + " ms";
+        break;
+      }
+      const ReceivedCommand cmd = run.commands[static_cast<std::uint64_t>(k)];
+      run.commands.erase(run.commands.begin(), run.commands.upper_bound(static_cast<std::uint64_t>(k)));
+      lock.unlock();
+      const std::string bad = net::check_sample(cmd.sample.u(), dim, "command u");
+      if (!bad.empty()) {
+        run.rejected_samples.fetch_add(1);  // hold the last valid command
+        spdlog::warn("run {}: command {} rejected: {}", run.id, k, bad);
+      } else {
+        u = cmd.sample.u();
+      }
+      exec.add(cmd.sample.exec_time_us());
+      controller_faults += cmd.sample.held_non_finite() ? 1 : 0;
+      std::fill(d.begin(), d.end(), 0.0);
+      add_disturbance(run, k, d);
+      if (!plant.step(u, d) || !within_bound(plant.state(), s.plant.divergence_bound)) {
+        status = "diverged";
+        message = "state diverged at step " + std::to_string(k + 1);
+        break;
+      }
+      u_applied = u;
+      d_applied = d;
+      const auto now = Clock::now();
+      period.add(micros(now - last_tick));
+      last_tick = now;
+      if (pace > 0.0) {
+        std::this_thread::sleep_until(t0 + std::chrono::duration_cast<Clock::duration>(
+                                               std::chrono::duration<double>(static_cast<double>(k + 1) / pace)));
+      }
+    }
+    if (run.stop.load() && status == "ok" && k < s.steps) {
+      status = "stopped";
+      message = "stopped at step " + std::to_string(k);
+    }
+
+    const Metrics m = metrics.result();
+    msg::EpisodeSummary summary;
+    summary.run_id(run.id);
+    summary.status(status);
+    summary.message(net::bounded(message, 256));
+    summary.steps(static_cast<std::uint64_t>(k));
+    summary.ise(m.ise);
+    summary.ise_axis(m.ise_axis);
+    summary.iae(m.iae);
+    summary.itae(m.itae);
+    summary.final_error(m.final_error);
+    summary.max_error(m.max_error);
+    fill(summary.loop(), period.summary(), jitter.summary(), exec.summary());
+    summary.loop().late_commands(run.late_commands.load());
+    summary.loop().missing_commands(missing);
+    summary.rejected_samples(run.rejected_samples.load());
+    summary.rejected_injections(run.rejected_injections.load());
+    summary.controller_faults(controller_faults);
+    summary.wall_time_s(std::chrono::duration<double>(Clock::now() - wall_start).count());
+    summary_writer.write(summary);
+    spdlog::info("run {}: {} after {} steps, ISE {:.6e}{}", run.id, status, k, m.ise,
+                 message.empty() ? "" : " (" + message + ")");
+    health.report(status == "ok" ? "done" : status == "failed" ? "failed" : "done", run.id, status);
+  }
+
+  static bool within_bound(std::span<const double> xi, double bound) {
+    for (const double x : xi) {
+      if (!(std::abs(x) <= bound)) return false;
+    }
+    return true;
+  }
+};
+
+PlantNode::PlantNode(PlantNodeOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
+PlantNode::~PlantNode() = default;
+
+void PlantNode::serve() {
+  std::atomic<bool> never{false};
+  net::wait_for_shutdown(never);
+  spdlog::info("plant: shutting down");
+}
+
+}  // namespace pma

@@ -1,0 +1,51 @@
+#pragma once
+/// @file
+/// The plant participant: simulates the DS robot for every run it is asked to, in lockstep or in real time.
+///
+/// Reads   pma/episode          EpisodeControl        control  START builds the run from its resolved scenario
+///         pma/command          Command               stream   u_k, validated (dimension, finite)
+///         pma/disturbance      DisturbanceInjection  control  runtime disturbances, re-validated
+/// Writes  pma/reference        ReferenceSample       stream   xi*_k, before the state of step k
+///         pma/plant_state      PlantState            stream   xi_k with the u_{k-1}, d_{k-1} applied to reach it
+///         pma/disturbance_ack  DisturbanceAck        control
+///         pma/summary          EpisodeSummary        control  metrics, loop statistics, fault counts
+///         pma/health           ParticipantHealth     health
+///
+/// Lockstep: publish xi*_k and xi_k, wait (bounded) for u_k, apply d_k, step; the arithmetic is the in-process
+/// episode's, so a lockstep run is bit-identical to `pma simulate`. Real time: step every h * time_scale seconds,
+/// zero-order-hold the last command, count late and missing commands against the deadline.
+
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <set>
+#include <string>
+
+#include "common/dds/dds_node.hpp"
+
+namespace pma {
+
+struct PlantNodeOptions {
+  int domain = 0;
+  net::Transport transport = net::Transport::shm;
+  std::set<std::string> runs;  ///< run ids to serve; empty: every run
+  std::chrono::milliseconds match_timeout{15000};
+  std::chrono::milliseconds command_timeout{5000};  ///< lockstep: longest wait for one command
+};
+
+class PlantNode {
+ public:
+  explicit PlantNode(PlantNodeOptions options);
+  ~PlantNode();
+  PlantNode(const PlantNode&) = delete;
+  PlantNode& operator=(const PlantNode&) = delete;
+
+  /// Serves runs until SIGINT/SIGTERM.
+  void serve();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace pma
