@@ -3,6 +3,9 @@
 
 #include <iostream>
 
+#include "app/disturb_command.hpp"
+#include "app/node_commands.hpp"
+#include "app/run_command.hpp"
 #include "app/simulate_command.hpp"
 #include "common/config_error.hpp"
 
@@ -13,6 +16,10 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("pma ") + PMA_VERSION);
   app.require_subcommand(1);
   pma::add_simulate_command(app);
+  pma::add_run_command(app);
+  pma::add_node_commands(app);
+  pma::add_disturb_command(app);
+  pma::add_gains_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,42 @@
+#include "app/node_commands.hpp"
+
+#include <memory>
+
+#include "app/dds_options.hpp"
+#include "controller/controller_node.hpp"
+#include "plant/plant_node.hpp"
+
+namespace pma {
+
+void add_node_commands(CLI::App& app) {
+  auto plant = std::make_shared<DdsCliOptions>();
+  auto command_timeout_ms = std::make_shared<int>(5000);
+  CLI::App* p = app.add_subcommand("plant", "Run the plant participant: simulates the DS robot for every run "
+                                            "started on the domain (lockstep or real time), until SIGTERM.");
+  add_dds_options(p, *plant, true);
+  p->add_option("--command-timeout-ms", *command_timeout_ms, "Lockstep: longest wait for one command")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  p->callback([plant, command_timeout_ms] {
+    PlantNodeOptions o;
+    o.domain = plant->domain;
+    o.transport = plant->parsed_transport();
+    o.runs = {plant->runs.begin(), plant->runs.end()};
+    o.command_timeout = std::chrono::milliseconds(*command_timeout_ms);
+    PlantNode(o).serve();
+  });
+
+  auto controller = std::make_shared<DdsCliOptions>();
+  CLI::App* c = app.add_subcommand("controller", "Run the controller participant (the scenario's PMA or "
+                                                 "baseline law) for every run started on the domain, until SIGTERM.");
+  add_dds_options(c, *controller, true);
+  c->callback([controller] {
+    ControllerNodeOptions o;
+    o.domain = controller->domain;
+    o.transport = controller->parsed_transport();
+    o.runs = {controller->runs.begin(), controller->runs.end()};
+    ControllerNode(o).serve();
+  });
+}
+
+}  // namespace pma
