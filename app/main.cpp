@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "app/disturb_command.hpp"
+#include "app/monitor_command.hpp"
 #include "app/node_commands.hpp"
 #include "app/run_command.hpp"
 #include "app/simulate_command.hpp"
@@ -18,6 +19,7 @@ int main(int argc, char** argv) {
   pma::add_simulate_command(app);
   pma::add_run_command(app);
   pma::add_node_commands(app);
+  pma::add_monitor_command(app);
   pma::add_disturb_command(app);
   pma::add_gains_command(app);
   try {

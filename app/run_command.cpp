@@ -11,7 +11,7 @@
 #include <mutex>
 #include <optional>
 
-#include "app/child_process.hpp"
+#include "common/child_process.hpp"
 #include "app/dds_options.hpp"
 #include "common/config_error.hpp"
 #include "common/dds/health.hpp"

@@ -9,3 +9,6 @@ pma_add_library(scenario
 
 # DDS plumbing: the only library that creates Fast DDS entities. Participants build on it.
 pma_add_library(dds SOURCES dds/dds_node.cpp dds/messages.cpp dds/health.cpp DEPS pma::idl fastrtps fastcdr Eigen3::Eigen)
+
+# Child processes started and stopped by PID, their output in a log file (the orchestrator and system tests).
+pma_add_library(process SOURCES child_process.cpp)

@@ -1,4 +1,4 @@
-#include "app/child_process.hpp"
+#include "common/child_process.hpp"
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -38,17 +38,20 @@ ChildProcess::ChildProcess(const std::filesystem::path& program, const std::vect
   if (rc != 0) throw std::runtime_error("cannot start " + program.string() + ": " + std::strerror(rc));
 }
 
-ChildProcess::~ChildProcess() {
-  if (!running()) return;
-  ::kill(pid_, SIGKILL);
-  ::waitpid(pid_, &status_, 0);
-}
+ChildProcess::~ChildProcess() { kill(); }
 
 bool ChildProcess::running() {
   if (reaped_) return false;
   const pid_t r = ::waitpid(pid_, &status_, WNOHANG);
   if (r == pid_) reaped_ = true;
   return !reaped_;
+}
+
+void ChildProcess::kill() {
+  if (!running()) return;
+  ::kill(pid_, SIGKILL);
+  ::waitpid(pid_, &status_, 0);
+  reaped_ = true;
 }
 
 bool ChildProcess::stop(std::chrono::milliseconds grace) {

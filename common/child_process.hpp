@@ -24,6 +24,8 @@ class ChildProcess {
   /// False once it exited (reaped); exit_status() then tells how.
   bool running();
   [[nodiscard]] int exit_status() const { return status_; }
+  /// SIGKILL at once (no chance to clean up), and reap it.
+  void kill();
   /// SIGTERM, then SIGKILL if it has not exited within `grace`. Returns true if it exited on SIGTERM.
   bool stop(std::chrono::milliseconds grace);
   [[nodiscard]] const std::filesystem::path& log() const { return log_; }

@@ -271,32 +271,8 @@ DisturbanceProfile read_profile(ConfigMap& m, const std::string& name, Disturban
 void read_disturbances(ConfigMap& top, Scenario& s) {
   auto schedule = std::make_shared<DisturbanceSchedule>(s.dim(), s.h);
   for (ConfigMap m : top.map_list("disturbances")) {
-    DisturbanceSpec spec;
-    const std::string name =
-        m.choice("profile", {"linear", "log", "step", "pulse", "ramp", "sinusoid", "noise", "values"});
-    const Eigen::VectorXd window = m.vector("window", 2);
-    spec.t_alpha = window[0];
-    spec.t_beta = window[1];
-    m.require(spec.t_alpha >= 0.0 && spec.t_alpha < spec.t_beta, "window", "[t_alpha, t_beta] with 0 <= t_alpha < t_beta");
-    spec.window_mode = m.choice("window_mode", {"strict", "inclusive"}, "strict") == "strict" ? WindowMode::strict
-                                                                                              : WindowMode::inclusive;
-    if (m.has("axes")) {
-      for (const std::int64_t axis : m.integer_list("axes")) {
-        m.require(axis >= 0 && axis < static_cast<std::int64_t>(s.dim()), "axes",
-                  "axis indices in [0, " + std::to_string(s.dim()) + ")");
-        spec.axes.push_back(static_cast<std::size_t>(axis));
-      }
-    } else {
-      m.allow("axes");  // absent: all axes
-    }
-    spec.profile = read_profile(m, name, spec, s.dim());
-    try {
-      schedule->add(DisturbanceEvent{step_window(spec.t_alpha, spec.t_beta, s.h, spec.window_mode), spec.profile,
-                                     spec.axes});
-    } catch (const std::invalid_argument& e) {
-      m.fail("profile", std::string("a profile whose every value in the window is valid: ") + e.what());
-    }
-    m.finish();
+    DisturbanceSpec spec = read_disturbance(m, s.dim(), s.h);
+    schedule->add(to_event(spec, s.h));
     s.disturbances.push_back(std::move(spec));
   }
   s.schedule = std::move(schedule);
@@ -368,6 +344,40 @@ Scenario build_scenario(const YAML::Node& root, ConfigSource raw_source, const s
 
 }  // namespace
 
+DisturbanceEvent to_event(const DisturbanceSpec& spec, double h) {
+  return DisturbanceEvent{step_window(spec.t_alpha, spec.t_beta, h, spec.window_mode), spec.profile, spec.axes};
+}
+
+DisturbanceSpec read_disturbance(ConfigMap& m, std::size_t dim, double h) {
+  DisturbanceSpec spec;
+  const std::string name =
+      m.choice("profile", {"linear", "log", "step", "pulse", "ramp", "sinusoid", "noise", "values"});
+  const Eigen::VectorXd window = m.vector("window", 2);
+  spec.t_alpha = window[0];
+  spec.t_beta = window[1];
+  m.require(spec.t_alpha >= 0.0 && spec.t_alpha < spec.t_beta, "window",
+            "[t_alpha, t_beta] with 0 <= t_alpha < t_beta");
+  spec.window_mode = m.choice("window_mode", {"strict", "inclusive"}, "strict") == "strict" ? WindowMode::strict
+                                                                                            : WindowMode::inclusive;
+  m.allow("axes");  // absent: all axes
+  if (m.has("axes")) {
+    for (const std::int64_t axis : m.integer_list("axes")) {
+      m.require(axis >= 0 && axis < static_cast<std::int64_t>(dim), "axes",
+                "axis indices in [0, " + std::to_string(dim) + ")");
+      spec.axes.push_back(static_cast<std::size_t>(axis));
+    }
+  }
+  spec.profile = read_profile(m, name, spec, dim);
+  try {
+    DisturbanceSchedule probe(dim, h);
+    probe.add(to_event(spec, h));
+  } catch (const std::invalid_argument& e) {
+    m.fail("profile", std::string("a profile whose every value in the window is valid: ") + e.what());
+  }
+  m.finish();
+  return spec;
+}
+
 Scenario load_scenario(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
   ConfigSource source;
   YAML::Node root = load_yaml_with_overrides(file, overrides, source);
@@ -378,6 +388,45 @@ Scenario load_scenario_text(const std::string& text, const std::string& label) {
   ConfigSource source;
   YAML::Node root = load_yaml_text(text, label, source);
   return build_scenario(root, std::move(source), label, label);
+}
+
+nlohmann::json disturbance_to_json(const DisturbanceSpec& d) {
+  using nlohmann::json;
+  json j = {{"profile", std::string(profile_name(d.profile))},
+            {"window", {d.t_alpha, d.t_beta}},
+            {"window_mode", d.window_mode == WindowMode::strict ? "strict" : "inclusive"}};
+  if (!d.axes.empty()) j["axes"] = d.axes;
+  std::visit(
+      [&](const auto& p) {
+        using P = std::decay_t<decltype(p)>;
+        if constexpr (std::is_same_v<P, LinearProfile>) {
+          j["initial"] = p.initial;
+          j["increment"] = p.increment;
+        } else if constexpr (std::is_same_v<P, LogProfile>) {
+          j["initial"] = p.initial;
+          j["semantics"] = p.semantics == LogSemantics::abs ? "abs" : "strict";
+        } else if constexpr (std::is_same_v<P, StepProfile>) {
+          j["amplitude"] = p.amplitude;
+        } else if constexpr (std::is_same_v<P, PulseProfile>) {
+          j["amplitude"] = p.amplitude;
+          j["width_steps"] = p.width_steps;
+          j["period_steps"] = p.period_steps;
+        } else if constexpr (std::is_same_v<P, RampProfile>) {
+          j["slope"] = p.slope;
+          j["offset"] = p.offset;
+        } else if constexpr (std::is_same_v<P, SinusoidProfile>) {
+          j["amplitude"] = p.amplitude;
+          j["frequency_hz"] = p.frequency_hz;
+          j["phase"] = p.phase;
+        } else if constexpr (std::is_same_v<P, NoiseProfile>) {
+          j["stddev"] = p.stddev;
+          j["seed"] = p.seed;
+        } else {
+          j["path"] = std::filesystem::absolute(d.values_file).string();
+        }
+      },
+      d.profile);
+  return j;
 }
 
 nlohmann::json scenario_to_json(const Scenario& s) {
@@ -437,43 +486,7 @@ nlohmann::json scenario_to_json(const Scenario& s) {
   }
 
   json disturbances = json::array();
-  for (const DisturbanceSpec& d : s.disturbances) {
-    json j = {{"profile", std::string(profile_name(d.profile))},
-              {"window", {d.t_alpha, d.t_beta}},
-              {"window_mode", d.window_mode == WindowMode::strict ? "strict" : "inclusive"}};
-    if (!d.axes.empty()) j["axes"] = d.axes;
-    std::visit(
-        [&](const auto& p) {
-          using P = std::decay_t<decltype(p)>;
-          if constexpr (std::is_same_v<P, LinearProfile>) {
-            j["initial"] = p.initial;
-            j["increment"] = p.increment;
-          } else if constexpr (std::is_same_v<P, LogProfile>) {
-            j["initial"] = p.initial;
-            j["semantics"] = p.semantics == LogSemantics::abs ? "abs" : "strict";
-          } else if constexpr (std::is_same_v<P, StepProfile>) {
-            j["amplitude"] = p.amplitude;
-          } else if constexpr (std::is_same_v<P, PulseProfile>) {
-            j["amplitude"] = p.amplitude;
-            j["width_steps"] = p.width_steps;
-            j["period_steps"] = p.period_steps;
-          } else if constexpr (std::is_same_v<P, RampProfile>) {
-            j["slope"] = p.slope;
-            j["offset"] = p.offset;
-          } else if constexpr (std::is_same_v<P, SinusoidProfile>) {
-            j["amplitude"] = p.amplitude;
-            j["frequency_hz"] = p.frequency_hz;
-            j["phase"] = p.phase;
-          } else if constexpr (std::is_same_v<P, NoiseProfile>) {
-            j["stddev"] = p.stddev;
-            j["seed"] = p.seed;
-          } else {
-            j["path"] = std::filesystem::absolute(d.values_file).string();
-          }
-        },
-        d.profile);
-    disturbances.push_back(j);
-  }
+  for (const DisturbanceSpec& d : s.disturbances) disturbances.push_back(disturbance_to_json(d));
 
   return {{"name", s.name},
           {"description", s.description},

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "common/config_reader.hpp"
 #include "controller/clf.hpp"
 #include "controller/controller.hpp"
 #include "controller/ipi.hpp"
@@ -90,6 +91,13 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
 /// The same from YAML or JSON text, e.g. the resolved scenario of an EpisodeControl sample; `label` names the
 /// source in messages, and the scenario's name defaults to it.
 Scenario load_scenario_text(const std::string& text, const std::string& label);
+
+/// One disturbance entry in the scenario schema (profile, window, window_mode, axes and the profile's keys),
+/// validated: its values over the window are computed, and the refusal of a profile (e.g. strict log of a
+/// negative number) names the step. Used for scenario files and for runtime injection alike. Calls m.finish().
+DisturbanceSpec read_disturbance(ConfigMap& m, std::size_t dim, double h);
+DisturbanceEvent to_event(const DisturbanceSpec& spec, double h);
+nlohmann::json disturbance_to_json(const DisturbanceSpec& spec);
 
 /// The fully resolved configuration, defaults included, in the scenario file's own schema (JSON is YAML, so
 /// load_scenario reads it back to the same scenario).

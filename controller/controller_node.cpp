@@ -197,7 +197,7 @@ ControllerNode::~ControllerNode() = default;
 void ControllerNode::serve() {
   std::atomic<bool> never{false};
   net::wait_for_shutdown(never);
-  spdlog::info("controller: shutting down");
+  spdlog::info("controller: shutting down (peak RSS {:.1f} MiB)", net::peak_rss_mib());
 }
 
 }  // namespace pma

@@ -40,11 +40,12 @@ std::vector<InjectionResult> inject_disturbances(const InjectorOptions& o, const
                                                     }
                                                     changed.notify_all();
                                                   });
-  node.make_reader<msg::PlantStatePubSubType>(net::topic::kState, net::TopicKind::stream,
+  auto& state_reader = node.make_reader<msg::PlantStatePubSubType>(net::topic::kState, net::TopicKind::stream,
                                               [&](const msg::PlantState& s) {
                                                 if (s.run_id().to_string() != o.run_id) return;
                                                 std::lock_guard lock(mutex);
                                                 current_step = std::max(current_step, static_cast<std::int64_t>(s.step()));
+                                                changed.notify_all();
                                               });
   node.make_reader<msg::DisturbanceAckPubSubType>(net::topic::kDisturbanceAck, net::TopicKind::latest,
                                                   [&](const msg::DisturbanceAck& a) {
@@ -62,8 +63,13 @@ std::vector<InjectionResult> inject_disturbances(const InjectorOptions& o, const
   }
   const Scenario s = load_scenario_text(*scenario_json, o.run_id);
   lock.unlock();
-  // The plant must hear us before we judge the current step (its states arrive with the match).
+  // Judge "in the past" against the run's latest state: wait for the plant to hear us, then for its state history
+  // (TRANSIENT_LOCAL delivers it right after the match; a run that has not stepped yet has none).
   writer.matches().wait_for(1, o.timeout);
+  state_reader.matches().wait_for(1, o.timeout);
+  lock.lock();
+  changed.wait_for(lock, std::chrono::milliseconds(500), [&] { return current_step >= 0; });
+  lock.unlock();
 
   // Validate every entry before injecting any.
   ConfigSource source;

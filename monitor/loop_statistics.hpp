@@ -5,11 +5,12 @@
 
 namespace pma {
 
-/// Mean, 99th percentile and maximum of a series of durations (microseconds), ros2_control-style loop
-/// statistics. The 99th percentile is the nearest-rank one: the smallest sample with at least 99% of the
-/// samples at or below it.
+/// Mean, median, 99th percentile and maximum of a series of durations (microseconds), ros2_control-style loop
+/// statistics. Percentiles are nearest-rank: the smallest sample with at least that share of the samples at or
+/// below it.
 struct SeriesSummary {
   double mean = 0.0;
+  double p50 = 0.0;
   double p99 = 0.0;
   double max = 0.0;
   std::size_t count = 0;

@@ -53,6 +53,7 @@ struct Run {
 void fill(msg::LoopStatistics& out, const SeriesSummary& period, const SeriesSummary& jitter,
           const SeriesSummary& exec) {
   out.period_mean_us(period.mean);
+  out.period_p50_us(period.p50);
   out.period_p99_us(period.p99);
   out.period_max_us(period.max);
   out.jitter_mean_us(jitter.mean);
@@ -251,8 +252,6 @@ struct PlantNode::Impl {
     const bool lockstep = run.control.mode() == msg::LOOP_LOCKSTEP;
     health.report("running", run.id);
     spdlog::info("run {}: {} episode of {} steps (h = {})", run.id, lockstep ? "lockstep" : "real-time", s.steps, s.h);
-    const auto wall_start = Clock::now();
-
     // Lockstep needs a controller before step 0 (TRANSIENT_LOCAL then covers any reader matching later).
     if (!state_writer.matches().wait_for(1, options.match_timeout) ||
         !reference_writer.matches().wait_for(1, options.match_timeout) ||
@@ -262,6 +261,7 @@ struct PlantNode::Impl {
       return;
     }
 
+    const auto wall_start = Clock::now();  // steps/s counts the loop, not the wait for matching
     DsPlant plant = make_plant(s);
     MetricsAccumulator metrics(s.h, s.target);
     std::vector<double> u(dim, 0.0), d(dim, 0.0), u_applied, d_applied;
@@ -423,7 +423,7 @@ PlantNode::~PlantNode() = default;
 void PlantNode::serve() {
   std::atomic<bool> never{false};
   net::wait_for_shutdown(never);
-  spdlog::info("plant: shutting down");
+  spdlog::info("plant: shutting down (peak RSS {:.1f} MiB)", net::peak_rss_mib());
 }
 
 }  // namespace pma

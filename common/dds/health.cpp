@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <csignal>
+#include <fstream>
 
 #include "common/dds/messages.hpp"
 
@@ -56,5 +57,13 @@ void wait_for_shutdown(const std::atomic<bool>& done) {
 }
 
 bool shutdown_requested() { return g_signalled.load(); }
+
+double peak_rss_mib() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;  // "VmHWM:   1234 kB"
+  }
+  return 0.0;
+}
 
 }  // namespace pma::net

@@ -38,5 +38,7 @@ class HealthReporter {
 void wait_for_shutdown(const std::atomic<bool>& done);
 /// True once SIGINT or SIGTERM was received.
 bool shutdown_requested();
+/// This process's peak resident set size (VmHWM) in MiB, 0 if unknown; participants log it when they stop.
+double peak_rss_mib();
 
 }  // namespace pma::net

@@ -1,0 +1,96 @@
+// The monitor participant: what it writes equals the in-process run, its ISE equals the plant's, and a killed
+// monitor loses at most the last second of samples.
+#include <gtest/gtest.h>
+
+#include <condition_variable>
+#include <mutex>
+#include <optional>
+
+#include "dds_support.hpp"
+#include "system_support.hpp"
+
+namespace pma::system_test {
+namespace {
+
+// Domain ids: 140..149 for this file.
+const fs::path kPma1 = source_dir() / "scenarios" / "03_pma_reference_1.yaml";
+
+TEST(Monitor, SummaryTableAndIseEqualToThePlant) {
+  TestDir dir;
+  ASSERT_EQ(run_pma({"run", kPma1.string(), "--domain", "140", "--out", (dir.path() / "out").string()},
+                    dir.path() / "run.log"),
+            0)
+      << slurp(dir.path() / "run.log");
+  const fs::path run = dir.path() / "out" / "03_pma_reference_1";
+  const auto summary = read_json(run / "summary.json");
+  EXPECT_EQ(summary["metrics"]["ise"].get<double>(), summary["plant_summary"]["ise"].get<double>());
+  EXPECT_TRUE(summary["monitor"]["ise_matches_plant"].get<bool>());
+  EXPECT_EQ(summary["config"]["controller"]["type"], "pma");
+  EXPECT_GT(fs::file_size(run / "time.png"), 0u);
+  EXPECT_GT(fs::file_size(run / "phase.png"), 0u);
+  const std::string table = slurp(dir.path() / "out" / "runs.csv");
+  EXPECT_EQ(table.substr(0, table.find('\n')),
+            "run_id,status,controller,steps,ise,iae,itae,final_error,max_error,late_commands,missing_commands,"
+            "rejected_samples");
+  EXPECT_NE(table.find("\n03_pma_reference_1,ok,pma,300,"), std::string::npos) << table;
+}
+
+TEST(Monitor, KilledMonitorLosesAtMostTheLastSecond) {
+  TestDir dir;
+  const std::string id = "monitor_kill";
+  auto plant = start_pma({"plant", "--domain", "141", "--run", id}, dir.path() / "plant.log");
+  auto controller = start_pma({"controller", "--domain", "141", "--run", id}, dir.path() / "controller.log");
+  auto monitor = start_pma({"monitor", "--domain", "141", "--run", id, "--no-plots", "--no-status", "--out",
+                            (dir.path() / "out").string()},
+                           dir.path() / "monitor.log");
+  net::DdsNode node(141, "test-orchestrator", net::Transport::shm);
+  std::mutex m;
+  std::condition_variable cv;
+  std::int64_t latest = -1;
+  std::optional<msg::EpisodeSummary> summary;
+  node.make_reader<msg::PlantStatePubSubType>(net::topic::kState, net::TopicKind::stream, [&](const msg::PlantState& s) {
+    std::lock_guard lock(m);
+    latest = std::max<std::int64_t>(latest, static_cast<std::int64_t>(s.step()));
+  });
+  node.make_reader<msg::EpisodeSummaryPubSubType>(net::topic::kSummary, net::TopicKind::latest,
+                                                  [&](const msg::EpisodeSummary& s) {
+                                                    std::lock_guard lock(m);
+                                                    summary = s;
+                                                    cv.notify_all();
+                                                  });
+  auto& episode = node.make_writer<msg::EpisodeControlPubSubType>(net::topic::kEpisode, net::TopicKind::latest);
+  ASSERT_TRUE(episode.matches().wait_for(3, 20s));  // plant, controller, monitor
+  const Scenario s = load_scenario(kPma1);
+  ASSERT_TRUE(episode.write(start_message(id, s, 100.0)));  // 300 steps at 100 steps/s: 3 s
+
+  ASSERT_TRUE(eventually([&] { std::lock_guard lock(m); return latest >= 200; }, 30s));
+  std::int64_t at_kill = 0;
+  {
+    std::lock_guard lock(m);
+    at_kill = latest;
+  }
+  monitor->kill();  // SIGKILL: no chance to flush or clean up
+  {
+    std::unique_lock lock(m);
+    ASSERT_TRUE(cv.wait_for(lock, 30s, [&] { return summary.has_value(); }));
+  }
+  plant->stop(5s);
+  controller->stop(5s);
+
+  // Everything written is a prefix of the in-process CSV, with only whole rows, and covers all but the last second.
+  ASSERT_EQ(run_pma({"simulate", kPma1.string(), "--no-plots", "-q", "--out", (dir.path() / "sim").string()},
+                    dir.path() / "sim.log"),
+            0);
+  const std::string sim_csv = slurp(dir.path() / "sim" / "03_pma_reference_1" / "trajectory.csv");
+  const std::string killed_csv = slurp(dir.path() / "out" / id / "trajectory.csv");
+  ASSERT_FALSE(killed_csv.empty());
+  ASSERT_EQ(killed_csv.back(), '\n') << "a half-written row";
+  EXPECT_EQ(sim_csv.compare(0, killed_csv.size(), killed_csv), 0) << "not a prefix of the in-process run";
+  const auto rows = static_cast<std::int64_t>(std::count(killed_csv.begin(), killed_csv.end(), '\n')) - 1;
+  // 100 steps/s: the last second is at most ~100 rows (plus the row waiting for its successor).
+  EXPECT_GE(rows, at_kill - 100 - 2) << "rows " << rows << " with state " << at_kill << " published at the kill";
+  EXPECT_LT(rows, 301);
+}
+
+}  // namespace
+}  // namespace pma::system_test
