@@ -4,7 +4,14 @@
 
 namespace pma {
 
-/// `pma run`: starts plant, controller and monitor as child processes, runs one episode over DDS, stops them.
+/// `pma run`: the orchestrator. Starts plant, controller and monitor as child processes (each bound to this run id,
+/// its output in OUT/<run>/logs/), waits (bounded) for each to report ready, publishes START with the resolved
+/// scenario, waits for the plant's summary and the monitor's files, publishes STOP and stops the children by PID
+/// (SIGTERM, then SIGKILL after 5 s).
+///
+/// Reads   pma/health    ParticipantHealth  latest  readiness of its children, matched by PID
+///         pma/summary   EpisodeSummary     latest  the run's result
+/// Writes  pma/episode   EpisodeControl     latest  START (resolved scenario, loop mode), then STOP
 void add_run_command(CLI::App& app);
 
 }  // namespace pma

@@ -1,12 +1,17 @@
-# pma_add_test(<name> SOURCES ... DEPS ...): one GoogleTest executable, each TEST registered with ctest.
-# Tests run from the repository root so that scenario paths resolve as in the README.
+# pma_add_test(<name> [SERIAL] SOURCES ... DEPS ...): one GoogleTest executable, each TEST registered with ctest.
+# Tests run from the repository root so that scenario paths resolve as in the README. SERIAL tests (those that
+# start processes and measure time) never run beside another test on the 2 cores.
 function(pma_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main GTest::gmock pma_warnings)
   target_compile_definitions(${name} PRIVATE PMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  set(serial FALSE)
+  if(ARG_SERIAL)
+    set(serial TRUE)
+  endif()
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT 300)
+    PROPERTIES TIMEOUT 300 RUN_SERIAL ${serial})
 endfunction()
 
 add_subdirectory(plant)

@@ -1,6 +1,6 @@
 # Multi-process end-to-end tests: each test uses its own DDS domain id, shared memory only (no network), bounded
 # waits, and stops only the processes it started, by PID.
-pma_add_test(system_test
+pma_add_test(system_test SERIAL
   SOURCES lockstep_test.cpp runtime_test.cpp monitor_test.cpp
   DEPS pma::process pma::dds pma::scenario pma::controller nlohmann_json::nlohmann_json)
 target_compile_definitions(system_test PRIVATE PMA_BINARY="$<TARGET_FILE:pma>")
