@@ -5,6 +5,7 @@
 /// Timing, for every controller: at step k = 0..N-1 the controller receives the latest measurement xi_k and the
 /// reference xi*_k and returns u_k, which the plant applies over [t_k, t_{k+1}).
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -20,6 +21,18 @@ enum class UpdateStatus {
   /// (SPEC section 2: a non-finite u_k is never sent).
   held_non_finite,
 };
+
+/// The non-finite hold of one axis (SPEC section 2: a non-finite u_k is never sent): a finite u becomes the axis's
+/// last finite value; a non-finite one is replaced by it. Returns true when u was replaced. Controller::update
+/// applies it to every axis; an episode runner that steps a law outside its object (sim/episode.cpp) calls it too.
+inline bool hold_non_finite(double& u, double& last_finite) {
+  if (std::isfinite(u)) {
+    last_finite = u;
+    return false;
+  }
+  u = last_finite;
+  return true;
+}
 
 class Controller {
  public:
@@ -39,6 +52,12 @@ class Controller {
 
   /// Number of updates that held a non-finite value since the last reset.
   [[nodiscard]] std::int64_t fault_count() const { return faults_; }
+
+  /// The hold state: every axis's last finite command (0 before the first).
+  [[nodiscard]] std::span<const double> last_finite() const { return last_finite_; }
+  /// Replaces the hold state (last finite commands, size dim(), and fault count), e.g. after an episode runner
+  /// applied hold_non_finite in its own locals. Throws std::invalid_argument on a size mismatch.
+  void restore_hold(std::span<const double> last_finite, std::int64_t faults);
 
  protected:
   explicit Controller(std::size_t dim) : last_finite_(dim, 0.0) {}

@@ -31,9 +31,11 @@ PmaController::PmaController(std::size_t dim, PmaParams params) : Controller(dim
     throw std::invalid_argument("PMA: measurement_delay must be 0 or 1");
   }
   axis_gains_ = expand_gains(params_.gains, dim);
-  s_.assign(dim, 0.0);
-  u_internal_.assign(dim, 0.0);
-  eps_prev_.assign(dim, 0.0);
+  config_.h = params_.h;
+  config_.clock_scale = params_.decay_clock == PmaDecayClock::step ? 1.0 : params_.h;
+  config_.inv_scale = 1.0 / params_.output_scale;
+  config_.integral = params_.integral;
+  axes_.assign(dim, PmaAxisState{});
   y_prev_.assign(dim, 0.0);
 }
 
@@ -43,10 +45,16 @@ void PmaController::set_gains(std::vector<PmaGains> gains) {
   axis_gains_ = std::move(expanded);
 }
 
+void PmaController::restore_axis_states(std::span<const PmaAxisState> states) {
+  if (states.size() != axes_.size()) {
+    throw std::invalid_argument("PMA: expected " + std::to_string(axes_.size()) + " axis states, got " +
+                                std::to_string(states.size()));
+  }
+  std::copy(states.begin(), states.end(), axes_.begin());
+}
+
 void PmaController::reset_state() {
-  std::fill(s_.begin(), s_.end(), 0.0);
-  std::fill(u_internal_.begin(), u_internal_.end(), 0.0);
-  std::fill(eps_prev_.begin(), eps_prev_.end(), 0.0);
+  std::fill(axes_.begin(), axes_.end(), PmaAxisState{});
   std::fill(y_prev_.begin(), y_prev_.end(), 0.0);
   have_prev_ = false;
 }
@@ -65,19 +73,10 @@ void PmaController::compute(std::int64_t k, std::span<const double> reference, s
     }
     y = y_prev_;
   }
-  const double s = params_.decay_clock == PmaDecayClock::step ? static_cast<double>(k)
-                                                               : static_cast<double>(k) * params_.h;
-  const double h = params_.h;
-  const bool trapezoid = params_.integral == IntegralRule::trapezoidal;
-  const double inv_scale = 1.0 / params_.output_scale;
+  const double s = pma_decay_clock(config_, k);
   for (std::size_t i = 0; i < n; ++i) {
     const PmaGains& g = axis_gains_[i];
-    const double yi = y[i];
-    const double eps = reference[i] - yi;
-    s_[i] += trapezoid ? h * g.ki * 0.5 * (eps + eps_prev_[i]) : h * g.ki * eps;
-    u_internal_[i] += g.kp * (g.k_alpha * std::exp(-g.k_beta * s) - yi);
-    eps_prev_[i] = eps;
-    u[i] = s_[i] * u_internal_[i] * inv_scale;
+    u[i] = pma_axis_step(g, config_, axes_[i], reference[i], y[i], pma_decay(g, s));
   }
   if (params_.measurement_delay == 1) std::copy(measurement.begin(), measurement.end(), y_prev_.begin());
 }

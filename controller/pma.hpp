@@ -1,5 +1,8 @@
 #pragma once
 
+#include <cmath>
+#include <cstdint>
+#include <span>
 #include <vector>
 
 #include "controller/controller.hpp"
@@ -32,6 +35,49 @@ struct PmaParams {
   int measurement_delay = 0;
 };
 
+/// What one PMA step needs besides the gains, derived once from PmaParams (PmaController::step_config()).
+struct PmaStepConfig {
+  double h = 0.01;
+  /// s_k = k * clock_scale: 1 for PmaDecayClock::step (exact: k * 1.0 == k), h for PmaDecayClock::time.
+  double clock_scale = 1.0;
+  /// 1 / output_scale.
+  double inv_scale = 1.0;
+  IntegralRule integral = IntegralRule::riemann;
+};
+
+/// One axis's internal states: S_{k-1}, U_{k-1} and eps_{k-1} (the trapezoidal rule's memory).
+struct PmaAxisState {
+  double s = 0.0;
+  double u_internal = 0.0;
+  double eps_prev = 0.0;
+  friend bool operator==(const PmaAxisState&, const PmaAxisState&) = default;
+};
+
+/// s_k of exp(-k_beta s_k): the step index k, or t_k = k h (PmaDecayClock).
+inline double pma_decay_clock(const PmaStepConfig& c, std::int64_t k) {
+  return static_cast<double>(k) * c.clock_scale;
+}
+
+/// The decay term exp(-k_beta s_k) of one axis (SPEC section 2), the input `decay` of pma_axis_step. Kept apart
+/// so that a caller can make every axis's libm call first and then run the arithmetic with nothing to spill.
+inline double pma_decay(const PmaGains& g, double s_k) { return std::exp(-g.k_beta * s_k); }
+
+/// One step of one axis (SPEC section 2), y = xi_j the measurement the law uses, eps_k = y*_k - y_k,
+/// decay = pma_decay(g, s_k) = exp(-k_beta s_k):
+///     S_k = S_{k-1} + h K_i eps_k                       (trapezoid: S_{k-1} + h K_i (eps_k + eps_{k-1}) / 2)
+///     U_k = U_{k-1} + K_p (k_alpha decay - y_k)
+///     returns u_k = S_k U_k / output_scale, and advances st to (S_k, U_k, eps_k).
+/// The one implementation of the law: PmaController::compute and the episode runner's fast path both call it, so
+/// they produce the same bits.
+inline double pma_axis_step(const PmaGains& g, const PmaStepConfig& c, PmaAxisState& st, double reference, double y,
+                            double decay) {
+  const double eps = reference - y;
+  st.s += c.integral == IntegralRule::trapezoidal ? c.h * g.ki * 0.5 * (eps + st.eps_prev) : c.h * g.ki * eps;
+  st.u_internal += g.kp * (g.k_alpha * decay - y);
+  st.eps_prev = eps;
+  return st.s * st.u_internal * c.inv_scale;
+}
+
 /// The para-model agent (SPEC section 2), one decoupled SISO loop per axis, y = xi_j, eps_k = y*_k - y_k:
 ///     S_k = S_{k-1} + h K_i eps_k                              (Riemann; trapezoid: h K_i (eps_k + eps_{k-1}) / 2)
 ///     U_k = U_{k-1} + K_p (k_alpha exp(-k_beta s_k) - y_k)
@@ -49,6 +95,16 @@ class PmaController final : public Controller {
   /// Validated as in the constructor; on error nothing changes.
   void set_gains(std::vector<PmaGains> gains);
 
+  /// The per-step configuration pma_axis_step takes, derived from params().
+  [[nodiscard]] const PmaStepConfig& step_config() const { return config_; }
+  /// The gains of every axis (dim() entries: a single gain set of params() is repeated).
+  [[nodiscard]] std::span<const PmaGains> axis_gains() const { return axis_gains_; }
+  /// The internal states of every axis (dim() entries).
+  [[nodiscard]] std::span<const PmaAxisState> axis_states() const { return axes_; }
+  /// Replaces the internal states (dim() entries, else std::invalid_argument), e.g. after an episode runner stepped
+  /// pma_axis_step in its own locals.
+  void restore_axis_states(std::span<const PmaAxisState> states);
+
  protected:
   void compute(std::int64_t k, std::span<const double> reference, std::span<const double> measurement,
                std::span<double> u) override;
@@ -58,10 +114,9 @@ class PmaController final : public Controller {
   static std::vector<PmaGains> expand_gains(std::vector<PmaGains> gains, std::size_t dim);
 
   PmaParams params_;
+  PmaStepConfig config_;
   std::vector<PmaGains> axis_gains_;  // always dim() entries
-  std::vector<double> s_;             // S_{k-1}
-  std::vector<double> u_internal_;    // U_{k-1}
-  std::vector<double> eps_prev_;      // eps_{k-1}, for the trapezoidal rule
+  std::vector<PmaAxisState> axes_;    // always dim() entries
   std::vector<double> y_prev_;        // xi_{k-1}, for measurement_delay 1
   bool have_prev_ = false;
 };

@@ -1,8 +1,7 @@
 #include "monitor/metrics.hpp"
 
-#include <algorithm>
-#include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace pma {
 
@@ -14,35 +13,25 @@ MetricsAccumulator::MetricsAccumulator(double h, Eigen::VectorXd target) : h_(h)
   sum_sq_axis_.assign(dim(), 0.0);
 }
 
-void MetricsAccumulator::add(std::int64_t k, std::span<const double> xi, std::span<const double> reference) {
-  double sq = 0.0;
-  double final_sq = 0.0;
-  for (std::size_t i = 0; i < xi.size(); ++i) {
-    const double e = xi[i] - reference[i];
-    sum_sq_axis_[i] += e * e;
-    sq += e * e;
-    const double ef = xi[i] - target_[static_cast<Eigen::Index>(i)];
-    final_sq += ef * ef;
+void MetricsAccumulator::restore(const MetricsSums& sums, std::span<const double> sum_sq_axis) {
+  if (sum_sq_axis.size() != dim()) {
+    throw std::invalid_argument("metrics: expected " + std::to_string(dim()) + " per-axis sums, got " +
+                                std::to_string(sum_sq_axis.size()));
   }
-  const double norm = std::sqrt(sq);
-  sum_sq_ += sq;
-  sum_abs_ += norm;
-  sum_t_abs_ += static_cast<double>(k) * h_ * norm;
-  max_error_ = std::max(max_error_, norm);
-  last_final_sq_ = final_sq;
-  ++samples_;
+  sums_ = sums;
+  std::copy(sum_sq_axis.begin(), sum_sq_axis.end(), sum_sq_axis_.begin());
 }
 
 Metrics MetricsAccumulator::result() const {
   Metrics m;
-  m.ise = h_ * sum_sq_;
+  m.ise = h_ * sums_.sum_sq;
   m.ise_axis.resize(sum_sq_axis_.size());
   std::transform(sum_sq_axis_.begin(), sum_sq_axis_.end(), m.ise_axis.begin(), [this](double s) { return h_ * s; });
-  m.iae = h_ * sum_abs_;
-  m.itae = h_ * sum_t_abs_;
-  m.final_error = std::sqrt(last_final_sq_);
-  m.max_error = max_error_;
-  m.samples = samples_;
+  m.iae = h_ * sums_.sum_abs;
+  m.itae = h_ * sums_.sum_t_abs;
+  m.final_error = std::sqrt(sums_.last_final_sq);
+  m.max_error = sums_.max_error;
+  m.samples = sums_.samples;
   return m;
 }
 

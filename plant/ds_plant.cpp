@@ -1,5 +1,6 @@
 #include "plant/ds_plant.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -22,12 +23,20 @@ DsPlant::DsPlant(std::shared_ptr<const DynamicalSystem> f_hat, double h, double 
 
 void DsPlant::reset() { state_ = xi0_; }
 
+void DsPlant::set_state(std::span<const double> xi) {
+  if (xi.size() != dim()) {
+    throw std::invalid_argument("DsPlant::set_state: expected " + std::to_string(dim()) + " values, got " +
+                                std::to_string(xi.size()));
+  }
+  std::copy(xi.begin(), xi.end(), state_.data());
+}
+
 bool DsPlant::step(std::span<const double> u, std::span<const double> d) {
   const std::size_t n = dim();
   f_hat_->evaluate(state(), {xi_dot_.data(), n});
   bool finite = true;
   for (std::size_t i = 0; i < n; ++i) {
-    state_[i] = mu_ * state_[i] + h_ * (xi_dot_[i] + u[i] + d[i]);
+    state_[i] = euler_mu_step(mu_, h_, state_[i], xi_dot_[i], u[i], d[i]);
     finite = finite && std::isfinite(state_[i]);
   }
   return finite;

@@ -7,6 +7,14 @@
 
 namespace pma {
 
+/// One axis of the modified forward Euler step (SPEC section 1):
+///     xi_{k+1} = mu xi_k + h (f_hat(xi_k) + u_k + d_k).
+/// The one implementation: DsPlant::step and the episode runner's fast path both call it, so they produce the same
+/// bits.
+inline double euler_mu_step(double mu, double h, double xi, double f_hat, double u, double d) {
+  return mu * xi + h * (f_hat + u + d);
+}
+
 /// The simulated robot: xi_dot = f_hat(xi) + u + u_dist, integrated by the modified forward Euler scheme
 ///     xi_{k+1} = mu * xi_k + h * xi_dot_k,   mu in [0, 1] (mu = 1: plain Euler)     (SPEC section 1).
 class DsPlant {
@@ -23,6 +31,10 @@ class DsPlant {
 
   /// Back to xi_0.
   void reset();
+
+  /// Replaces the state (size dim(), else std::invalid_argument; not checked for finiteness, since a diverged state
+  /// is a valid state to hold), e.g. after an episode runner stepped euler_mu_step in its own locals.
+  void set_state(std::span<const double> xi);
 
   /// One step with the control input u and the disturbance d (both of size dim()). Returns false when the new
   /// state is not finite (the episode runner marks the run diverged).

@@ -49,61 +49,6 @@ GaussianMixture regression_moments(const GaussianMixture& fitted, const Eigen::M
   return out;
 }
 
-/// Flat per-component tables of a GmrDs, as raw pointers for the kernels below.
-struct GmrTables {
-  const double* mu_x;
-  const double* chol_inv;
-  const double* log_norm;
-  const double* a;
-  const double* b;
-  std::size_t components;
-};
-
-/// log h_k + const = log_norm_k - |L_k^-1 (xi - mu_x^k)|^2 / 2 into log_h; returns the maximum. kD > 0 fixes the
-/// dimension at compile time (fully unrolled loops for the common d = 1..3), kD = 0 takes d at run time.
-template <std::size_t kD>
-double log_gates_kernel(const GmrTables& g, std::size_t d_runtime, const double* xi, double* log_h) {
-  const std::size_t d = kD == 0 ? d_runtime : kD;
-  double max_log = -std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < g.components; ++k) {
-    const double* mu = g.mu_x + k * d;
-    const double* l_inv = g.chol_inv + k * d * d;
-    double maha = 0.0;
-    for (std::size_t i = 0; i < d; ++i) {
-      double y = 0.0;
-      for (std::size_t j = 0; j <= i; ++j) y += l_inv[i * d + j] * (xi[j] - mu[j]);
-      maha += y * y;
-    }
-    log_h[k] = g.log_norm[k] - 0.5 * maha;
-    max_log = std::max(max_log, log_h[k]);
-  }
-  return max_log;
-}
-
-/// f_hat(xi) = sum_k h_k (A_k xi + b_k) with the second pass over the components.
-template <std::size_t kD>
-void evaluate_kernel(const GmrTables& g, std::size_t d_runtime, const double* xi, double* xi_dot) {
-  const std::size_t d = kD == 0 ? d_runtime : kD;
-  std::array<double, GmrDs::kMaxComponents> log_h;  // filled before use; no zeroing on the hot path
-  // Subtracting the largest log-weight keeps the largest exp at 1, so the sum never underflows to 0.
-  const double max_log = log_gates_kernel<kD>(g, d, xi, log_h.data());
-  for (std::size_t i = 0; i < d; ++i) xi_dot[i] = 0.0;
-  double total = 0.0;
-  for (std::size_t k = 0; k < g.components; ++k) {
-    const double w = std::exp(log_h[k] - max_log);
-    total += w;
-    const double* a = g.a + k * d * d;
-    const double* b = g.b + k * d;
-    for (std::size_t i = 0; i < d; ++i) {
-      double acc = b[i];
-      for (std::size_t j = 0; j < d; ++j) acc += a[i * d + j] * xi[j];
-      xi_dot[i] += w * acc;
-    }
-  }
-  const double inv_total = 1.0 / total;
-  for (std::size_t i = 0; i < d; ++i) xi_dot[i] *= inv_total;
-}
-
 }  // namespace
 
 GmrDs::GmrDs(const GaussianMixture& joint, std::size_t d) : joint_(joint), d_(d) {
@@ -203,20 +148,24 @@ GmrDs GmrDs::fit(const std::vector<Demonstration>& demos, const GmmFitOptions& o
   return GmrDs(regression_moments(fitted, data, d, lambda), static_cast<std::size_t>(d));
 }
 
+GmrTables GmrDs::tables() const {
+  return {mu_x_.data(), chol_inv_.data(), log_norm_.data(), a_.data(), b_.data(), log_norm_.size(), d_};
+}
+
 void GmrDs::evaluate(std::span<const double> xi, std::span<double> xi_dot) const {
-  const GmrTables g{mu_x_.data(), chol_inv_.data(), log_norm_.data(), a_.data(), b_.data(), log_norm_.size()};
+  const GmrTables g = tables();
   switch (d_) {
-    case 1: return evaluate_kernel<1>(g, d_, xi.data(), xi_dot.data());
-    case 2: return evaluate_kernel<2>(g, d_, xi.data(), xi_dot.data());
-    case 3: return evaluate_kernel<3>(g, d_, xi.data(), xi_dot.data());
-    default: return evaluate_kernel<0>(g, d_, xi.data(), xi_dot.data());
+    case 1: return gmr_kernel<1>(g, xi.data(), xi_dot.data());
+    case 2: return gmr_kernel<2>(g, xi.data(), xi_dot.data());
+    case 3: return gmr_kernel<3>(g, xi.data(), xi_dot.data());
+    default: return gmr_kernel<0>(g, xi.data(), xi_dot.data());
   }
 }
 
 void GmrDs::mixing_weights(std::span<const double> xi, std::span<double> h) const {
-  const GmrTables g{mu_x_.data(), chol_inv_.data(), log_norm_.data(), a_.data(), b_.data(), log_norm_.size()};
-  std::array<double, kMaxComponents> log_h;  // filled by log_gates_kernel
-  const double max_log = log_gates_kernel<0>(g, d_, xi.data(), log_h.data());
+  const GmrTables g = tables();
+  std::array<double, kMaxComponents> log_h;  // filled by gmr_log_gates
+  const double max_log = gmr_log_gates<0>(g, xi.data(), log_h.data());
   double total = 0.0;
   for (std::size_t k = 0; k < g.components; ++k) {
     h[k] = std::exp(log_h[k] - max_log);

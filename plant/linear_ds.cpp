@@ -29,11 +29,12 @@ LinearDs::LinearDs(Eigen::MatrixXd a, Eigen::VectorXd attractor) : a_(std::move(
 
 void LinearDs::evaluate(std::span<const double> xi, std::span<double> xi_dot) const {
   // Plain loops: for the d = 2..7 of reaching motions they beat Eigen's dynamic-size GEMV dispatch.
-  const auto d = static_cast<Eigen::Index>(xi.size());
-  for (Eigen::Index i = 0; i < d; ++i) {
-    double acc = 0.0;
-    for (Eigen::Index j = 0; j < d; ++j) acc += a_(i, j) * (xi[j] - attractor_[j]);
-    xi_dot[i] = acc;
+  const LinearDsTables t = tables();
+  switch (t.d) {
+    case 1: return linear_ds_kernel<1>(t, xi.data(), xi_dot.data());
+    case 2: return linear_ds_kernel<2>(t, xi.data(), xi_dot.data());
+    case 3: return linear_ds_kernel<3>(t, xi.data(), xi_dot.data());
+    default: return linear_ds_kernel<0>(t, xi.data(), xi_dot.data());
   }
 }
 

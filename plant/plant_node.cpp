@@ -285,6 +285,18 @@ struct PlantNode::Impl {
     const auto t0 = Clock::now();
     auto last_tick = t0;
     std::vector<Clock::time_point> published(static_cast<std::size_t>(s.steps) + 1);
+    // A valid command becomes u; an invalid one is rejected with its reason and the last valid u is held.
+    auto take_command = [&](const msg::Command& c, std::int64_t step) {
+      const std::string bad = net::check_sample(c.u(), dim, "command u");
+      if (bad.empty()) {
+        u = c.u();
+      } else {
+        run.rejected_samples.fetch_add(1);
+        spdlog::warn("run {}: command {} rejected: {}", run.id, step, bad);
+      }
+      exec.add(c.exec_time_us());
+      controller_faults += c.held_non_finite() ? 1 : 0;
+    };
 
     std::int64_t k = 0;
     for (;; ++k) {
@@ -301,18 +313,10 @@ struct PlantNode::Impl {
           if (it == run.commands.end()) {
             ++missing;  // zero-order hold of the last command
           } else {
-            const std::string bad = net::check_sample(it->second.sample.u(), dim, "command u");
-            if (!bad.empty()) {
-              run.rejected_samples.fetch_add(1);
-              spdlog::warn("run {}: command {} rejected: {}", run.id, k - 1, bad);
-            } else {
-              u = it->second.sample.u();
-            }
+            take_command(it->second.sample, k - 1);
             if (it->second.arrival - published[static_cast<std::size_t>(k - 1)] > deadline) {
               run.late_commands.fetch_add(1);
             }
-            exec.add(it->second.sample.exec_time_us());
-            controller_faults += it->second.sample.held_non_finite() ? 1 : 0;
           }
           run.commands.erase(run.commands.begin(), run.commands.upper_bound(static_cast<std::uint64_t>(k - 1)));
           lock.unlock();
@@ -353,15 +357,7 @@ struct PlantNode::Impl {
       const ReceivedCommand cmd = run.commands[static_cast<std::uint64_t>(k)];
       run.commands.erase(run.commands.begin(), run.commands.upper_bound(static_cast<std::uint64_t>(k)));
       lock.unlock();
-      const std::string bad = net::check_sample(cmd.sample.u(), dim, "command u");
-      if (!bad.empty()) {
-        run.rejected_samples.fetch_add(1);  // hold the last valid command
-        spdlog::warn("run {}: command {} rejected: {}", run.id, k, bad);
-      } else {
-        u = cmd.sample.u();
-      }
-      exec.add(cmd.sample.exec_time_us());
-      controller_faults += cmd.sample.held_non_finite() ? 1 : 0;
+      take_command(cmd.sample, k);
       std::fill(d.begin(), d.end(), 0.0);
       add_disturbance(run, k, d);
       if (!plant.step(u, d) || !within_bound(plant.state(), s.plant.divergence_bound)) {

@@ -4,6 +4,7 @@
 /// I/O. `pma simulate`, the optimizer's in-process backend and the lockstep DDS loop all follow this order.
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 
@@ -19,6 +20,9 @@ struct EpisodeOptions {
   double divergence_bound = 1e6;
   /// Keep the per-step trajectory (the optimizer turns it off: metrics only).
   bool record = true;
+  /// Lets run_episode use its concrete-type loop when the parts allow it (see run_episode). Both loops give the same
+  /// bits; false forces the generic one (for the tests that check exactly that).
+  bool allow_fast_path = true;
 };
 
 /// Per-step samples, column k for step k = 0..N: xi_k, xi*_k, u_k, d_k. u_N and d_N are never applied and are 0.
@@ -40,8 +44,22 @@ struct EpisodeResult {
 ///     xi_{k+1} = plant(xi_k, u_k, d_k).
 /// On divergence the run stops; the trajectory and metrics hold the finite samples before it.
 /// Throws std::invalid_argument on a dimension mismatch between the parts.
+///
+/// The loop exists once, over a step policy chosen once per episode. The generic policy calls the parts through
+/// their interfaces. The fast policy, taken when fast_path_applies, copies the plant state, the PMA axis states, the
+/// hold state and the metric sums into locals, steps them with the same inline laws the parts use (pma_axis_step,
+/// hold_non_finite, linear_ds_kernel / gmr_kernel, euler_mu_step, metrics_add) with no virtual call, and writes
+/// them back at the end: the results, and the state the objects are left in, are bit-identical.
 EpisodeResult run_episode(DsPlant& plant, Controller& controller, const Eigen::MatrixXd& reference,
                           const DisturbanceSchedule& disturbances, const Eigen::VectorXd& target,
                           const EpisodeOptions& options = {});
+
+/// Largest dimension the fast path is compiled for.
+inline constexpr std::size_t kMaxFastPathDim = 3;
+
+/// Whether run_episode takes its fast path for these parts: options.allow_fast_path, a PmaController with
+/// measurement_delay 0, and a plant model that is a LinearDs or a GmrDs of dimension 1..kMaxFastPathDim.
+[[nodiscard]] bool fast_path_applies(const DsPlant& plant, const Controller& controller,
+                                     const EpisodeOptions& options = {});
 
 }  // namespace pma
