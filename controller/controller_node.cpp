@@ -43,6 +43,14 @@ struct ControllerNode::Impl {
   net::HealthReporter health;
   std::mutex mutex;  // one lock for every run: callbacks of different readers may run concurrently
   std::map<std::string, ControllerRun> runs;
+  // Samples of a served run whose START has not been processed yet: readers run on separate threads, so a state
+  // can overtake its START. Kept (bounded) and answered once START arrives.
+  struct EarlySamples {
+    std::map<std::int64_t, std::vector<double>> states, references;
+  };
+  std::map<std::string, EarlySamples> early;
+  static constexpr std::size_t kMaxEarlyRuns = 64;
+  static constexpr std::size_t kMaxEarlySamples = 4096;
 
   explicit Impl(ControllerNodeOptions o)
       : options(std::move(o)),
@@ -73,6 +81,7 @@ struct ControllerNode::Impl {
     std::lock_guard lock(mutex);
     if (e.command() == msg::EPISODE_STOP) {
       runs.erase(id);
+      early.erase(id);
       health.report("done", id);
       return;
     }
@@ -84,8 +93,14 @@ struct ControllerNode::Impl {
       run.u.assign(run.scenario.dim(), 0.0);
       run.command.run_id(id);
       spdlog::info("run {}: {} controller, d = {}", id, run.controller->name(), run.scenario.dim());
-      runs.emplace(id, std::move(run));
+      ControllerRun& started = runs.emplace(id, std::move(run)).first->second;
       health.report("running", id);
+      if (const auto waiting = early.find(id); waiting != early.end()) {
+        EarlySamples buffered = std::move(waiting->second);
+        early.erase(waiting);
+        for (auto& [step, values] : buffered.references) accept(id, started, step, values, true);
+        for (auto& [step, values] : buffered.states) accept(id, started, step, values, false);
+      }
     } catch (const std::exception& ex) {
       spdlog::error("run {}: cannot build the controller: {}", id, ex.what());
       health.report("failed", id, ex.what());
@@ -93,10 +108,20 @@ struct ControllerNode::Impl {
   }
 
   void on_sample(const std::string& id, std::int64_t step, const std::vector<double>& values, bool is_reference) {
+    if (!serves(id)) return;
     std::lock_guard lock(mutex);
     const auto it = runs.find(id);
-    if (it == runs.end()) return;
-    ControllerRun& run = it->second;
+    if (it == runs.end()) {
+      if (early.size() >= kMaxEarlyRuns && early.count(id) == 0) early.erase(early.begin());
+      auto& buffer = is_reference ? early[id].references : early[id].states;
+      if (buffer.size() < kMaxEarlySamples) buffer[step] = values;
+      return;
+    }
+    accept(id, it->second, step, values, is_reference);
+  }
+
+  void accept(const std::string& id, ControllerRun& run, std::int64_t step, const std::vector<double>& values,
+              bool is_reference) {
     if (step < run.next_step) return;  // a duplicate (late-joiner history): already answered
     const std::string bad = net::check_sample(values, run.scenario.dim(), is_reference ? "reference" : "state xi");
     if (!bad.empty()) {

@@ -68,7 +68,10 @@ std::vector<InjectionResult> inject_disturbances(const InjectorOptions& o, const
   writer.matches().wait_for(1, o.timeout);
   state_reader.matches().wait_for(1, o.timeout);
   lock.lock();
-  changed.wait_for(lock, std::chrono::milliseconds(500), [&] { return current_step >= 0; });
+  if (changed.wait_for(lock, std::min<std::chrono::milliseconds>(o.timeout, std::chrono::milliseconds(3000)),
+                       [&] { return current_step >= 0; })) {
+    changed.wait_for(lock, std::chrono::milliseconds(100), [] { return false; });  // the rest of the history burst
+  }
   lock.unlock();
 
   // Validate every entry before injecting any.

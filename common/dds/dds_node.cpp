@@ -49,6 +49,13 @@ fdds::DomainParticipantQos participant_qos(const std::string& name, Transport tr
   fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
   qos.name(name);
   if (std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE") != nullptr) return qos;  // deployment: the XML decides
+  // Discovery that recovers fast when an announcement is lost (seen on loaded 2-core machines): more initial
+  // announcements, then one per second instead of every 3 s; a vanished participant is dropped after 10 s.
+  auto& discovery = qos.wire_protocol().builtin.discovery_config;
+  discovery.initial_announcements.count = 10;
+  discovery.initial_announcements.period = eprosima::fastrtps::Duration_t(0, 50'000'000);
+  discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(1, 0);
+  discovery.leaseDuration = eprosima::fastrtps::Duration_t(10, 0);
   if (transport == Transport::network) return qos;
   qos.transport().use_builtin_transports = false;
   if (transport == Transport::shm) {
