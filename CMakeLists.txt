@@ -56,6 +56,7 @@ add_subdirectory(disturb)
 add_subdirectory(reference)
 add_subdirectory(monitor)
 add_subdirectory(sim)
+add_subdirectory(optimizer)
 add_subdirectory(app)
 
 if(PMA_BUILD_TESTS)

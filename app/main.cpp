@@ -6,6 +6,7 @@
 #include "app/disturb_command.hpp"
 #include "app/monitor_command.hpp"
 #include "app/node_commands.hpp"
+#include "app/optimize_command.hpp"
 #include "app/run_command.hpp"
 #include "app/simulate_command.hpp"
 #include "common/config_error.hpp"
@@ -17,6 +18,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("pma ") + PMA_VERSION);
   app.require_subcommand(1);
   pma::add_simulate_command(app);
+  pma::add_optimize_command(app);
   pma::add_run_command(app);
   pma::add_node_commands(app);
   pma::add_monitor_command(app);

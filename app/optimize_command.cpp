@@ -1,0 +1,349 @@
+#include "app/optimize_command.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "common/config_error.hpp"
+#include "common/scenario.hpp"
+#include "monitor/report.hpp"
+#include "optimizer/optimize.hpp"
+#include "optimizer/pma_objective.hpp"
+#include "optimizer/tuning_config.hpp"
+#include "optimizer/tuning_report.hpp"
+#include "sim/episode.hpp"
+
+namespace pma {
+namespace {
+
+using namespace pma::optimizer;
+
+struct OptimizeOptions {
+  std::string scenario;
+  std::string config;
+  std::string algorithm;
+  std::string local_algorithm;
+  std::vector<std::string> params;
+  std::int64_t max_evals = 0;
+  double max_time = 0.0;
+  std::uint64_t seed = 0;
+  std::size_t starts = 0;
+  std::string out = "out";
+  std::vector<std::string> overrides;
+  bool plots = true;
+  bool quiet = false;
+  // Which options were given, so that they override the --config file and the defaults only then.
+  CLI::Option* algorithm_opt = nullptr;
+  CLI::Option* local_algorithm_opt = nullptr;
+  CLI::Option* max_evals_opt = nullptr;
+  CLI::Option* max_time_opt = nullptr;
+  CLI::Option* seed_opt = nullptr;
+  CLI::Option* starts_opt = nullptr;
+};
+
+/// Defaults, then --config, then the options given on the command line. Every error is a ConfigError naming the
+/// option or the file:line and key.
+TuningConfig resolve_config(const OptimizeOptions& o) {
+  TuningConfig config = default_tuning_config();
+  if (!o.config.empty()) read_tuning_config(o.config, config);
+  OptimizerOptions& opt = config.options;
+  if (o.algorithm_opt->count() > 0) opt.algorithm = parse_algorithm_option("--algorithm", o.algorithm);
+  if (o.local_algorithm_opt->count() > 0) {
+    opt.nlopt.local_algorithm = parse_algorithm_option("--local-algorithm", o.local_algorithm);
+    if (!is_nlopt_local(opt.nlopt.local_algorithm)) {
+      throw ConfigError("--local-algorithm " + o.local_algorithm +
+                        ": expected a local NLopt solver (LN_SBPLX, LN_BOBYQA, LN_COBYLA, LN_NELDERMEAD)");
+    }
+  }
+  if (o.max_evals_opt->count() > 0) {
+    if (o.max_evals < 1) throw ConfigError("--max-evals " + std::to_string(o.max_evals) + ": expected an integer >= 1");
+    opt.stop.max_evaluations = o.max_evals;
+  }
+  if (o.max_time_opt->count() > 0) {
+    if (!(o.max_time >= 0.0)) throw ConfigError("--max-time: expected seconds >= 0 (0: no limit)");
+    opt.stop.max_time_s = o.max_time;
+  }
+  if (o.seed_opt->count() > 0) opt.seed = o.seed;
+  if (o.starts_opt->count() > 0) {
+    if (o.starts < 1) throw ConfigError("--starts 0: expected an integer >= 1");
+    opt.multistart.starts = o.starts;
+  }
+  if (!o.params.empty()) {
+    config.parameters.clear();
+    for (const std::string& text : o.params) {
+      const Parameter p = parse_parameter_option(text);
+      for (const Parameter& earlier : config.parameters) {
+        if (earlier.name == p.name) throw ConfigError("--param " + text + ": parameter '" + p.name + "' given twice");
+      }
+      config.parameters.push_back(p);
+    }
+  }
+  validate(config, "optimizer options");
+  return config;
+}
+
+/// Progress on stderr: one live line on a terminal (redrawn at most every 100 ms), else a plain line every tenth of
+/// the budget and at least every 5 s.
+class Progress {
+ public:
+  Progress(std::string label, std::int64_t max_evaluations, bool quiet)
+      : label_(std::move(label)),
+        max_(max_evaluations),
+        quiet_(quiet),
+        live_(::isatty(STDERR_FILENO) == 1),
+        start_(std::chrono::steady_clock::now()),
+        last_(start_) {}
+
+  void update(const EvaluationRecord& r) {
+    if (quiet_) return;
+    failures_ += r.failed ? 1 : 0;
+    best_ = r.best;
+    const auto now = std::chrono::steady_clock::now();
+    const std::int64_t done = r.id + 1;
+    if (live_) {
+      if (now - last_ < std::chrono::milliseconds(100) && done != max_) return;
+      last_ = now;
+      std::fprintf(stderr, "\r\033[K%s", line(done, now).c_str());
+      std::fflush(stderr);
+      return;
+    }
+    const std::int64_t every = std::max<std::int64_t>(1, max_ / 10);
+    if (done % every == 0 || now - last_ > std::chrono::seconds(5)) {
+      last_ = now;
+      printed_ = done;
+      std::fprintf(stderr, "%s\n", line(done, now).c_str());
+    }
+    done_ = done;
+  }
+
+  /// Ends the live line, or logs the final state if the run stopped between two log lines.
+  void finish() {
+    if (quiet_) return;
+    if (live_) {
+      std::fputs("\n", stderr);
+    } else if (done_ != printed_) {
+      std::fprintf(stderr, "%s\n", line(done_, std::chrono::steady_clock::now()).c_str());
+    }
+  }
+
+ private:
+  [[nodiscard]] std::string line(std::int64_t done, std::chrono::steady_clock::time_point now) const {
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double rate = elapsed > 0.0 ? static_cast<double>(done) / elapsed : 0.0;
+    std::string text = fmt::format("{}: {}/{} evaluations, {} failed, best ISE {:.4e}, {:.0f} eval/s", label_, done,
+                                   max_, failures_, best_, rate);
+    if (rate > 0.0 && done < max_) text += fmt::format(", ETA {:.1f} s", static_cast<double>(max_ - done) / rate);
+    return text;
+  }
+
+  std::string label_;
+  std::int64_t max_;
+  bool quiet_;
+  bool live_;
+  std::chrono::steady_clock::time_point start_, last_;
+  std::int64_t failures_ = 0;
+  std::int64_t done_ = 0;
+  std::int64_t printed_ = 0;
+  double best_ = 0.0;
+};
+
+nlohmann::json gains_to_json(const std::vector<PmaGains>& gains) {
+  nlohmann::json axes = nlohmann::json::array();
+  for (const PmaGains& g : gains) axes.push_back({{"kp", g.kp}, {"ki", g.ki}, {"k_alpha", g.k_alpha}, {"k_beta", g.k_beta}});
+  return axes;
+}
+
+nlohmann::json tuned_to_json(const std::vector<Parameter>& parameters, const std::vector<double>& x) {
+  nlohmann::json j = nlohmann::json::object();
+  for (std::size_t i = 0; i < parameters.size() && i < x.size(); ++i) j[parameters[i].name] = x[i];
+  return j;
+}
+
+/// The best gains re-run as a normal `pma simulate` output: trajectory.csv, summary.json, time.png, phase.png.
+void write_best_run(const Scenario& s, const std::filesystem::path& dir, bool plots) {
+  const auto start = std::chrono::steady_clock::now();
+  DsPlant plant = make_plant(s);
+  const std::unique_ptr<Controller> controller = make_controller(s);
+  EpisodeOptions options;
+  options.divergence_bound = s.plant.divergence_bound;
+  const EpisodeResult r = run_episode(plant, *controller, s.reference_samples, *s.schedule, s.target, options);
+  const double wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path csv = dir / "trajectory.csv";
+  {
+    std::ofstream out(csv);
+    write_trajectory_csv(out, r.trajectory, s.h);
+    if (!out.flush()) throw std::runtime_error(csv.string() + ": write failed");
+  }
+  nlohmann::json summary = {
+      {"scenario", s.name},
+      {"status", r.diverged ? "diverged" : "ok"},
+      {"controller", s.controller.type},
+      {"steps", s.steps},
+      {"h", s.h},
+      {"metrics", metrics_to_json(r.metrics)},
+      {"controller_faults", r.controller_faults},
+      {"wall_time_ms", wall_ms},
+      {"config", scenario_to_json(s)},
+  };
+  if (r.diverged_at) summary["diverged_at"] = *r.diverged_at;
+  {
+    std::ofstream out(dir / "summary.json");
+    out << summary.dump(2) << '\n';
+    if (!out.flush()) throw std::runtime_error("summary.json: write failed");
+  }
+  if (plots) {
+    PlotRequest request{csv, dir, s.name + " (optimised gains)", s.dim(), s.xi0, s.target, {}};
+    for (const auto& e : s.schedule->events()) {
+      request.shaded_windows.emplace_back(static_cast<double>(e.window.first) * s.h,
+                                          static_cast<double>(e.window.last) * s.h);
+    }
+    render_plots(request);
+  }
+}
+
+void run_optimize(const OptimizeOptions& o) {
+  // Everything is loaded and validated before anything is written.
+  Scenario scenario = load_scenario(o.scenario, o.overrides);
+  const TuningConfig config = resolve_config(o);
+  const std::vector<PmaGain> gains = tuned_gains(config.parameters, "--param");
+  std::unique_ptr<PmaTuningObjective> objective;
+  try {
+    objective = std::make_unique<PmaTuningObjective>(scenario, gains);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(o.scenario + ": " + e.what());
+  }
+  const SearchSpace space(config.parameters);
+  const std::vector<double> start = objective->scenario_values();
+  const double start_ise = objective->ise(start);
+
+  const std::string label = "optimize " + scenario.name;
+  if (!o.quiet) {
+    std::string bounds;
+    for (const Parameter& p : config.parameters) {
+      bounds += fmt::format(" {}[{:g}, {:g}{}]", p.name, p.lower, p.upper, p.log ? ", log" : "");
+    }
+    std::cerr << fmt::format("{}: {} (seed {}), up to {} evaluations,{}\n", label, to_string(config.options.algorithm),
+                             config.options.seed, config.options.stop.max_evaluations, bounds);
+  }
+  Progress progress(label, config.options.stop.max_evaluations, o.quiet);
+  const OptimizationResult result =
+      optimize(space, objective->objective(), config.options, start,
+               [&progress](const EvaluationRecord& r) { progress.update(r); });
+  progress.finish();
+
+  const Scenario best = objective->with_gains(result.best_x);
+  const std::filesystem::path dest = std::filesystem::path(o.out) / (scenario.name + "_opt");
+  StagedOutput staged(dest);
+  const std::filesystem::path history_csv = staged.dir() / "history.csv";
+  {
+    std::ofstream out(history_csv);
+    write_history_csv(out, config.parameters, result.history, "ise");
+    if (!out.flush()) throw std::runtime_error(history_csv.string() + ": write failed");
+  }
+  std::int64_t best_id = -1;
+  for (const EvaluationRecord& r : result.history) {
+    if (r.f == result.best_f) {
+      best_id = r.id;
+      break;
+    }
+  }
+  const nlohmann::json summary = {
+      {"scenario", scenario.name},
+      {"algorithm", std::string(to_string(result.algorithm))},
+      {"seed", result.seed},
+      {"status", result.best_failed ? "failed" : "ok"},
+      {"best", tuned_to_json(config.parameters, result.best_x)},
+      {"ise", result.best_f},
+      {"best_evaluation", best_id},
+      {"gains", gains_to_json(best.controller.pma.gains)},
+      // The scenario's own gains, the start point (ISE null when they diverge).
+      {"start",
+       {{"gains", tuned_to_json(config.parameters, start)},
+        {"ise", std::isfinite(start_ise) ? nlohmann::json(start_ise) : nlohmann::json()}}},
+      {"improvement", std::isfinite(start_ise) && result.best_f > 0.0 ? nlohmann::json(start_ise / result.best_f)
+                                                                      : nlohmann::json()},
+      {"evaluations", result.evaluations},
+      {"failures", result.failures},
+      {"wall_time_s", result.wall_time_s},
+      {"stop_reason", std::string(to_string(result.stop_reason))},
+      {"config", to_json(config)},
+      {"scenario_config", scenario_to_json(best)},
+  };
+  {
+    std::ofstream out(staged.dir() / "best.json");
+    out << summary.dump(2) << '\n';
+    if (!out.flush()) throw std::runtime_error("best.json: write failed");
+  }
+  if (o.plots) {
+    ConvergencePlot plot{history_csv, staged.dir() / "convergence.png",
+                         fmt::format("{}: {} (seed {})", scenario.name, to_string(result.algorithm), result.seed),
+                         config.parameters.size(), "ise"};
+    render_convergence_plot(plot, result.failures);
+  }
+  write_best_run(best, staged.dir() / "best", o.plots);
+  // StagedOutput::commit moves entries by rename, which cannot replace a non-empty folder: the previous best/ goes
+  // only now, once every new file exists.
+  std::filesystem::remove_all(dest / "best");
+  staged.commit();
+
+  std::cout << fmt::format("{}: best ISE {:.6e} ({:.2f}x below the scenario's gains, ISE {:.6e}) after {} evaluations "
+                           "({} failed), {:.2f} s, stopped by {}\n",
+                           scenario.name, result.best_f, result.best_f > 0.0 ? start_ise / result.best_f : 0.0,
+                           start_ise, result.evaluations, result.failures, result.wall_time_s,
+                           to_string(result.stop_reason));
+  for (std::size_t i = 0; i < config.parameters.size(); ++i) {
+    std::cout << fmt::format("  {:<8} {:.6g}   (scenario {:.6g})\n", config.parameters[i].name, result.best_x[i],
+                             start[i]);
+  }
+  std::cout << "  -> " << dest.string() << '\n';
+}
+
+}  // namespace
+
+void add_optimize_command(CLI::App& app) {
+  auto o = std::make_shared<OptimizeOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "optimize",
+      "Tune a PMA scenario's gains {kp, ki, k_alpha, k_beta} (any subset) for the lowest ISE (SPEC section 6), "
+      "in-process. The scenario's own gains are a start point; a diverging episode scores the failure penalty and "
+      "is marked failed. Writes OUT/<scenario>_opt/: history.csv, best.json, convergence.png, and best/ (the best "
+      "gains re-run: trajectory.csv, summary.json, time.png, phase.png).");
+  cmd->add_option("scenario", o->scenario, "Scenario YAML file (its controller must be pma)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--config,-c", o->config,
+                  "YAML file with an `optimizer:` section (algorithm, bounds, budgets, solver options)")
+      ->check(CLI::ExistingFile);
+  o->algorithm_opt = cmd->add_option("--algorithm,-a", o->algorithm, "Solver: " + algorithm_list() +
+                                                                         " (default multistart_bfo)");
+  o->local_algorithm_opt =
+      cmd->add_option("--local-algorithm", o->local_algorithm, "G_MLSL_LDS's local solver (default LN_SBPLX)");
+  cmd->add_option("--param,-p", o->params,
+                  "A gain to tune and its bounds, NAME:MIN:MAX[:log|:linear], e.g. kp:0.01:100:log (repeatable; "
+                  "replaces the default set, all four gains log-scaled)")
+      ->allow_extra_args(false);
+  o->max_evals_opt = cmd->add_option("--max-evals,-n", o->max_evals, "Evaluation budget (default 1000)");
+  o->max_time_opt = cmd->add_option("--max-time", o->max_time, "Wall-time budget in seconds (default: none)");
+  o->seed_opt = cmd->add_option("--seed", o->seed, "Seed of every stochastic part (default 1)");
+  o->starts_opt = cmd->add_option("--starts", o->starts, "multistart_bfo: local searches raced (default 2)");
+  cmd->add_option("--out,-o", o->out, "Output folder")->capture_default_str();
+  cmd->add_option("--set", o->overrides, "Override a scenario key: --set t_final=2 (dotted keys, YAML values)")
+      ->allow_extra_args(false);
+  cmd->add_flag("!--no-plots", o->plots, "Skip the PNG plots");
+  cmd->add_flag("--quiet,-q", o->quiet, "No progress output");
+  cmd->callback([o] { run_optimize(*o); });
+}
+
+}  // namespace pma
