@@ -2,5 +2,5 @@
 add_executable(pma main.cpp simulate_command.cpp node_commands.cpp run_command.cpp disturb_command.cpp monitor_command.cpp optimize_command.cpp)
 target_include_directories(pma PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(pma PRIVATE PMA_VERSION="${PROJECT_VERSION}" PMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(pma PRIVATE pma::scenario pma::sim pma::report pma::plant_node pma::controller_node pma::injector pma::monitor_node pma::optimizer_io pma::process
+target_link_libraries(pma PRIVATE pma::scenario pma::sim pma::report pma::run_files pma::plant_node pma::controller_node pma::injector pma::monitor_node pma::optimizer_io pma::process
   CLI11::CLI11 fmt::fmt spdlog::spdlog pma_warnings)

@@ -18,6 +18,7 @@
 #include "common/config_error.hpp"
 #include "common/scenario.hpp"
 #include "monitor/report.hpp"
+#include "monitor/run_files.hpp"
 #include "optimizer/optimize.hpp"
 #include "optimizer/pma_objective.hpp"
 #include "optimizer/tuning_config.hpp"
@@ -173,44 +174,10 @@ nlohmann::json tuned_to_json(const std::vector<Parameter>& parameters, const std
 /// The best gains re-run as a normal `pma simulate` output: trajectory.csv, summary.json, time.png, phase.png.
 void write_best_run(const Scenario& s, const std::filesystem::path& dir, bool plots) {
   const auto start = std::chrono::steady_clock::now();
-  DsPlant plant = make_plant(s);
-  const std::unique_ptr<Controller> controller = make_controller(s);
-  EpisodeOptions options;
-  options.divergence_bound = s.plant.divergence_bound;
-  const EpisodeResult r = run_episode(plant, *controller, s.reference_samples, *s.schedule, s.target, options);
+  const EpisodeResult r = simulate_scenario(s);
   const double wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   std::filesystem::create_directories(dir);
-  const std::filesystem::path csv = dir / "trajectory.csv";
-  {
-    std::ofstream out(csv);
-    write_trajectory_csv(out, r.trajectory, s.h);
-    if (!out.flush()) throw std::runtime_error(csv.string() + ": write failed");
-  }
-  nlohmann::json summary = {
-      {"scenario", s.name},
-      {"status", r.diverged ? "diverged" : "ok"},
-      {"controller", s.controller.type},
-      {"steps", s.steps},
-      {"h", s.h},
-      {"metrics", metrics_to_json(r.metrics)},
-      {"controller_faults", r.controller_faults},
-      {"wall_time_ms", wall_ms},
-      {"config", scenario_to_json(s)},
-  };
-  if (r.diverged_at) summary["diverged_at"] = *r.diverged_at;
-  {
-    std::ofstream out(dir / "summary.json");
-    out << summary.dump(2) << '\n';
-    if (!out.flush()) throw std::runtime_error("summary.json: write failed");
-  }
-  if (plots) {
-    PlotRequest request{csv, dir, s.name + " (optimised gains)", s.dim(), s.xi0, s.target, {}};
-    for (const auto& e : s.schedule->events()) {
-      request.shaded_windows.emplace_back(static_cast<double>(e.window.first) * s.h,
-                                          static_cast<double>(e.window.last) * s.h);
-    }
-    render_plots(request);
-  }
+  write_run_files(s, r, dir, plots, wall_ms, s.name + " (optimised gains)");
 }
 
 void run_optimize(const OptimizeOptions& o) {

@@ -11,6 +11,7 @@
 #include "common/config_error.hpp"
 #include "common/scenario.hpp"
 #include "monitor/report.hpp"
+#include "monitor/run_files.hpp"
 #include "sim/episode.hpp"
 
 namespace pma {
@@ -44,43 +45,6 @@ std::vector<std::filesystem::path> shipped_scenarios(const std::filesystem::path
   return files;
 }
 
-void write_outputs(const Scenario& s, const EpisodeResult& r, const std::filesystem::path& dest, bool plots,
-                   double wall_ms) {
-  StagedOutput staged(dest);
-  const std::filesystem::path csv = staged.dir() / "trajectory.csv";
-  {
-    std::ofstream out(csv);
-    write_trajectory_csv(out, r.trajectory, s.h);
-    if (!out.flush()) throw std::runtime_error(csv.string() + ": write failed");
-  }
-  nlohmann::json summary = {
-      {"scenario", s.name},
-      {"status", r.diverged ? "diverged" : "ok"},
-      {"controller", s.controller.type},
-      {"steps", s.steps},
-      {"h", s.h},
-      {"metrics", metrics_to_json(r.metrics)},
-      {"controller_faults", r.controller_faults},
-      {"wall_time_ms", wall_ms},
-      {"config", scenario_to_json(s)},
-  };
-  if (r.diverged_at) summary["diverged_at"] = *r.diverged_at;
-  {
-    std::ofstream out(staged.dir() / "summary.json");
-    out << summary.dump(2) << '\n';
-    if (!out.flush()) throw std::runtime_error("summary.json: write failed");
-  }
-  if (plots) {
-    PlotRequest request{csv, staged.dir(), s.name, s.dim(), s.xi0, s.target, {}};
-    for (const auto& e : s.schedule->events()) {
-      request.shaded_windows.emplace_back(static_cast<double>(e.window.first) * s.h,
-                                          static_cast<double>(e.window.last) * s.h);
-    }
-    render_plots(request);
-  }
-  staged.commit();
-}
-
 int run_simulate(const SimulateOptions& o) {
   std::vector<std::filesystem::path> files(o.scenarios.begin(), o.scenarios.end());
   if (o.all) {
@@ -96,14 +60,12 @@ int run_simulate(const SimulateOptions& o) {
   std::vector<RunRow> rows;
   for (const Scenario& s : scenarios) {
     const auto start = std::chrono::steady_clock::now();
-    DsPlant plant = make_plant(s);
-    const std::unique_ptr<Controller> controller = make_controller(s);
-    EpisodeOptions options;
-    options.divergence_bound = s.plant.divergence_bound;
-    EpisodeResult result = run_episode(plant, *controller, s.reference_samples, *s.schedule, s.target, options);
+    EpisodeResult result = simulate_scenario(s);
     const double wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     const std::filesystem::path dest = std::filesystem::path(o.out) / s.name;
-    write_outputs(s, result, dest, o.plots, wall_ms);
+    StagedOutput staged(dest);
+    write_run_files(s, result, staged.dir(), o.plots, wall_ms, s.name);
+    staged.commit();
     if (!o.quiet) {
       std::cerr << fmt::format("[{}/{}] {}: ISE {:.4e}{} -> {}\n", rows.size() + 1, scenarios.size(), s.name,
                                result.metrics.ise, result.diverged ? " (DIVERGED)" : "", dest.string());

@@ -6,3 +6,6 @@ pma_add_library(report SOURCES report.cpp DEPS pma::metrics pma::sim nlohmann_js
 
 # The monitor participant (DDS node): records every run it observes into the same output as `pma simulate`.
 pma_add_library(monitor_node SOURCES monitor_node.cpp DEPS pma::dds pma::scenario pma::report spdlog::spdlog)
+
+# One in-process run of a scenario and its files (pma simulate, pma optimize).
+pma_add_library(run_files SOURCES run_files.cpp DEPS pma::scenario pma::sim pma::report)

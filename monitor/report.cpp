@@ -11,15 +11,13 @@
 #include <sys/wait.h>
 
 namespace pma {
-namespace {
-
-void put(std::ostream& out, double x) {
+void write_number(std::ostream& out, double x) {
   std::array<char, 32> buf{};
   const auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), x);
   out.write(buf.data(), end - buf.data());
 }
 
-std::string quoted(const std::filesystem::path& p) {
+std::string gnuplot_quoted(const std::filesystem::path& p) {
   std::string s = "'";
   for (const char c : p.string()) {
     if (c == '\'') s += "''";  // gnuplot single-quote escaping
@@ -29,7 +27,7 @@ std::string quoted(const std::filesystem::path& p) {
 }
 
 void run_gnuplot(const std::string& script, const std::filesystem::path& log) {
-  const std::string command = "gnuplot 2> " + quoted(log).substr(0) + " > /dev/null";
+  const std::string command = "gnuplot 2> " + gnuplot_quoted(log) + " > /dev/null";
   FILE* pipe = popen(command.c_str(), "w");
   if (pipe == nullptr) throw std::runtime_error("plots: cannot start gnuplot");
   std::fwrite(script.data(), 1, script.size(), pipe);
@@ -43,6 +41,8 @@ void run_gnuplot(const std::string& script, const std::filesystem::path& log) {
                                      : "plots: gnuplot failed: " + err.str());
   }
 }
+
+namespace {
 
 const std::array<const char*, 6> kColors{"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf"};
 
@@ -59,11 +59,11 @@ void write_trajectory_header(std::ostream& out, std::size_t dim) {
 void write_trajectory_row(std::ostream& out, std::int64_t k, double h, std::span<const double> xi,
                           std::span<const double> reference, std::span<const double> u, std::span<const double> d) {
   out << k << ',';
-  put(out, static_cast<double>(k) * h);
+  write_number(out, static_cast<double>(k) * h);
   for (const std::span<const double> values : {xi, reference, u, d}) {
     for (const double x : values) {
       out << ',';
-      put(out, x);
+      write_number(out, x);
     }
   }
   out << '\n';
@@ -90,8 +90,8 @@ void render_plots(const PlotRequest& r) {
   s << "set datafile separator ','\nset key outside right top\nset grid\n";
   s << "set terminal pngcairo size 1000,600 noenhanced font 'sans,10'\n";
   // Column numbers: 1 k, 2 t, then xi_i at 3+i, ref_i at 3+d+i.
-  s << "set output " << quoted(r.out_dir / "time.png") << "\n";
-  s << "set title " << quoted(r.title + ": xi and xi* against time") << "\nset xlabel 't [s]'\nset ylabel 'xi'\n";
+  s << "set output " << gnuplot_quoted(r.out_dir / "time.png") << "\n";
+  s << "set title " << gnuplot_quoted(r.title + ": xi and xi* against time") << "\nset xlabel 't [s]'\nset ylabel 'xi'\n";
   for (const auto& [t0, t1] : r.shaded_windows) {
     s << "set object rect from " << t0 << ", graph 0 to " << t1
       << ", graph 1 fc rgb '#f4cccc' fs solid 0.6 noborder behind\n";
@@ -99,19 +99,19 @@ void render_plots(const PlotRequest& r) {
   s << "plot ";
   for (int i = 0; i < d; ++i) {
     const char* color = kColors[static_cast<std::size_t>(i) % kColors.size()];
-    s << (i ? ", " : "") << quoted(r.csv) << " using 2:" << 3 + i << " skip 1 with lines lw 2 lc rgb '" << color
-      << "' title 'xi_" << i << "', " << quoted(r.csv) << " using 2:" << 3 + d + i
+    s << (i ? ", " : "") << gnuplot_quoted(r.csv) << " using 2:" << 3 + i << " skip 1 with lines lw 2 lc rgb '" << color
+      << "' title 'xi_" << i << "', " << gnuplot_quoted(r.csv) << " using 2:" << 3 + d + i
       << " skip 1 with lines lw 1.5 dt 2 lc rgb '" << color << "' title 'xi*_" << i << "'";
   }
   s << "\nunset object\n";
   if (d >= 2) {
-    s << "set output " << quoted(r.out_dir / "phase.png") << "\n";
-    s << "set title " << quoted(r.title + ": phase plane") << "\nset xlabel 'xi_0'\nset ylabel 'xi_1'\n";
+    s << "set output " << gnuplot_quoted(r.out_dir / "phase.png") << "\n";
+    s << "set title " << gnuplot_quoted(r.title + ": phase plane") << "\nset xlabel 'xi_0'\nset ylabel 'xi_1'\n";
     s << "set size ratio -1\n";
     s << "$marks << EOD\n" << r.xi0[0] << ',' << r.xi0[1] << "\n\n\n" << r.target[0] << ',' << r.target[1]
       << "\nEOD\n";
-    s << "plot " << quoted(r.csv) << " using 3:4 skip 1 with lines lw 2 lc rgb '#1f77b4' title 'xi', "
-      << quoted(r.csv) << " using " << 3 + d << ':' << 4 + d
+    s << "plot " << gnuplot_quoted(r.csv) << " using 3:4 skip 1 with lines lw 2 lc rgb '#1f77b4' title 'xi', "
+      << gnuplot_quoted(r.csv) << " using " << 3 + d << ':' << 4 + d
       << " skip 1 with lines lw 1.5 dt 2 lc rgb '#d62728' title 'xi*', "
       << "$marks index 0 using 1:2 with points pt 7 ps 1.5 lc rgb 'black' title 'xi_0', "
       << "$marks index 1 using 1:2 with points pt 3 ps 2 lw 2 lc rgb '#2ca02c' title 'xi_f'\n";

@@ -37,6 +37,14 @@ struct PlotRequest {
   std::vector<std::pair<double, double>> shaded_windows;  ///< disturbance windows [t_first, t_last], shaded
 };
 
+/// Writes x in shortest round-trip form (std::to_chars).
+void write_number(std::ostream& out, double x);
+/// A path or text as a gnuplot single-quoted string.
+std::string gnuplot_quoted(const std::filesystem::path& p);
+/// Feeds `script` to gnuplot on stdin, its stderr into `log`. Throws std::runtime_error when gnuplot is missing or
+/// fails, quoting its message.
+void run_gnuplot(const std::string& script, const std::filesystem::path& log);
+
 /// Renders time.png and (for d >= 2, axes 0 and 1) phase.png with gnuplot. Throws std::runtime_error when
 /// gnuplot is missing or fails, with its message.
 void render_plots(const PlotRequest& request);

@@ -18,4 +18,4 @@ pma_add_library(optimizer
 # I/O around the core for `pma optimize`: the YAML section and command-line parsing, the history CSV, the plot.
 pma_add_library(optimizer_io
   SOURCES tuning_config.cpp tuning_report.cpp
-  DEPS pma::optimizer pma::config nlohmann_json::nlohmann_json)
+  DEPS pma::optimizer pma::config pma::report nlohmann_json::nlohmann_json)

@@ -1,5 +1,7 @@
 #include "optimizer/tuning_report.hpp"
 
+#include "monitor/report.hpp"
+
 #include <sys/wait.h>
 
 #include <array>
@@ -10,42 +12,6 @@
 #include <stdexcept>
 
 namespace pma::optimizer {
-namespace {
-
-void put(std::ostream& out, double x) {
-  std::array<char, 32> buf{};
-  const auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), x);
-  out.write(buf.data(), end - buf.data());
-}
-
-std::string quoted(const std::filesystem::path& p) {
-  std::string s = "'";
-  for (const char c : p.string()) {
-    if (c == '\'') s += "''";  // gnuplot single-quote escaping
-    else s += c;
-  }
-  return s + "'";
-}
-
-// The same runner as monitor/report.cpp's (private there): the script on gnuplot's stdin, its stderr in a log
-// file that the error message quotes.
-void run_gnuplot(const std::string& script, const std::filesystem::path& log) {
-  const std::string command = "gnuplot 2> " + quoted(log) + " > /dev/null";
-  FILE* pipe = popen(command.c_str(), "w");
-  if (pipe == nullptr) throw std::runtime_error("plots: cannot start gnuplot");
-  std::fwrite(script.data(), 1, script.size(), pipe);
-  const int status = pclose(pipe);
-  if (status != 0) {
-    std::ifstream in(log);
-    std::stringstream err;
-    err << in.rdbuf();
-    const bool missing = WIFEXITED(status) && WEXITSTATUS(status) == 127;
-    throw std::runtime_error(missing ? std::string("plots: gnuplot is not installed (run scripts/install-deps.sh)")
-                                     : "plots: gnuplot failed: " + err.str());
-  }
-}
-
-}  // namespace
 
 void write_history_csv(std::ostream& out, const std::vector<Parameter>& parameters,
                        const std::vector<EvaluationRecord>& history, std::string_view value_name) {
@@ -56,12 +22,12 @@ void write_history_csv(std::ostream& out, const std::vector<Parameter>& paramete
     out << r.id;
     for (const double x : r.x) {
       out << ',';
-      put(out, x);
+      write_number(out, x);
     }
     out << ',';
-    put(out, r.f);
+    write_number(out, r.f);
     out << ',' << (r.failed ? 1 : 0) << ',';
-    put(out, r.best);
+    write_number(out, r.best);
     out << '\n';
   }
 }
@@ -74,12 +40,12 @@ std::string convergence_plot_script(const ConvergencePlot& p, std::int64_t failu
   std::ostringstream s;
   s << "set datafile separator ','\nset key top right\nset grid\nset logscale y\nset format y '%.0e'\n";
   s << "set terminal pngcairo size 1000,600 noenhanced font 'sans,10'\n";
-  s << "set output " << quoted(p.png) << "\n";
-  s << "set title " << quoted(p.title) << "\n";
-  s << "set xlabel 'evaluation'\nset ylabel " << quoted(p.value_name) << "\n";
-  s << "plot " << quoted(p.csv) << " using 1:(column(" << failed << ") == 0 ? column(" << value
+  s << "set output " << gnuplot_quoted(p.png) << "\n";
+  s << "set title " << gnuplot_quoted(p.title) << "\n";
+  s << "set xlabel 'evaluation'\nset ylabel " << gnuplot_quoted(p.value_name) << "\n";
+  s << "plot " << gnuplot_quoted(p.csv) << " using 1:(column(" << failed << ") == 0 ? column(" << value
     << ") : 1/0) skip 1 with points pt 7 ps 0.4 lc rgb '#9ecae1' title "
-    << quoted("evaluations (" + std::to_string(failures) + " failed, not shown)") << ", " << quoted(p.csv)
+    << gnuplot_quoted("evaluations (" + std::to_string(failures) + " failed, not shown)") << ", " << gnuplot_quoted(p.csv)
     << " using 1:" << best << " skip 1 with steps lw 2 lc rgb '#d62728' title 'best so far'\n";
   return s.str();
 }

@@ -9,4 +9,5 @@ pma_add_test(tuning_config_test SOURCES tuning_config_test.cpp DEPS pma::optimiz
 # app/optimize_command.cpp compiled into the test (the `pma` program registers it in app/main.cpp).
 pma_add_test(optimize_command_test
   SOURCES optimize_command_test.cpp ${PROJECT_SOURCE_DIR}/app/optimize_command.cpp
-  DEPS pma::optimizer_io pma::scenario pma::sim pma::report CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+  DEPS pma::optimizer_io pma::scenario pma::sim pma::report pma::run_files CLI11::CLI11 fmt::fmt
+       nlohmann_json::nlohmann_json)
