@@ -3,3 +3,8 @@
 add_executable(episode_bench episode_bench.cpp)
 target_link_libraries(episode_bench PRIVATE pma::sim pma::controller pma::plant pma::reference pma::disturb
   benchmark::benchmark pma_warnings)
+
+# dds_pingpong: bare Fast DDS round trips (raw API, not pma::net::DdsNode) with the project's sample type, QoS and
+# SHM-only transport: the baseline the lockstep loop is compared with (run it with scripts/bench_dds.sh).
+add_executable(dds_pingpong dds_pingpong.cpp)
+target_link_libraries(dds_pingpong PRIVATE pma::idl fastrtps fastcdr CLI11::CLI11 pma_warnings)
