@@ -140,6 +140,7 @@ nlohmann::json plant_summary_to_json(const msg::EpisodeSummary& p) {
           {"max_error", p.max_error()},
           {"loop",
            {{"period_mean_us", l.period_mean_us()},
+            {"period_p50_us", l.period_p50_us()},
             {"period_p99_us", l.period_p99_us()},
             {"period_max_us", l.period_max_us()},
             {"jitter_mean_us", l.jitter_mean_us()},

@@ -216,6 +216,8 @@ TEST(Runtime, RealTimeModeReportsLoopStatistics) {
   const auto& loop = summary["plant_summary"]["loop"];
   EXPECT_NEAR(loop["period_mean_us"].get<double>(), 10000.0, 1500.0);
   EXPECT_GE(loop["period_max_us"].get<double>(), loop["period_p99_us"].get<double>());
+  EXPECT_GE(loop["period_p99_us"].get<double>(), loop["period_p50_us"].get<double>());
+  EXPECT_NEAR(loop["period_p50_us"].get<double>(), 10000.0, 1500.0);
   EXPECT_GE(loop["period_p99_us"].get<double>(), 0.0);
   EXPECT_LT(loop["jitter_mean_us"].get<double>(), 5000.0);
   EXPECT_GT(loop["exec_mean_us"].get<double>(), 0.0);
