@@ -31,6 +31,7 @@ struct ControllerRun {
   std::vector<PendingGains> pending;  // accepted, waiting for their step
   std::vector<double> u;
   msg::Command command;
+  bool local_reference = false;  // lockstep: xi*_k from the scenario, not from pma/reference
 };
 
 }  // namespace
@@ -91,6 +92,7 @@ struct ControllerNode::Impl {
       run.scenario = load_scenario_text(e.scenario_json().to_string(), id);
       run.controller = make_controller(run.scenario);
       run.u.assign(run.scenario.dim(), 0.0);
+      run.local_reference = e.mode() == msg::LOOP_LOCKSTEP;
       run.command.run_id(id);
       spdlog::info("run {}: {} controller, d = {}", id, run.controller->name(), run.scenario.dim());
       ControllerRun& started = runs.emplace(id, std::move(run)).first->second;
@@ -129,6 +131,10 @@ struct ControllerNode::Impl {
       return;
     }
     (is_reference ? run.references : run.states)[step] = values;
+    if (!is_reference && run.local_reference && step <= run.scenario.steps) {
+      const auto col = run.scenario.reference_samples.col(step);
+      run.references.try_emplace(step, std::vector<double>(col.data(), col.data() + col.size()));
+    }
     answer_ready(id, run);
   }
 

@@ -4,7 +4,7 @@
 ///
 /// Reads   pma/episode       EpisodeControl   latest  START builds the controller from the resolved scenario
 ///         pma/plant_state   PlantState       stream  xi_k (validated: dimension, finite)
-///         pma/reference     ReferenceSample  stream  xi*_k
+///         pma/reference     ReferenceSample  stream  xi*_k in real time; in lockstep xi*_k is the scenario's
 ///         pma/gains         GainsUpdate      queue   new PMA gains, validated, applied from a stated step
 /// Writes  pma/command       Command          stream  u_k, once both xi_k and xi*_k arrived, in step order
 ///         pma/gains_ack     GainsAck         latest  accepted (with the step it applies from) or refused

@@ -52,6 +52,8 @@ enum class Phase {
 };
 
 struct MonitorRun {
+  /// Lockstep: xi*_k is not published per step; it is the resolved scenario's, like the plant's and controller's.
+  bool local_reference = false;
   std::string id;
   Phase phase = Phase::pending;
   Clock::time_point first_seen;
@@ -333,6 +335,7 @@ struct MonitorNode::Impl {
       skip_locked(run, error);
       return;
     }
+    run.local_reference = e.mode() == msg::LOOP_LOCKSTEP;
     start_recording_locked(run, std::move(scenario));
   }
 
@@ -490,6 +493,14 @@ struct MonitorNode::Impl {
     advance_locked(run);
   }
 
+  /// In lockstep the reference of step k comes from the scenario (the plant publishes none).
+  static void local_reference_locked(MonitorRun& run, std::int64_t k) {
+    const Scenario& s = *run.scenario;
+    if (!run.local_reference || k < 0 || k > s.steps || run.references.count(k) != 0) return;
+    const auto col = s.reference_samples.col(k);
+    run.references.emplace(k, std::vector<double>(col.data(), col.data() + col.size()));
+  }
+
   /// Writes every complete row in step order, then closes the run if its summary says it is over.
   void advance_locked(MonitorRun& run) {
     if (run.phase != Phase::recording) return;
@@ -497,6 +508,7 @@ struct MonitorNode::Impl {
     // Row N has no successor state: it is the last row, written only once the summary says the run is over.
     while (run.next_row < s.steps) {
       const std::int64_t k = run.next_row;
+      local_reference_locked(run, k);
       const auto state = run.states.find(k);
       const auto next = run.states.find(k + 1);
       const auto ref = run.references.find(k);
@@ -509,6 +521,7 @@ struct MonitorNode::Impl {
     }
     if (!run.summary) return;
     const std::int64_t last = std::min(as_step(run.summary->steps()), s.steps);
+    local_reference_locked(run, last);
     if (run.next_row == last && run.states.count(last) != 0 && run.references.count(last) != 0) finish_locked(run);
   }
 
@@ -516,6 +529,7 @@ struct MonitorNode::Impl {
   void finish_locked(MonitorRun& run) {
     const Scenario& s = *run.scenario;
     const std::int64_t k = run.next_row;
+    local_reference_locked(run, k);
     const auto state = run.states.find(k);
     const auto ref = run.references.find(k);
     if (state != run.states.end() && ref != run.references.end()) {

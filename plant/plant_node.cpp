@@ -233,11 +233,14 @@ struct PlantNode::Impl {
   }
 
   void publish(const Run& run, std::int64_t k, std::span<const double> xi, const std::vector<double>& u_applied,
-               const std::vector<double>& d_applied, msg::ReferenceSample& ref, msg::PlantState& state) {
+               const std::vector<double>& d_applied, msg::ReferenceSample& ref, msg::PlantState& state,
+               bool with_reference) {
     const std::size_t dim = run.scenario.dim();
-    ref.step(static_cast<std::uint64_t>(k));
-    net::to_sequence({run.scenario.reference_samples.col(k).data(), dim}, ref.xi_ref());
-    reference_writer.write(ref);
+    if (with_reference) {
+      ref.step(static_cast<std::uint64_t>(k));
+      net::to_sequence({run.scenario.reference_samples.col(k).data(), dim}, ref.xi_ref());
+      reference_writer.write(ref);
+    }
     state.step(static_cast<std::uint64_t>(k));
     state.time(static_cast<double>(k) * run.scenario.h);
     net::to_sequence(xi, state.xi());
@@ -254,7 +257,7 @@ struct PlantNode::Impl {
     spdlog::info("run {}: {} episode of {} steps (h = {})", run.id, lockstep ? "lockstep" : "real-time", s.steps, s.h);
     // Lockstep needs a controller before step 0 (TRANSIENT_LOCAL then covers any reader matching later).
     if (!state_writer.matches().wait_for(1, options.match_timeout) ||
-        !reference_writer.matches().wait_for(1, options.match_timeout) ||
+        (!lockstep && !reference_writer.matches().wait_for(1, options.match_timeout)) ||
         !command_reader->matches().wait_for(1, options.match_timeout)) {
       spdlog::error("run {}: no controller matched within {} ms", run.id, options.match_timeout.count());
       publish_failure(run.id, "no controller matched within " + std::to_string(options.match_timeout.count()) + " ms");
@@ -338,7 +341,9 @@ struct PlantNode::Impl {
         std::lock_guard lock(run.mutex);
         run.step.store(k);
       }
-      publish(run, k, plant.state(), u_applied, d_applied, ref, state);
+      // Lockstep: the controller and the monitor take xi*_k from the same resolved scenario, which saves one
+      // message per step (a quarter of the step's latency, measured against a bare ping-pong).
+      publish(run, k, plant.state(), u_applied, d_applied, ref, state, !lockstep);
       if (k == s.steps || run.stop.load()) break;
       if (!lockstep) continue;
 
