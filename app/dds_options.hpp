@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "common/dds/dds_node.hpp"
+#include "common/dds/messages.hpp"
 
 namespace pma {
 
@@ -27,7 +28,20 @@ inline void add_dds_options(CLI::App* cmd, DdsCliOptions& o, bool with_runs) {
                   "FASTRTPS_DEFAULT_PROFILES_FILE to an XML profile)")
       ->check(CLI::IsMember({"shm", "loopback", "network"}))
       ->capture_default_str();
-  if (with_runs) cmd->add_option("--run", o.runs, "Serve only these run ids (repeatable; default: every run)");
+  if (with_runs) {
+    cmd->add_option("--run", o.runs, "Serve only these run ids (repeatable; default: every run)")
+        ->allow_extra_args(false)
+        ->check(
+            [](const std::string& id) {
+              try {
+                net::validate_run_id(id);
+                return std::string();
+              } catch (const std::invalid_argument& e) {
+                return std::string(e.what());
+              }
+            },
+            "RUN_ID");
+  }
 }
 
 }  // namespace pma

@@ -1,7 +1,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <memory>
+#include <span>
 
 #include "plant/dynamical_system.hpp"
 
@@ -13,6 +15,15 @@ namespace pma {
 /// bits.
 inline double euler_mu_step(double mu, double h, double xi, double f_hat, double u, double d) {
   return mu * xi + h * (f_hat + u + d);
+}
+
+/// SPEC section 6 divergence test: true when every |xi_j| <= bound (false for NaN). The episode runner and the
+/// plant participant both end a run when it fails.
+inline bool within_bound(std::span<const double> xi, double bound) {
+  for (const double x : xi) {
+    if (!(std::abs(x) <= bound)) return false;
+  }
+  return true;
 }
 
 /// The simulated robot: xi_dot = f_hat(xi) + u + u_dist, integrated by the modified forward Euler scheme

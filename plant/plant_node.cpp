@@ -407,14 +407,7 @@ struct PlantNode::Impl {
     summary_writer.write(summary);
     spdlog::info("run {}: {} after {} steps, ISE {:.6e}{}", run.id, status, k, m.ise,
                  message.empty() ? "" : " (" + message + ")");
-    health.report(status == "ok" ? "done" : status == "failed" ? "failed" : "done", run.id, status);
-  }
-
-  static bool within_bound(std::span<const double> xi, double bound) {
-    for (const double x : xi) {
-      if (!(std::abs(x) <= bound)) return false;
-    }
-    return true;
+    health.report(status == "failed" ? "failed" : "done", run.id, status);
   }
 };
 

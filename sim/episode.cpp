@@ -16,13 +16,6 @@ namespace pma {
 namespace {
 
 /// SPEC section 6: every |xi_j| <= bound (false for NaN).
-bool within_bound(std::span<const double> xi, double bound) {
-  for (const double x : xi) {
-    if (!(std::abs(x) <= bound)) return false;  // also false for NaN
-  }
-  return true;
-}
-
 void copy_to_column(const double* from, std::size_t n, Eigen::MatrixXd& to, std::int64_t k) {
   double* col = to.col(k).data();
   for (std::size_t i = 0; i < n; ++i) col[i] = from[i];
