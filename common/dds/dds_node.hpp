@@ -59,6 +59,10 @@ inline constexpr const char* kGainsAck = "pma/gains_ack";
 inline constexpr const char* kEpisode = "pma/episode";
 inline constexpr const char* kSummary = "pma/summary";
 inline constexpr const char* kHealth = "pma/health";
+inline constexpr const char* kStudy = "pma/study";
+inline constexpr const char* kEvaluationRequest = "pma/evaluation_request";
+inline constexpr const char* kEvaluationResult = "pma/evaluation_result";
+inline constexpr const char* kWorkerStatus = "pma/worker_status";
 }  // namespace topic
 
 class DdsError : public std::runtime_error {
