@@ -45,6 +45,20 @@ Evaluator::Evaluator(SearchSpace space, Objective objective, StopCriteria stop, 
   history_.reserve(static_cast<std::size_t>(std::min<std::int64_t>(stop_.max_evaluations, 1 << 20)));
 }
 
+Evaluator::Evaluator(SearchSpace space, BatchObjective objective, StopCriteria stop, double failure_penalty,
+                     Observer observer)
+    : space_(std::move(space)),
+      batch_(std::move(objective)),
+      stop_(stop),
+      failure_penalty_(failure_penalty),
+      observer_(std::move(observer)),
+      start_(std::chrono::steady_clock::now()) {
+  if (!batch_) throw std::invalid_argument("optimizer: expected an objective function");
+  if (!std::isfinite(failure_penalty_)) throw std::invalid_argument("failure_penalty: expected a finite number");
+  validate(stop_);
+  history_.reserve(static_cast<std::size_t>(std::min<std::int64_t>(stop_.max_evaluations, 1 << 20)));
+}
+
 double Evaluator::elapsed_s() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
 }
@@ -55,12 +69,10 @@ std::optional<StopReason> Evaluator::exhausted() const {
   return std::nullopt;
 }
 
-double Evaluator::evaluate(std::span<const double> u) {
-  if (const auto reason = exhausted()) throw BudgetExhausted(*reason);
+void Evaluator::record(std::vector<double> x, double value) {
   EvaluationRecord r;
   r.id = static_cast<std::int64_t>(history_.size());
-  r.x = space_.from_unit(u);
-  const double value = objective_(r.x);
+  r.x = std::move(x);
   r.failed = !std::isfinite(value);
   r.f = r.failed ? failure_penalty_ : value;
   if (r.failed) ++failures_;
@@ -68,13 +80,45 @@ double Evaluator::evaluate(std::span<const double> u) {
   r.best = best_ == history_.size() ? r.f : history_[*best_].f;
   history_.push_back(std::move(r));
   if (observer_) observer_(history_.back());
+}
+
+double Evaluator::evaluate(std::span<const double> u) {
+  if (const auto reason = exhausted()) throw BudgetExhausted(*reason);
+  std::vector<double> x = space_.from_unit(u);
+  double value = 0.0;
+  if (objective_) {
+    value = objective_(x);
+  } else {
+    const std::vector<std::vector<double>> xs{x};
+    const std::vector<double> values = batch_(static_cast<std::int64_t>(history_.size()), xs);
+    if (values.size() != 1) throw std::runtime_error("optimizer: the batch objective returned a wrong number of values");
+    value = values[0];
+  }
+  record(std::move(x), value);
   return history_.back().f;
 }
 
 std::vector<double> Evaluator::evaluate_batch(const std::vector<std::vector<double>>& points) {
+  if (!batch_) {
+    std::vector<double> values;
+    values.reserve(points.size());
+    for (const auto& u : points) values.push_back(evaluate(u));
+    return values;
+  }
+  if (const auto reason = exhausted()) throw BudgetExhausted(*reason);
+  const std::size_t n = std::min(points.size(), static_cast<std::size_t>(remaining_evaluations()));
+  std::vector<std::vector<double>> xs;
+  xs.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) xs.push_back(space_.from_unit(points[i]));
+  const std::vector<double> raw = batch_(static_cast<std::int64_t>(history_.size()), xs);
+  if (raw.size() != n) throw std::runtime_error("optimizer: the batch objective returned a wrong number of values");
   std::vector<double> values;
-  values.reserve(points.size());
-  for (const auto& u : points) values.push_back(evaluate(u));
+  values.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    record(std::move(xs[i]), raw[i]);
+    values.push_back(history_.back().f);
+  }
+  if (n < points.size()) throw BudgetExhausted(StopReason::max_evaluations);
   return values;
 }
 

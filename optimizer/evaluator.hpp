@@ -5,8 +5,9 @@
 /// evaluation, with an id, in the history.
 ///
 /// Each evaluation is a request with an id (its index in the history) answered by a value; the in-process backend
-/// answers at once by calling the Objective. A later pool of remote workers can answer requests out of order and
-/// record them by id: solvers that poll several points at a time hand them over together (evaluate_batch).
+/// answers at once by calling the Objective. A pool of remote workers answers through a BatchObjective: solvers that
+/// have several independent points hand them over together (evaluate_batch), the pool evaluates them concurrently,
+/// and the evaluator records them in id order, so the history never depends on which answer came first.
 
 #include <chrono>
 #include <cstdint>
@@ -24,6 +25,11 @@ namespace pma::optimizer {
 /// f(x), x in the problem's units (inside the search space's box). A non-finite value (NaN, +-inf) means the
 /// evaluation failed (e.g. a diverging episode): it is recorded as failed with the penalty instead.
 using Objective = std::function<double(std::span<const double>)>;
+
+/// The values of several points at once, for the evaluations with ids first_id, first_id + 1, ... (same rules as
+/// Objective per value; the result has one value per point, in order).
+using BatchObjective =
+    std::function<std::vector<double>(std::int64_t first_id, const std::vector<std::vector<double>>& xs)>;
 
 /// When a run stops. Budgets (evaluations, time) hold for the whole run; the tolerances decide when one local search
 /// has converged. 0 disables a tolerance or the time limit.
@@ -73,12 +79,17 @@ class Evaluator {
   /// it should exceed every value of a successful one. Throws std::invalid_argument for an empty objective, a
   /// non-finite penalty or invalid stop criteria.
   Evaluator(SearchSpace space, Objective objective, StopCriteria stop, double failure_penalty, Observer observer = {});
+  /// The same with a batch objective: evaluate() asks it for one point, evaluate_batch() for all of them at once.
+  /// Throws std::invalid_argument as above, and std::runtime_error later if it returns the wrong number of values.
+  Evaluator(SearchSpace space, BatchObjective objective, StopCriteria stop, double failure_penalty,
+            Observer observer = {});
 
   /// Evaluates the point u of the unit cube (projected into [0, 1]^n first) and returns the value solvers use
   /// (f, or the penalty). Throws BudgetExhausted, evaluating nothing, once max_evaluations or max_time is reached.
   double evaluate(std::span<const double> u);
-  /// Evaluates several independent points, in order; the values are those of evaluate(). When the budget runs out
-  /// part way, the points evaluated so far stay recorded and BudgetExhausted is thrown.
+  /// Evaluates several independent points (with a batch objective: all at once) and records them in order; the
+  /// values are those of evaluate(). When fewer evaluations are left than points, only that many (the first ones)
+  /// are evaluated and recorded, then BudgetExhausted is thrown.
   std::vector<double> evaluate_batch(const std::vector<std::vector<double>>& points);
 
   /// The reason the budget is spent, if it is (checks the clock).
@@ -101,7 +112,10 @@ class Evaluator {
 
  private:
   SearchSpace space_;
+  void record(std::vector<double> x, double value);
+
   Objective objective_;
+  BatchObjective batch_;
   StopCriteria stop_;
   double failure_penalty_;
   Observer observer_;

@@ -44,10 +44,11 @@ void multistart_bfo(Evaluator& evaluator, const std::optional<std::vector<double
   const double floor = evaluator.stop().x_rel_tol;
   const std::size_t samples = exploration_samples(o, n, evaluator.stop().max_evaluations);
 
-  // 1. Exploration.
+  // 1. Exploration: the start and the Latin hypercube, one batch (a worker pool evaluates it concurrently).
   std::vector<Candidate> candidates;
-  if (u0) candidates.push_back({*u0, evaluator.evaluate(*u0)});
-  const auto points = latin_hypercube(samples, n, random);
+  std::vector<std::vector<double>> points;
+  if (u0) points.push_back(*u0);
+  for (auto& p : latin_hypercube(samples, n, random)) points.push_back(std::move(p));
   const auto values = evaluator.evaluate_batch(points);
   for (std::size_t i = 0; i < points.size(); ++i) candidates.push_back({points[i], values[i]});
   // Stable: equal values keep the order of evaluation, so the run is reproducible.

@@ -16,14 +16,19 @@ void validate(const OptimizerOptions& o) {
   validate(o.nlopt);
 }
 
-OptimizationResult optimize(const SearchSpace& space, const Objective& objective, const OptimizerOptions& options,
-                            const std::optional<std::vector<double>>& x0, const Evaluator::Observer& observer) {
+namespace {
+
+void check(const SearchSpace& space, const OptimizerOptions& options, const std::optional<std::vector<double>>& x0) {
   validate(options);
   if (x0 && x0->size() != space.dim()) {
     throw std::invalid_argument("start point: expected " + std::to_string(space.dim()) + " values, got " +
                                 std::to_string(x0->size()));
   }
-  Evaluator evaluator(space, objective, options.stop, options.failure_penalty, observer);
+}
+
+OptimizationResult run(Evaluator& evaluator, const OptimizerOptions& options,
+                       const std::optional<std::vector<double>>& x0) {
+  const SearchSpace& space = evaluator.space();
   SeededRandom random(options.seed);
   const std::optional<std::vector<double>> u0 = x0 ? std::optional(space.to_unit(*x0)) : std::nullopt;
   const std::vector<double> start = u0.value_or(space.centre());
@@ -61,6 +66,23 @@ OptimizationResult optimize(const SearchSpace& space, const Objective& objective
   }
   result.history = evaluator.release_history();
   return result;
+}
+
+}  // namespace
+
+OptimizationResult optimize(const SearchSpace& space, const Objective& objective, const OptimizerOptions& options,
+                            const std::optional<std::vector<double>>& x0, const Evaluator::Observer& observer) {
+  check(space, options, x0);
+  Evaluator evaluator(space, objective, options.stop, options.failure_penalty, observer);
+  return run(evaluator, options, x0);
+}
+
+OptimizationResult optimize(const SearchSpace& space, const BatchObjective& objective,
+                            const OptimizerOptions& options, const std::optional<std::vector<double>>& x0,
+                            const Evaluator::Observer& observer) {
+  check(space, options, x0);
+  Evaluator evaluator(space, objective, options.stop, options.failure_penalty, observer);
+  return run(evaluator, options, x0);
 }
 
 }  // namespace pma::optimizer

@@ -54,5 +54,10 @@ struct OptimizationResult {
 OptimizationResult optimize(const SearchSpace& space, const Objective& objective, const OptimizerOptions& options,
                             const std::optional<std::vector<double>>& x0 = std::nullopt,
                             const Evaluator::Observer& observer = {});
+/// The same through a batch objective (e.g. a pool of workers): independent points are evaluated concurrently,
+/// and the result is the same as with the equivalent Objective, whatever order the answers come in.
+OptimizationResult optimize(const SearchSpace& space, const BatchObjective& objective,
+                            const OptimizerOptions& options, const std::optional<std::vector<double>>& x0 = std::nullopt,
+                            const Evaluator::Observer& observer = {});
 
 }  // namespace pma::optimizer

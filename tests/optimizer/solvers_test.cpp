@@ -121,6 +121,31 @@ TEST_P(EveryAlgorithm, SameSeedSameHistory) {
   EXPECT_EQ(a.best_x, b.best_x);
 }
 
+TEST_P(EveryAlgorithm, BatchObjectiveGivesTheSameHistoryAndNumbersEveryRequest) {
+  // A pool answers out of order; the evaluator records in id order, so the run is the one of the plain objective.
+  const Case c = GetParam();
+  const SearchSpace space = rosenbrock_space();
+  const OptimizationResult plain = optimize(space, rosenbrock, options_for(c.algorithm, 250, 7));
+  std::int64_t next_id = 0;
+  std::size_t largest_batch = 0;
+  const BatchObjective batch = [&](std::int64_t first_id, const std::vector<std::vector<double>>& xs) {
+    EXPECT_EQ(first_id, next_id);  // ids are consecutive, never reused
+    next_id += static_cast<std::int64_t>(xs.size());
+    largest_batch = std::max(largest_batch, xs.size());
+    std::vector<double> values(xs.size());
+    for (std::size_t i = xs.size(); i-- > 0;) values[i] = rosenbrock(xs[i]);  // answered last first
+    return values;
+  };
+  const OptimizationResult batched = optimize(space, batch, options_for(c.algorithm, 250, 7));
+  ASSERT_EQ(plain.history.size(), batched.history.size());
+  for (std::size_t i = 0; i < plain.history.size(); ++i) ASSERT_EQ(plain.history[i], batched.history[i]) << i;
+  EXPECT_EQ(next_id, static_cast<std::int64_t>(batched.history.size()));
+  // The multistart's exploration (start + Latin hypercube of 6n points) goes out as one batch.
+  if (c.algorithm == Algorithm::multistart_bfo) {
+    EXPECT_EQ(largest_batch, 24u);
+  }
+}
+
 TEST_P(EveryAlgorithm, RecordsFailuresWithThePenalty) {
   const Case c = GetParam();
   const SearchSpace space = sphere_space();
