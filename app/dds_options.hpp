@@ -15,11 +15,24 @@ struct DdsCliOptions {
   int domain = 0;
   std::string transport = "shm";
   std::vector<std::string> runs;
+  std::vector<std::string> run_prefixes;
 
   [[nodiscard]] net::Transport parsed_transport() const { return net::parse_transport(transport); }
 };
 
-inline void add_dds_options(CLI::App* cmd, DdsCliOptions& o, bool with_runs) {
+/// A CLI11 check that accepts a valid run id (or prefix of one: the same characters, 1 to 64 of them).
+inline std::string check_run_id(const std::string& id) {
+  try {
+    net::validate_run_id(id);
+    return std::string();
+  } catch (const std::invalid_argument& e) {
+    return std::string(e.what());
+  }
+}
+
+/// with_runs: --run (the runs to serve); with_run_prefixes: also --run-prefix, for the participants that serve the
+/// runs of a tuning worker (`--run-prefix <worker>-`).
+inline void add_dds_options(CLI::App* cmd, DdsCliOptions& o, bool with_runs, bool with_run_prefixes = false) {
   cmd->add_option("--domain,-d", o.domain, "DDS domain id (every test uses its own)")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
@@ -31,16 +44,14 @@ inline void add_dds_options(CLI::App* cmd, DdsCliOptions& o, bool with_runs) {
   if (with_runs) {
     cmd->add_option("--run", o.runs, "Serve only these run ids (repeatable; default: every run)")
         ->allow_extra_args(false)
-        ->check(
-            [](const std::string& id) {
-              try {
-                net::validate_run_id(id);
-                return std::string();
-              } catch (const std::invalid_argument& e) {
-                return std::string(e.what());
-              }
-            },
-            "RUN_ID");
+        ->check(check_run_id, "RUN_ID");
+  }
+  if (with_run_prefixes) {
+    cmd->add_option("--run-prefix", o.run_prefixes,
+                    "Also serve every run whose id starts with this prefix (repeatable; with neither --run nor "
+                    "--run-prefix: every run)")
+        ->allow_extra_args(false)
+        ->check(check_run_id, "PREFIX");
   }
 }
 

@@ -3,15 +3,19 @@
 
 #include <iostream>
 
+#include "app/campaign_command.hpp"
 #include "app/disturb_command.hpp"
 #include "app/monitor_command.hpp"
 #include "app/node_commands.hpp"
 #include "app/optimize_command.hpp"
 #include "app/run_command.hpp"
 #include "app/simulate_command.hpp"
+#include "app/worker_command.hpp"
+#include "common/child_process.hpp"
 #include "common/config_error.hpp"
 
 int main(int argc, char** argv) {
+  pma::exit_with_parent();
   CLI::App app{
       "pma: para-model agent (PMA) control of dynamical-system robot reaching motions.\n"
       "Run `pma simulate --all` for the paper's experiments in-process."};
@@ -19,6 +23,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   pma::add_simulate_command(app);
   pma::add_optimize_command(app);
+  pma::add_worker_command(app);
+  pma::add_campaign_command(app);
   pma::add_run_command(app);
   pma::add_node_commands(app);
   pma::add_monitor_command(app);

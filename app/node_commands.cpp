@@ -13,7 +13,7 @@ void add_node_commands(CLI::App& app) {
   auto command_timeout_ms = std::make_shared<int>(5000);
   CLI::App* p = app.add_subcommand("plant", "Run the plant participant: simulates the DS robot for every run "
                                             "started on the domain (lockstep or real time), until SIGTERM.");
-  add_dds_options(p, *plant, true);
+  add_dds_options(p, *plant, true, true);
   p->add_option("--command-timeout-ms", *command_timeout_ms, "Lockstep: longest wait for one command")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -22,6 +22,7 @@ void add_node_commands(CLI::App& app) {
     o.domain = plant->domain;
     o.transport = plant->parsed_transport();
     o.runs = {plant->runs.begin(), plant->runs.end()};
+    o.run_prefixes = plant->run_prefixes;
     o.command_timeout = std::chrono::milliseconds(*command_timeout_ms);
     PlantNode(o).serve();
   });
@@ -29,12 +30,13 @@ void add_node_commands(CLI::App& app) {
   auto controller = std::make_shared<DdsCliOptions>();
   CLI::App* c = app.add_subcommand("controller", "Run the controller participant (the scenario's PMA or "
                                                  "baseline law) for every run started on the domain, until SIGTERM.");
-  add_dds_options(c, *controller, true);
+  add_dds_options(c, *controller, true, true);
   c->callback([controller] {
     ControllerNodeOptions o;
     o.domain = controller->domain;
     o.transport = controller->parsed_transport();
     o.runs = {controller->runs.begin(), controller->runs.end()};
+    o.run_prefixes = controller->run_prefixes;
     ControllerNode(o).serve();
   });
 }

@@ -15,10 +15,12 @@
 #include <string>
 #include <vector>
 
+#include "app/optimize_campaign.hpp"
 #include "common/config_error.hpp"
 #include "common/scenario.hpp"
 #include "monitor/report.hpp"
 #include "monitor/run_files.hpp"
+#include "optimizer/campaign_config.hpp"
 #include "optimizer/optimize.hpp"
 #include "optimizer/pma_objective.hpp"
 #include "optimizer/tuning_config.hpp"
@@ -51,6 +53,8 @@ struct OptimizeOptions {
   CLI::Option* max_time_opt = nullptr;
   CLI::Option* seed_opt = nullptr;
   CLI::Option* starts_opt = nullptr;
+  CampaignCliOptions campaign;
+  CLI::Option* workers_opt = nullptr;
 };
 
 /// Defaults, then --config, then the options given on the command line. Every error is a ConfigError naming the
@@ -283,13 +287,18 @@ void add_optimize_command(CLI::App& app) {
   auto o = std::make_shared<OptimizeOptions>();
   CLI::App* cmd = app.add_subcommand(
       "optimize",
-      "Tune a PMA scenario's gains {kp, ki, k_alpha, k_beta} (any subset) for the lowest ISE (SPEC section 6), "
-      "in-process. The scenario's own gains are a start point; a diverging episode scores the failure penalty and "
-      "is marked failed. Writes OUT/<scenario>_opt/: history.csv, best.json, convergence.png, and best/ (the best "
-      "gains re-run: trajectory.csv, summary.json, time.png, phase.png).");
-  cmd->add_option("scenario", o->scenario, "Scenario YAML file (its controller must be pma)")
-      ->required()
-      ->check(CLI::ExistingFile);
+      "Tune a PMA scenario's gains {kp, ki, k_alpha, k_beta} (any subset) for the lowest ISE (SPEC section 6).\n"
+      "With a scenario file: in-process; the scenario's own gains are a start point; a diverging episode scores the "
+      "failure penalty and is marked failed. Writes OUT/<scenario>_opt/: history.csv, best.json, convergence.png, "
+      "and best/ (the best gains re-run: trajectory.csv, summary.json, time.png, phase.png).\n"
+      "With a campaign file (a YAML with `studies:`, e.g. scenarios/campaigns/paper_tuning.yaml): every study over "
+      "a pool of `pma worker` processes (--workers local ones, plus any on the domain), each evaluation stored in "
+      "OUT/<campaign>_campaign/campaign.sqlite as it completes; --resume continues a killed campaign; at the end "
+      "the report (report.txt, studies.csv, best_so_far.csv, comparison.png).");
+  cmd->add_option("file", o->scenario,
+                  "Scenario YAML (its controller must be pma) or campaign YAML; with --resume also a campaign's "
+                  "folder or campaign.sqlite")
+      ->check(CLI::ExistingPath);
   cmd->add_option("--config,-c", o->config,
                   "YAML file with an `optimizer:` section (algorithm, bounds, budgets, solver options)")
       ->check(CLI::ExistingFile);
@@ -310,7 +319,39 @@ void add_optimize_command(CLI::App& app) {
       ->allow_extra_args(false);
   cmd->add_flag("!--no-plots", o->plots, "Skip the PNG plots");
   cmd->add_flag("--quiet,-q", o->quiet, "No progress output");
-  cmd->callback([o] { run_optimize(*o); });
+  cmd->add_flag("--resume", o->campaign.resume,
+                "Campaign: continue the campaign stored in FILE (its folder or campaign.sqlite, or the campaign YAML: "
+                "then in OUT/<campaign>_campaign/) without redoing a stored evaluation");
+  o->workers_opt = cmd->add_option("--workers,-w", o->campaign.workers,
+                                   "Campaign: local workers to start (default: the campaign's `workers`, else one per "
+                                   "core; 0: only workers already on the domain)")
+                       ->check(CLI::Range(-1, 64));
+  add_dds_options(cmd, o->campaign.dds, false);
+  cmd->callback([o] {
+    if (o->scenario.empty()) throw ConfigError("optimize: expected a scenario or campaign file (see --help)");
+    const bool campaign = o->campaign.resume || (std::filesystem::is_regular_file(o->scenario) &&
+                                                 is_campaign_file(o->scenario));
+    if (!campaign) {
+      if (o->workers_opt->count() > 0) throw ConfigError("--workers: applies to a campaign file, not a scenario");
+      run_optimize(*o);
+      return;
+    }
+    for (const CLI::Option* opt : {o->algorithm_opt, o->local_algorithm_opt, o->max_evals_opt, o->max_time_opt,
+                                   o->seed_opt, o->starts_opt}) {
+      if (opt->count() > 0) {
+        throw ConfigError(opt->get_name() + ": applies to a scenario; a campaign sets it per study in its file");
+      }
+    }
+    if (!o->params.empty() || !o->config.empty() || !o->overrides.empty()) {
+      throw ConfigError("--param, --config and --set apply to a scenario; a campaign sets them per study");
+    }
+    o->campaign.file = o->scenario;
+    o->campaign.out = o->out;
+    o->campaign.plots = o->plots;
+    o->campaign.quiet = o->quiet;
+    const int code = run_campaign_command(o->campaign);
+    if (code != 0) throw CLI::RuntimeError(code);
+  });
 }
 
 }  // namespace pma

@@ -8,3 +8,10 @@ target_link_libraries(episode_bench PRIVATE pma::sim pma::controller pma::plant 
 # SHM-only transport: the baseline the lockstep loop is compared with (run it with scripts/bench_dds.sh).
 add_executable(dds_pingpong dds_pingpong.cpp)
 target_link_libraries(dds_pingpong PRIVATE pma::idl fastrtps fastcdr CLI11::CLI11 pma_warnings)
+
+# tuning_bench: evaluations each tuning algorithm needs to come within 1% of a dense grid's best ISE (run it with
+# scripts/bench_campaign.sh, which also measures campaign wall time against the number of workers).
+add_executable(tuning_bench tuning_bench.cpp)
+target_compile_definitions(tuning_bench PRIVATE PMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(tuning_bench PRIVATE pma::optimizer_io pma::optimizer pma::scenario CLI11::CLI11 fmt::fmt
+  pma_warnings)

@@ -2,10 +2,12 @@
 
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <fstream>
@@ -32,7 +34,15 @@ ChildProcess::ChildProcess(const std::filesystem::path& program, const std::vect
   std::vector<char*> argv;
   for (auto& a : argv_storage) argv.push_back(a.data());
   argv.push_back(nullptr);
-  const int rc = posix_spawn(&pid_, program.c_str(), &actions, nullptr, argv.data(), environ);
+  // The environment, plus our pid: the child's exit_with_parent() asks the kernel to stop it when we die.
+  std::vector<std::string> env_storage{std::string(kParentPidVariable) + "=" + std::to_string(::getpid())};
+  for (char** e = environ; *e != nullptr; ++e) {
+    if (std::strncmp(*e, kParentPidVariable, std::strlen(kParentPidVariable)) != 0) env_storage.emplace_back(*e);
+  }
+  std::vector<char*> envp;
+  for (auto& e : env_storage) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  const int rc = posix_spawn(&pid_, program.c_str(), &actions, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   ::close(fd);
   if (rc != 0) throw std::runtime_error("cannot start " + program.string() + ": " + std::strerror(rc));
@@ -78,6 +88,16 @@ std::string ChildProcess::log_tail(std::size_t lines) const {
   std::string out;
   for (const auto& l : tail) out += "  | " + l + "\n";
   return out;
+}
+
+void exit_with_parent() {
+  const char* text = std::getenv(kParentPidVariable);
+  if (text == nullptr) return;
+  const long parent = std::strtol(text, nullptr, 10);
+  ::unsetenv(kParentPidVariable);  // our own children get our pid from ChildProcess
+  if (parent <= 1) return;
+  ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+  if (::getppid() != static_cast<pid_t>(parent)) std::raise(SIGTERM);  // the parent died before prctl
 }
 
 std::filesystem::path self_executable() { return std::filesystem::read_symlink("/proc/self/exe"); }

@@ -39,6 +39,14 @@ class ChildProcess {
   std::filesystem::path log_;
 };
 
+/// Environment variable through which ChildProcess passes the parent's pid to the child.
+inline constexpr const char* kParentPidVariable = "PMA_PARENT_PID";
+
+/// Called first thing by a program that ChildProcess may start: when PMA_PARENT_PID is set, the kernel sends this
+/// process SIGTERM when that parent dies (PR_SET_PDEATHSIG; at once if it is already gone), so children of an
+/// orchestrator killed with kill -9 do not linger. The signal follows the parent *thread* that started the child.
+void exit_with_parent();
+
 /// The path of the running executable (/proc/self/exe), to start participants of the same build.
 std::filesystem::path self_executable();
 

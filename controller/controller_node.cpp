@@ -4,8 +4,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <map>
 #include <mutex>
+#include <set>
 
 #include "common/dds/health.hpp"
 #include "common/dds/messages.hpp"
@@ -32,6 +34,8 @@ struct ControllerRun {
   std::vector<double> u;
   msg::Command command;
   bool local_reference = false;  // lockstep: xi*_k from the scenario, not from pma/reference
+  std::set<std::uint32_t> acked_requests;  // each ack is an instance of pma/gains_ack, unregistered at the end
+  [[nodiscard]] bool complete() const { return next_step > scenario.steps; }  // every state 0..N answered
 };
 
 }  // namespace
@@ -50,8 +54,13 @@ struct ControllerNode::Impl {
     std::map<std::int64_t, std::vector<double>> states, references;
   };
   std::map<std::string, EarlySamples> early;
+  net::FinishedRuns finished{kRememberedRuns};  // their START, states and summaries are ignored
+  std::deque<msg::GainsAck> stray_acks;          // acks for runs not live here, the oldest unregistered first
+  net::UnregisterQueue unregisters;              // every callback runs on the listener thread: none may wait
   static constexpr std::size_t kMaxEarlyRuns = 64;
   static constexpr std::size_t kMaxEarlySamples = 4096;
+  static constexpr std::size_t kRememberedRuns = 4096;
+  static constexpr std::size_t kMaxStrayAcks = 64;
 
   explicit Impl(ControllerNodeOptions o)
       : options(std::move(o)),
@@ -71,22 +80,62 @@ struct ControllerNode::Impl {
         });
     node.make_reader<msg::GainsUpdatePubSubType>(net::topic::kGains, net::TopicKind::queue,
                                                  [this](const msg::GainsUpdate& g) { on_gains(g); });
+    // The plant's summary ends a run it finished early (failed, stopped, diverged) or whose last state never came.
+    node.make_reader<msg::EpisodeSummaryPubSubType>(net::topic::kSummary, net::TopicKind::latest,
+                                                    [this](const msg::EpisodeSummary& s) {
+                                                      const std::string id = s.run_id().to_string();
+                                                      if (!serves(id)) return;
+                                                      std::lock_guard lock(mutex);
+                                                      end_run(id);
+                                                    });
     health.report("ready", options.runs.size() == 1 ? *options.runs.begin() : "");
   }
 
-  bool serves(const std::string& id) const { return options.runs.empty() || options.runs.count(id) != 0; }
+  bool serves(const std::string& id) const {
+    if (options.runs.empty() && options.run_prefixes.empty()) return true;
+    if (options.runs.count(id) != 0) return true;
+    for (const std::string& prefix : options.run_prefixes) {
+      if (id.starts_with(prefix)) return true;
+    }
+    return false;
+  }
+
+  /// Ends a run (under `mutex`): unregisters its instances, after everything it wrote (the plant got every
+  /// command), frees its state and remembers its id. Also for a run not live here (its summary came first), so
+  /// that a START delivered later does not start a run that nobody will step.
+  void end_run(const std::string& id) {
+    early.erase(id);
+    finished.insert(id);
+    const auto it = runs.find(id);
+    if (it == runs.end()) return;
+    unregisters.post([this, id, acked = std::move(it->second.acked_requests)] {
+      msg::Command command_key;
+      command_key.run_id(id);
+      command_writer.unregister(command_key);
+      for (const std::uint32_t request : acked) {
+        msg::GainsAck ack_key;
+        ack_key.run_id(id);
+        ack_key.request_id(request);
+        ack_writer.unregister(ack_key);
+      }
+    });
+    runs.erase(it);
+    health.report("done", id);
+  }
 
   void on_episode(const msg::EpisodeControl& e) {
     const std::string id = e.run_id().to_string();
     if (!serves(id)) return;
     std::lock_guard lock(mutex);
     if (e.command() == msg::EPISODE_STOP) {
-      runs.erase(id);
-      early.erase(id);
-      health.report("done", id);
+      if (runs.count(id) != 0) {
+        end_run(id);
+      } else {
+        early.erase(id);
+      }
       return;
     }
-    if (runs.count(id) != 0) return;
+    if (runs.count(id) != 0 || finished.contains(id)) return;  // being served, or a re-delivered START
     try {
       ControllerRun run;
       run.scenario = load_scenario_text(e.scenario_json().to_string(), id);
@@ -102,6 +151,7 @@ struct ControllerNode::Impl {
         early.erase(waiting);
         for (auto& [step, values] : buffered.references) accept(id, started, step, values, true);
         for (auto& [step, values] : buffered.states) accept(id, started, step, values, false);
+        if (started.complete()) end_run(id);
       }
     } catch (const std::exception& ex) {
       spdlog::error("run {}: cannot build the controller: {}", id, ex.what());
@@ -114,12 +164,15 @@ struct ControllerNode::Impl {
     std::lock_guard lock(mutex);
     const auto it = runs.find(id);
     if (it == runs.end()) {
+      if (finished.contains(id)) return;
       if (early.size() >= kMaxEarlyRuns && early.count(id) == 0) early.erase(early.begin());
       auto& buffer = is_reference ? early[id].references : early[id].states;
       if (buffer.size() < kMaxEarlySamples) buffer[step] = values;
       return;
     }
     accept(id, it->second, step, values, is_reference);
+    // The last state answered: the plant needs nothing more from this run.
+    if (it->second.complete()) end_run(id);
   }
 
   void accept(const std::string& id, ControllerRun& run, std::int64_t step, const std::vector<double>& values,
@@ -187,7 +240,7 @@ struct ControllerNode::Impl {
     std::string reason;
     const auto it = runs.find(id);
     if (it == runs.end()) {
-      reason = "unknown run '" + id + "'";
+      reason = finished.contains(id) ? "run '" + id + "' has ended" : "unknown run '" + id + "'";
     } else if (dynamic_cast<PmaController*>(it->second.controller.get()) == nullptr) {
       reason = "the run's controller is " + std::string(it->second.controller->name()) + ", not pma";
     } else {
@@ -218,7 +271,17 @@ struct ControllerNode::Impl {
     } else {
       spdlog::warn("run {}: gains request {} refused: {}", id, g.request_id(), reason);
     }
-    ack_writer.write(ack);
+    if (!ack_writer.write(ack)) spdlog::error("run {}: ack of gains request {} not written", id, g.request_id());
+    if (it != runs.end()) {
+      it->second.acked_requests.insert(g.request_id());
+      return;
+    }
+    // Kept for a late-matching `pma gains`, but only so many: the oldest is unregistered.
+    stray_acks.push_back(ack);
+    if (stray_acks.size() > kMaxStrayAcks) {
+      unregisters.post([this, oldest = stray_acks.front()] { ack_writer.unregister(oldest); });
+      stray_acks.pop_front();
+    }
   }
 };
 

@@ -1,6 +1,9 @@
 #include "monitor/report.hpp"
 
+#include <pthread.h>
 #include <unistd.h>
+
+#include <csignal>
 
 #include <array>
 #include <charconv>
@@ -26,7 +29,45 @@ std::string gnuplot_quoted(const std::filesystem::path& p) {
   return s + "'";
 }
 
+namespace {
+
+/// Blocks SIGPIPE in this thread for a scope and discards one raised meanwhile: the script goes into a pipe, and a
+/// gnuplot that is missing or dies early would otherwise kill the whole process without a message instead of letting
+/// run_gnuplot report it. (SIGPIPE from a write goes to the writing thread.)
+class SigpipeBlock {
+ public:
+  SigpipeBlock() {
+    sigemptyset(&pipe_);
+    sigaddset(&pipe_, SIGPIPE);
+    sigset_t pending;
+    sigemptyset(&pending);
+    sigpending(&pending);
+    was_pending_ = sigismember(&pending, SIGPIPE) == 1;
+    pthread_sigmask(SIG_BLOCK, &pipe_, &previous_);
+  }
+  ~SigpipeBlock() {
+    sigset_t pending;
+    sigemptyset(&pending);
+    sigpending(&pending);
+    if (!was_pending_ && sigismember(&pending, SIGPIPE) == 1) {
+      const timespec now{};
+      sigtimedwait(&pipe_, nullptr, &now);
+    }
+    pthread_sigmask(SIG_SETMASK, &previous_, nullptr);
+  }
+  SigpipeBlock(const SigpipeBlock&) = delete;
+  SigpipeBlock& operator=(const SigpipeBlock&) = delete;
+
+ private:
+  sigset_t pipe_{};
+  sigset_t previous_{};
+  bool was_pending_ = false;
+};
+
+}  // namespace
+
 void run_gnuplot(const std::string& script, const std::filesystem::path& log) {
+  const SigpipeBlock no_sigpipe;
   const std::string command = "gnuplot 2> " + gnuplot_quoted(log) + " > /dev/null";
   FILE* pipe = popen(command.c_str(), "w");
   if (pipe == nullptr) throw std::runtime_error("plots: cannot start gnuplot");

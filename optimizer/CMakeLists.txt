@@ -15,7 +15,25 @@ pma_add_library(optimizer
           optimize.cpp pma_objective.cpp
   DEPS pma::scenario pma::sim NLopt::nlopt_cxx)
 
-# I/O around the core for `pma optimize`: the YAML section and command-line parsing, the history CSV, the plot.
+# I/O around the core for `pma optimize`: the YAML section and command-line parsing, the campaign file, the history
+# CSV, the plot.
 pma_add_library(optimizer_io
-  SOURCES tuning_config.cpp tuning_report.cpp
+  SOURCES tuning_config.cpp campaign_config.cpp tuning_report.cpp
   DEPS pma::optimizer pma::config pma::report nlohmann_json::nlohmann_json)
+
+# The SQLite store of a tuning campaign (studies and every evaluation, durable as they complete) and its report.
+find_package(SQLite3 REQUIRED)
+pma_add_library(campaign_store SOURCES campaign_store.cpp DEPS SQLite::SQLite3 nlohmann_json::nlohmann_json)
+pma_add_library(campaign_report
+  SOURCES campaign_report.cpp
+  DEPS pma::campaign_store pma::report fmt::fmt nlohmann_json::nlohmann_json)
+
+# Distributed evaluations over DDS: the optimizer's worker pool and the `pma worker` participant.
+pma_add_library(tuning_dds
+  SOURCES worker_pool.cpp worker_node.cpp
+  DEPS pma::optimizer pma::dds pma::process pma::scenario spdlog::spdlog)
+
+# The campaign runner: studies concurrently over the pool, every evaluation stored as it comes, resumable.
+pma_add_library(campaign
+  SOURCES campaign.cpp
+  DEPS pma::tuning_dds pma::campaign_store pma::optimizer_io spdlog::spdlog)

@@ -127,13 +127,7 @@ TuningConfig default_tuning_config() {
   return c;
 }
 
-void read_tuning_config(const std::filesystem::path& file, TuningConfig& config) {
-  auto source = std::make_shared<ConfigSource>();
-  const YAML::Node root = load_yaml_with_overrides(file, {}, *source);
-  ConfigMap top(root, "", source);
-  ConfigMap m = top.map("optimizer");
-  top.finish();
-
+void read_tuning_section(ConfigMap& m, TuningConfig& config) {
   OptimizerOptions& o = config.options;
   o.algorithm = read_algorithm(m, "algorithm", o.algorithm);
   const std::int64_t seed = m.integer("seed", static_cast<std::int64_t>(o.seed));
@@ -157,7 +151,29 @@ void read_tuning_config(const std::filesystem::path& file, TuningConfig& config)
   if (auto ms = m.optional_map("multistart")) read_multistart(*ms, o.multistart);
   if (auto nl = m.optional_map("nlopt")) read_nlopt(*nl, o.nlopt);
   m.finish();
+}
+
+void read_tuning_config(const std::filesystem::path& file, TuningConfig& config) {
+  auto source = std::make_shared<ConfigSource>();
+  const YAML::Node root = load_yaml_with_overrides(file, {}, *source);
+  ConfigMap top(root, "", source);
+  ConfigMap m = top.map("optimizer");
+  top.finish();
+  read_tuning_section(m, config);
   validate(config, file.string());
+}
+
+TuningConfig tuning_from_json(const nlohmann::json& j, const std::string& label) {
+  if (!j.is_object()) throw ConfigError(label + ": optimizer: expected a mapping of keys to values, got " + j.dump());
+  // JSON is YAML: the section is read by the same strict reader as a file's, so a hand-edited JSON gets the same
+  // checks and messages.
+  auto source = std::make_shared<ConfigSource>();
+  const YAML::Node root = load_yaml_text(j.dump(), label, *source);
+  ConfigMap m(root, "optimizer", source);
+  TuningConfig config = default_tuning_config();
+  read_tuning_section(m, config);
+  validate(config, label);
+  return config;
 }
 
 Parameter parse_parameter_option(const std::string& text) {

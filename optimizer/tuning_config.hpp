@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "common/config_reader.hpp"
 #include "optimizer/optimize.hpp"
 #include "optimizer/pma_objective.hpp"
 #include "optimizer/search_space.hpp"
@@ -50,6 +51,16 @@ TuningConfig default_tuning_config();
 /// first problem: an unknown key, a wrong type, MIN >= MAX, a log-scaled MIN <= 0, an unknown or repeated gain, an
 /// unknown algorithm.
 void read_tuning_config(const std::filesystem::path& file, TuningConfig& config);
+
+/// Applies the keys of an `optimizer:` mapping (the schema above) to `config`, then finishes `section` (an unknown
+/// key is an error); keys absent keep their value, `parameters` replaces the list. Errors name the section's source
+/// (file:line) and its dotted keys (`<section path>.<key>`). Checks every value it reads, not the combination
+/// (call validate() once every section is applied). Used for a file's section and for a campaign's `optimizer:` keys.
+void read_tuning_section(ConfigMap& section, TuningConfig& config);
+
+/// The inverse of to_json(TuningConfig): every key of the section schema (absent ones keep their default), read as
+/// strictly as a file and validated. `label` names the source in messages ("<label>:1: optimizer.seed: ...").
+TuningConfig tuning_from_json(const nlohmann::json& j, const std::string& label);
 
 /// Parses `--param NAME:MIN:MAX[:log|:linear]` (e.g. kp:0.01:100:log). Throws ConfigError "--param <text>: ...".
 Parameter parse_parameter_option(const std::string& text);

@@ -4,8 +4,10 @@
 
 #include <cmath>
 #include <condition_variable>
+#include <deque>
 #include <map>
 #include <mutex>
+#include <set>
 #include <thread>
 #include <vector>
 
@@ -42,6 +44,9 @@ struct Run {
   std::condition_variable changed;
   std::map<std::uint64_t, ReceivedCommand> commands;
   std::vector<Injection> injections;
+  std::set<std::uint32_t> acked_injections;  // each ack is an instance of pma/disturbance_ack, unregistered at the end
+  std::string refused;                        // START refused (invalid scenario): its thread only reports it
+  bool finished = false;                     // under mutex: no ack of this run is written any more
   std::atomic<std::int64_t> step{-1};  // the last step whose state was published
   std::atomic<bool> stop{false};
   std::atomic<std::uint64_t> rejected_samples{0};
@@ -75,8 +80,21 @@ struct PlantNode::Impl {
   net::Writer<msg::EpisodeSummary>& summary_writer;
   net::HealthReporter health;
   std::mutex runs_mutex;
-  std::map<std::string, std::shared_ptr<Run>> runs;
+  std::condition_variable run_ended;
+  std::map<std::string, std::shared_ptr<Run>> runs;  // live runs only
+  net::FinishedRuns finished{kRememberedRuns};        // a re-delivered START of one of these is ignored
+  std::vector<std::thread> exited;                    // threads of finished runs, joined at the next START
+  std::size_t finishing = 0;                          // runs between their last state and the end of finish()
+  bool closing = false;
+  // Acks of injections for runs not (or no longer) served here: kept for a late-matching injector, the oldest
+  // unregistered beyond kMaxStrayAcks.
+  std::mutex stray_mutex;
+  std::deque<msg::DisturbanceAck> stray_acks;
+  net::UnregisterQueue unregisters;  // for the callbacks, which must not wait for acknowledgments themselves
   net::Reader<msg::Command>* command_reader = nullptr;
+
+  static constexpr std::size_t kRememberedRuns = 4096;
+  static constexpr std::size_t kMaxStrayAcks = 64;
 
   explicit Impl(PlantNodeOptions o)
       : options(std::move(o)),
@@ -99,19 +117,42 @@ struct PlantNode::Impl {
   }
 
   ~Impl() {
-    std::vector<std::shared_ptr<Run>> all;
+    std::vector<std::thread> threads;
     {
-      std::lock_guard lock(runs_mutex);
-      for (auto& [id, run] : runs) all.push_back(run);
+      std::unique_lock lock(runs_mutex);
+      closing = true;  // no new run from here on
+      for (auto& [id, run] : runs) request_stop(*run);
+      // Each run publishes its summary ("stopped"), unregisters its instances and hands over its thread.
+      run_ended.wait(lock, [&] { return runs.empty(); });
+      threads.swap(exited);
     }
-    for (auto& run : all) {
-      run->stop.store(true);
-      run->changed.notify_all();
-      if (run->thread.joinable()) run->thread.join();
-    }
+    for (auto& t : threads) t.join();
   }
 
-  bool serves(const std::string& id) const { return options.runs.empty() || options.runs.count(id) != 0; }
+  bool serves(const std::string& id) const {
+    if (options.runs.empty() && options.run_prefixes.empty()) return true;
+    if (options.runs.count(id) != 0) return true;
+    for (const std::string& prefix : options.run_prefixes) {
+      if (id.starts_with(prefix)) return true;
+    }
+    return false;
+  }
+
+  static void request_stop(Run& run) {
+    std::lock_guard lock(run.mutex);  // under the lock: the stepping thread cannot miss the wake-up
+    run.stop.store(true);
+    run.changed.notify_all();
+  }
+
+  /// Joins the threads of runs that finished since the last call; they have nothing left to do but return.
+  void join_exited() {
+    std::vector<std::thread> threads;
+    {
+      std::lock_guard lock(runs_mutex);
+      threads.swap(exited);
+    }
+    for (auto& t : threads) t.join();
+  }
 
   std::shared_ptr<Run> find(const std::string& id) {
     std::lock_guard lock(runs_mutex);
@@ -123,26 +164,30 @@ struct PlantNode::Impl {
     const std::string id = e.run_id().to_string();
     if (!serves(id)) return;
     if (e.command() == msg::EPISODE_STOP) {
-      if (auto run = find(id)) {
-        run->stop.store(true);
-        run->changed.notify_all();
-      }
+      if (auto run = find(id)) request_stop(*run);
       return;
     }
-    std::lock_guard lock(runs_mutex);
-    if (runs.count(id) != 0) return;  // a START already being served
+    join_exited();  // a safe point: never on a run's own thread
     auto run = std::make_shared<Run>();
     run->id = id;
     run->control = e;
     try {
       run->scenario = load_scenario_text(e.scenario_json().to_string(), id);
     } catch (const std::exception& ex) {
-      spdlog::error("run {}: the scenario of START is invalid: {}", id, ex.what());
-      publish_failure(id, std::string("invalid scenario: ") + ex.what());
-      return;
+      run->refused = std::string("invalid scenario: ") + ex.what();
     }
+    std::lock_guard lock(runs_mutex);
+    // A START already being served, or one of a finished run (re-delivered to a reader that matched again).
+    if (closing || runs.count(id) != 0 || finished.contains(id)) return;
     runs.emplace(id, run);
-    run->thread = std::thread([this, run] { serve_run(*run); });
+    try {
+      run->thread = std::thread([this, run] { serve_run(*run); });
+    } catch (const std::system_error& ex) {
+      runs.erase(id);
+      finished.insert(id);
+      publish_failure(id, std::string("cannot start the run's thread: ") + ex.what());
+      unregisters.post([this, id] { unregister_summary(id); });
+    }
   }
 
   void on_command(const msg::Command& c) {
@@ -167,7 +212,8 @@ struct PlantNode::Impl {
     auto run = find(id);
     std::string reason;
     if (!run) {
-      reason = "unknown run '" + id + "'";
+      std::lock_guard lock(runs_mutex);
+      reason = finished.contains(id) ? "run '" + id + "' has ended" : "unknown run '" + id + "'";
     } else {
       const std::size_t dim = run->scenario.dim();
       const std::int64_t now = run->step.load();
@@ -192,7 +238,9 @@ struct PlantNode::Impl {
       if (reason.empty()) {
         std::lock_guard lock(run->mutex);
         // Re-check under the lock: the run may have moved on since.
-        if (d.first_step() <= run->step.load()) {
+        if (run->finished) {
+          reason = "run '" + id + "' has ended";
+        } else if (d.first_step() <= run->step.load()) {
           reason = "window starts at step " + std::to_string(d.first_step()) + " but the run is already at step " +
                    std::to_string(run->step.load());
         } else {
@@ -209,16 +257,75 @@ struct PlantNode::Impl {
     } else {
       spdlog::warn("run {}: disturbance {} rejected: {}", id, d.injection_id(), reason);
     }
-    ack_writer.write(ack);
+    if (run) {
+      // Written under the run's lock, so that finish() unregisters it, or sees the run as finished first.
+      std::lock_guard lock(run->mutex);
+      if (!run->finished) {
+        run->acked_injections.insert(d.injection_id());
+        if (!ack_writer.write(ack)) spdlog::error("run {}: ack of disturbance {} not written", id, d.injection_id());
+        return;
+      }
+    }
+    write_stray_ack(ack);
   }
 
-  void publish_failure(const std::string& id, const std::string& message) {
+  void write_stray_ack(const msg::DisturbanceAck& ack) {
+    std::lock_guard lock(stray_mutex);
+    if (!ack_writer.write(ack)) {
+      spdlog::error("run {}: ack of disturbance {} not written", ack.run_id().to_string(), ack.injection_id());
+    }
+    stray_acks.push_back(ack);
+    if (stray_acks.size() > kMaxStrayAcks) {
+      unregisters.post([this, oldest = stray_acks.front()] { ack_writer.unregister(oldest); });
+      stray_acks.pop_front();
+    }
+  }
+
+  static msg::EpisodeSummary failure_summary(const std::string& id, const std::string& message) {
     msg::EpisodeSummary s;
     s.run_id(id);
     s.status("failed");
     s.message(net::bounded(message, 256));
-    summary_writer.write(s);
+    return s;
+  }
+
+  /// For a run whose thread could not start.
+  void publish_failure(const std::string& id, const std::string& message) {
+    if (!summary_writer.write(failure_summary(id, message))) spdlog::error("run {}: summary not written", id);
     health.report("failed", id, message);
+  }
+
+  void unregister_summary(const std::string& id) {
+    msg::EpisodeSummary key;
+    key.run_id(id);
+    summary_writer.unregister(key);
+  }
+
+  /// The end of a run, after its summary was written (readers already matched got all of the run): unregisters
+  /// the run's other instances, so the writers drop its samples and free the slots, and hands the run's thread
+  /// over to be joined; the Run itself is freed when this thread returns.
+  void finish(Run& run) {
+    std::set<std::uint32_t> acked;
+    {
+      std::lock_guard lock(run.mutex);
+      run.finished = true;
+      acked.swap(run.acked_injections);
+    }
+    unregister_summary(run.id);
+    for (const std::uint32_t injection : acked) {
+      msg::DisturbanceAck ack_key;
+      ack_key.run_id(run.id);
+      ack_key.injection_id(injection);
+      ack_writer.unregister(ack_key);
+    }
+    {
+      std::lock_guard lock(runs_mutex);
+      finished.insert(run.id);
+      exited.push_back(std::move(run.thread));  // assigned before this thread could take runs_mutex
+      runs.erase(run.id);
+      --finishing;
+    }
+    run_ended.notify_all();
   }
 
   void add_disturbance(Run& run, std::int64_t k, std::span<double> d) {
@@ -232,36 +339,81 @@ struct PlantNode::Impl {
     }
   }
 
-  void publish(const Run& run, std::int64_t k, std::span<const double> xi, const std::vector<double>& u_applied,
+  /// False when the middleware refused the state (the run cannot go on).
+  bool publish(const Run& run, std::int64_t k, std::span<const double> xi, const std::vector<double>& u_applied,
                const std::vector<double>& d_applied, msg::ReferenceSample& ref, msg::PlantState& state,
                bool with_reference) {
     const std::size_t dim = run.scenario.dim();
     if (with_reference) {
       ref.step(static_cast<std::uint64_t>(k));
       net::to_sequence({run.scenario.reference_samples.col(k).data(), dim}, ref.xi_ref());
-      reference_writer.write(ref);
+      if (!reference_writer.write(ref)) spdlog::error("run {}: reference {} not written", run.id, k);
     }
     state.step(static_cast<std::uint64_t>(k));
     state.time(static_cast<double>(k) * run.scenario.h);
     net::to_sequence(xi, state.xi());
     state.u_applied() = u_applied;
     state.d_applied() = d_applied;
-    state_writer.write(state);
+    if (state_writer.write(state)) return true;
+    spdlog::error("run {}: state {} not written", run.id, k);
+    return false;
   }
 
   void serve_run(Run& run) {
+    msg::EpisodeSummary summary;
+    try {
+      if (!run.refused.empty()) throw std::invalid_argument(run.refused);
+      summary = run_loop(run);
+    } catch (const std::exception& ex) {
+      spdlog::error("run {}: {}", run.id, ex.what());
+      summary = failure_summary(run.id, ex.what());
+    }
+    // The streams end before the summary: the orchestrator starts its next run when the summary arrives, and that
+    // run's states would keep the state writer from the all-acknowledged moment an unregister waits for (the next
+    // run also waits for this one's finish() before its step 0, for the same reason on the other writers).
+    {
+      std::lock_guard lock(runs_mutex);
+      ++finishing;
+    }
+    msg::PlantState state_key;
+    state_key.run_id(run.id);
+    state_writer.unregister(state_key);
+    msg::ReferenceSample reference_key;
+    reference_key.run_id(run.id);
+    reference_writer.unregister(reference_key);  // false in lockstep: never written
+    if (!summary_writer.write(summary)) spdlog::error("run {}: summary not written", run.id);
+    const std::string status = summary.status().to_string();
+    const std::string message = summary.message().to_string();
+    spdlog::info("run {}: {} after {} steps, ISE {:.6e}{}", run.id, status, summary.steps(), summary.ise(),
+                 message.empty() ? "" : " (" + message + ")");
+    if (status == "failed") {
+      health.report("failed", run.id, message);
+    } else {
+      health.report("done", run.id, status);
+    }
+    finish(run);
+  }
+
+  /// Runs the episode; returns its summary (any status).
+  msg::EpisodeSummary run_loop(Run& run) {
     const Scenario& s = run.scenario;
     const std::size_t dim = s.dim();
     const bool lockstep = run.control.mode() == msg::LOOP_LOCKSTEP;
     health.report("running", run.id);
     spdlog::info("run {}: {} episode of {} steps (h = {})", run.id, lockstep ? "lockstep" : "real-time", s.steps, s.h);
+    {
+      // A run that just ended unregisters its instances, which needs its writers quiet for a moment (see
+      // net::Writer::unregister): back-to-back runs (a tuning worker's) start once it is done, a few ms.
+      std::unique_lock lock(runs_mutex);
+      run_ended.wait_for(lock, options.match_timeout, [&] { return finishing == 0 || closing; });
+    }
     // Lockstep needs a controller before step 0 (TRANSIENT_LOCAL then covers any reader matching later).
     if (!state_writer.matches().wait_for(1, options.match_timeout) ||
         (!lockstep && !reference_writer.matches().wait_for(1, options.match_timeout)) ||
         !command_reader->matches().wait_for(1, options.match_timeout)) {
       spdlog::error("run {}: no controller matched within {} ms", run.id, options.match_timeout.count());
-      publish_failure(run.id, "no controller matched within " + std::to_string(options.match_timeout.count()) + " ms");
-      return;
+      return failure_summary(run.id,
+                             "no controller matched within " + std::to_string(options.match_timeout.count()) + " ms");
     }
 
     const auto wall_start = Clock::now();  // steps/s counts the loop, not the wait for matching
@@ -343,7 +495,11 @@ struct PlantNode::Impl {
       }
       // Lockstep: the controller and the monitor take xi*_k from the same resolved scenario, which saves one
       // message per step (a quarter of the step's latency, measured against a bare ping-pong).
-      publish(run, k, plant.state(), u_applied, d_applied, ref, state, !lockstep);
+      if (!publish(run, k, plant.state(), u_applied, d_applied, ref, state, !lockstep)) {
+        status = "failed";
+        message = "state " + std::to_string(k) + " not written";
+        break;
+      }
       if (k == s.steps || run.stop.load()) break;
       if (!lockstep) continue;
 
@@ -404,10 +560,7 @@ struct PlantNode::Impl {
     summary.rejected_injections(run.rejected_injections.load());
     summary.controller_faults(controller_faults);
     summary.wall_time_s(std::chrono::duration<double>(Clock::now() - wall_start).count());
-    summary_writer.write(summary);
-    spdlog::info("run {}: {} after {} steps, ISE {:.6e}{}", run.id, status, k, m.ise,
-                 message.empty() ? "" : " (" + message + ")");
-    health.report(status == "failed" ? "failed" : "done", run.id, status);
+    return summary;
   }
 };
 

@@ -14,12 +14,19 @@
 /// Lockstep: publish xi*_k and xi_k, wait (bounded) for u_k, apply d_k, step; the arithmetic is the in-process
 /// episode's, so a lockstep run is bit-identical to `pma simulate`. Real time: step every h * time_scale seconds,
 /// zero-order-hold the last command, count late and missing commands against the deadline.
+///
+/// Lifecycle: every run has its own thread. When it ends (summary published, whatever its status), the run's
+/// instances on every writer above but health are unregistered (readers already matched got all of it; the writers
+/// then drop its samples and free the slots, so a late joiner no longer gets a finished run); its thread is joined
+/// at the next START or at shutdown and its state freed. The ids of the last 4096 finished runs are kept, so a
+/// re-delivered START of one is ignored. A long-lived plant thus serves any number of consecutive runs.
 
 #include <atomic>
 #include <chrono>
 #include <memory>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "common/dds/dds_node.hpp"
 
@@ -28,7 +35,8 @@ namespace pma {
 struct PlantNodeOptions {
   int domain = 0;
   net::Transport transport = net::Transport::shm;
-  std::set<std::string> runs;  ///< run ids to serve; empty: every run
+  std::set<std::string> runs;  ///< run ids to serve; with run_prefixes also empty: every run
+  std::vector<std::string> run_prefixes;  ///< also serve every run whose id starts with one of these
   std::chrono::milliseconds match_timeout{15000};
   std::chrono::milliseconds command_timeout{5000};  ///< lockstep: longest wait for one command
 };

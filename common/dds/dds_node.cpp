@@ -139,6 +139,14 @@ fdds::DataWriter* DdsNode::create_writer(fdds::Topic* t, TopicKind kind, fdds::D
 fdds::DataReader* DdsNode::create_reader(fdds::Topic* t, TopicKind kind, fdds::DataReaderListener* listener) {
   fdds::DataReaderQos qos = subscriber_->get_default_datareader_qos();
   apply_history(qos, kind);
+  // 2.9.1: a reader with a dynamic payload pool cannot store a change without payload, which is what an unregister
+  // (or dispose) is on the wire; it refuses it without acknowledging ("Problem copying CacheChange, received data
+  // is: 0 bytes"), the writer resends it forever and every later sample of that writer is stuck behind it. The
+  // preallocated-with-realloc pool stores it (measured: the reader then gets the NOT_ALIVE sample and goes on).
+  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  // Acknowledge a heartbeat at once (default: after 5 ms): an unregister waits for every reader's acknowledgment,
+  // and a finished run's unregisters are on the path to the next run (net::Writer::unregister).
+  qos.reliable_reader_qos().times.heartbeatResponseDelay = eprosima::fastrtps::Duration_t(0, 0);
   fdds::DataReader* r = subscriber_->create_datareader(t, qos, listener);
   if (r == nullptr) throw DdsError("DDS: cannot create a reader on " + t->get_name());
   return r;

@@ -11,7 +11,13 @@
 ///   queue     32  disturbance injections, gains updates: every request of a run reaches a late joiner.
 ///   latest     1  episode control, summary, acks, health: only the current state matters (a late joiner must
 ///                 not replay a START that a STOP replaced).
-/// All endpoints use dynamic history memory, so the large bounded types cost only what a sample really holds.
+/// Each writer holds at most 256 instances (resource_limits.max_instances), and KEEP_LAST keeps an instance's samples
+/// for late joiners until it is unregistered (Writer::unregister). So whoever writes per-run instances unregisters
+/// them when the run ends: the plant, the controller and the orchestrators do; a long-lived participant then
+/// serves any number of runs in bounded memory. A late joiner gets the runs still live, not the finished ones.
+/// Writers use dynamic history memory, so the large bounded types cost only what a sample really holds; readers
+/// use preallocated-with-realloc memory, the one pool of Fast DDS 2.9.1 that accepts an unregister (a change
+/// without payload; see create_reader).
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -27,7 +33,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
-#include <vector>
+#include <deque>
 #include <functional>
 #include <map>
 #include <memory>
@@ -35,6 +41,9 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <thread>
+#include <unordered_set>
+#include <vector>
 
 namespace pma::net {
 
@@ -70,6 +79,75 @@ class DdsError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The ids of the last `capacity` runs a participant finished, oldest forgotten first: enough to ignore a
+/// re-delivered START (a late-joiner replay of an orchestrator's history) of a run already served, in bounded memory
+/// however many runs a long-lived participant serves.
+class FinishedRuns {
+ public:
+  explicit FinishedRuns(std::size_t capacity) : capacity_(capacity) {}
+  void insert(const std::string& id) {
+    if (!ids_.insert(id).second) return;
+    order_.push_back(id);
+    if (order_.size() > capacity_) {
+      ids_.erase(order_.front());
+      order_.pop_front();
+    }
+  }
+  [[nodiscard]] bool contains(const std::string& id) const { return ids_.count(id) != 0; }
+  [[nodiscard]] std::size_t size() const { return order_.size(); }
+
+ private:
+  std::size_t capacity_;
+  std::deque<std::string> order_;
+  std::unordered_set<std::string> ids_;
+};
+
+/// Runs jobs (unregisters) in order on a thread of its own. Writer::unregister waits for the readers'
+/// acknowledgments, which arrive on the participant's listener thread: a reader callback that waited for them itself
+/// would only time out. Jobs still queued at destruction are dropped (deleting the writers frees everything).
+class UnregisterQueue {
+ public:
+  UnregisterQueue() : thread_([this] { run(); }) {}
+  ~UnregisterQueue() {
+    {
+      std::lock_guard lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+  UnregisterQueue(const UnregisterQueue&) = delete;
+  UnregisterQueue& operator=(const UnregisterQueue&) = delete;
+
+  void post(std::function<void()> job) {
+    {
+      std::lock_guard lock(mutex_);
+      jobs_.push_back(std::move(job));
+    }
+    wake_.notify_all();
+  }
+
+ private:
+  void run() {
+    std::unique_lock lock(mutex_);
+    for (;;) {
+      wake_.wait(lock, [&] { return stop_ || !jobs_.empty(); });
+      if (stop_) return;
+      std::function<void()> job = std::move(jobs_.front());
+      jobs_.pop_front();
+      lock.unlock();
+      job();
+      lock.lock();
+    }
+  }
+
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<std::function<void()>> jobs_;
+  bool stop_ = false;
+  std::thread thread_;  // last: starts once the members above exist
+};
+
 /// Counts matches of one endpoint and lets a thread wait for them.
 class MatchCounter {
  public:
@@ -92,7 +170,42 @@ class Writer final : public eprosima::fastdds::dds::DataWriterListener {
   Writer& operator=(const Writer&) = delete;
 
   /// Writes one sample; false (never a silent drop) when the middleware refuses it.
-  bool write(const T& sample) { return writer_ != nullptr && writer_->write(const_cast<T*>(&sample)); }
+  bool write(const T& sample) {
+    if (writer_ == nullptr) return false;
+    std::lock_guard lock(write_mutex_);
+    return writer_->write(const_cast<T*>(&sample));
+  }
+
+  /// Unregisters the instance whose key fields are those of key_sample (its other fields are ignored): readers
+  /// already matched get everything written before, then the instance's NOT_ALIVE state; once they all
+  /// acknowledged it, the writer drops the instance's samples and frees its slot (max_instances), so a late joiner
+  /// no longer gets them. False when there is nothing to unregister (an instance never written, or already
+  /// unregistered: not worth a loud log) or the middleware refuses.
+  ///
+  /// Fast DDS 2.9.1 (StatefulWriter::check_acked_status) loops forever, holding the writer's lock, when an
+  /// unregister is acknowledged in the same pass as older changes not yet acknowledged by every reader: the pass
+  /// walks the history backwards and the removal of the instance's samples invalidates its iterator (measured: a
+  /// plant spinning at 45 % CPU that never published again, after a few back-to-back runs). So an unregister is
+  /// written only at a moment when every reader has acknowledged everything this writer wrote, with writes held off
+  /// between the check and the unregister. Waiting for that takes up to one heartbeat period (a few ms); when it
+  /// does not happen within kAcknowledgeWait (a reader that stopped answering), the unregister stays pending and is
+  /// retried, oldest first, at the next call (still true: it will happen). Never call it from a reader callback
+  /// (the acknowledgments arrive on that thread): post it to an UnregisterQueue.
+  bool unregister(const T& key_sample) {
+    if (writer_ == nullptr) return false;
+    std::lock_guard serial(unregister_mutex_);
+    if (!registered(key_sample)) return false;
+    pending_.push_back(key_sample);
+    bool refused = false;
+    while (!pending_.empty()) {
+      const auto result = unregister_when_acknowledged(pending_.front());
+      if (result == Unregistered::later) break;
+      if (result == Unregistered::refused && pending_.size() == 1) refused = true;  // this call's own instance
+      pending_.pop_front();
+    }
+    return !refused;
+  }
+
   [[nodiscard]] const MatchCounter& matches() const { return matches_; }
 
   void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
@@ -100,10 +213,45 @@ class Writer final : public eprosima::fastdds::dds::DataWriterListener {
     matches_.update(status.current_count);
   }
 
+  static constexpr std::chrono::milliseconds kAcknowledgeWait{100};
+
  private:
+  enum class Unregistered { now, later, refused };
+
+  /// Whether this writer holds the instance (2.9.1's lookup_instance always answers HANDLE_NIL; get_key_value works).
+  bool registered(const T& key_sample) {
+    eprosima::fastdds::dds::InstanceHandle_t handle;
+    if (!writer_->get_type()->getKey(const_cast<T*>(&key_sample), &handle, false)) return false;
+    T holder;
+    return writer_->get_key_value(&holder, handle) == ReturnCode_t::RETCODE_OK;
+  }
+
+  Unregistered unregister_when_acknowledged(const T& key_sample) {
+    using Clock = std::chrono::steady_clock;
+    const auto deadline = Clock::now() + kAcknowledgeWait;
+    for (;;) {
+      const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now());
+      if (left.count() <= 0) return Unregistered::later;
+      // Waits without holding writes off: the run's last samples are usually still on their way.
+      writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
+          static_cast<int32_t>(left.count() / 1'000'000'000), static_cast<uint32_t>(left.count() % 1'000'000'000)));
+      std::lock_guard lock(write_mutex_);
+      if (writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 0)) != ReturnCode_t::RETCODE_OK) {
+        continue;  // a write came in between, or not acknowledged yet
+      }
+      return writer_->unregister_instance(const_cast<T*>(&key_sample), eprosima::fastdds::dds::HANDLE_NIL) ==
+                     ReturnCode_t::RETCODE_OK
+                 ? Unregistered::now
+                 : Unregistered::refused;
+    }
+  }
+
   friend class DdsNode;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
   MatchCounter matches_;
+  std::mutex write_mutex_;       // no write between "all acknowledged" and the unregister
+  std::mutex unregister_mutex_;  // one unregister at a time (each must find the previous one acknowledged)
+  std::deque<T> pending_;        // under unregister_mutex_; registered instances only, so at most max_instances
 };
 
 template <class T>

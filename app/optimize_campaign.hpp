@@ -1,0 +1,27 @@
+#pragma once
+/// @file
+/// `pma optimize CAMPAIGN.yaml` and `pma optimize --resume DIR`: a tuning campaign over a pool of workers (local
+/// ones started by default), stored in DIR/campaign.sqlite, with a live progress line per study and the report
+/// (table + comparison plot) at the end.
+
+#include <string>
+
+#include "app/dds_options.hpp"
+
+namespace pma {
+
+struct CampaignCliOptions {
+  std::string file;        ///< the campaign YAML; with --resume also its output folder or campaign.sqlite
+  bool resume = false;
+  int workers = -2;        ///< -2: the campaign's setting; -1: one per core; 0: external workers only
+  DdsCliOptions dds;
+  std::string out = "out";
+  bool plots = true;
+  bool quiet = false;
+};
+
+/// Runs the campaign; returns the exit code (0 every study done, 1 a study failed, 130 interrupted). Throws
+/// ConfigError (exit code 2) for an invalid campaign or a database that cannot be used, before anything runs.
+int run_campaign_command(const CampaignCliOptions& options);
+
+}  // namespace pma

@@ -1,0 +1,59 @@
+#include "app/worker_command.hpp"
+
+#include <memory>
+#include <sstream>
+
+#include "app/dds_options.hpp"
+#include "common/config_error.hpp"
+#include "optimizer/worker_node.hpp"
+
+namespace pma {
+namespace {
+
+struct WorkerCliOptions {
+  DdsCliOptions dds;
+  optimizer::WorkerOptions worker;
+  std::string backends = "inproc,dds";
+};
+
+}  // namespace
+
+void add_worker_command(CLI::App& app) {
+  auto o = std::make_shared<WorkerCliOptions>();
+  o->worker.name = optimizer::default_worker_name();
+  CLI::App* cmd = app.add_subcommand(
+      "worker",
+      "Evaluate tuning episodes on request for every campaign on the domain (`pma optimize CAMPAIGN.yaml`), until "
+      "SIGTERM: start any number, on any machine of the domain, at any time. Backends: inproc (the episode in this "
+      "process) and dds (a lockstep run through this worker's own plant and controller participants).");
+  add_dds_options(cmd, o->dds, false);
+  cmd->add_option("--name", o->worker.name, "Worker name, unique on the domain (default <host>-<pid>)")
+      ->capture_default_str();
+  cmd->add_option("--capacity", o->worker.capacity, "Requests held at once (one running, the rest queued)")
+      ->check(CLI::Range(1, 16))
+      ->capture_default_str();
+  cmd->add_option("--backends", o->backends, "Backends offered: inproc, dds or inproc,dds")
+      ->check(CLI::IsMember({"inproc", "dds", "inproc,dds", "dds,inproc"}))
+      ->capture_default_str();
+  cmd->add_option("--log-dir", o->worker.log_dir, "Folder of the dds backend's plant and controller logs")
+      ->capture_default_str();
+  cmd->add_option("--episode-timeout", o->worker.episode_timeout_s, "dds: longest wait for one episode (s)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  // Test hook: answer this many requests, then swallow the rest while the heartbeat goes on (a stalled worker).
+  cmd->add_option("--stall-after", o->worker.stall_after)->group("");
+  cmd->callback([o] {
+    o->worker.domain = o->dds.domain;
+    o->worker.transport = o->dds.parsed_transport();
+    o->worker.inproc = o->backends.find("inproc") != std::string::npos;
+    o->worker.dds = o->backends.find("dds") != std::string::npos;
+    try {
+      optimizer::validate(o->worker);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(e.what());
+    }
+    optimizer::WorkerNode(o->worker).serve();
+  });
+}
+
+}  // namespace pma
