@@ -16,6 +16,7 @@ struct DdsCliOptions {
   std::string transport = "shm";
   std::vector<std::string> runs;
   std::vector<std::string> run_prefixes;
+  std::string partition;
 
   [[nodiscard]] net::Transport parsed_transport() const { return net::parse_transport(transport); }
 };
@@ -52,6 +53,10 @@ inline void add_dds_options(CLI::App* cmd, DdsCliOptions& o, bool with_runs, boo
                     "--run-prefix: every run)")
         ->allow_extra_args(false)
         ->check(check_run_id, "PREFIX");
+    cmd->add_option("--partition", o.partition,
+                    "DDS partition: meet only participants of the same partition (a tuning worker starts its "
+                    "private plant and controller in one; default: the domain's default partition)")
+        ->check(check_run_id, "NAME");
   }
 }
 

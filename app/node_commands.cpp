@@ -23,6 +23,7 @@ void add_node_commands(CLI::App& app) {
     o.transport = plant->parsed_transport();
     o.runs = {plant->runs.begin(), plant->runs.end()};
     o.run_prefixes = plant->run_prefixes;
+    o.partition = plant->partition;
     o.command_timeout = std::chrono::milliseconds(*command_timeout_ms);
     PlantNode(o).serve();
   });
@@ -37,6 +38,7 @@ void add_node_commands(CLI::App& app) {
     o.transport = controller->parsed_transport();
     o.runs = {controller->runs.begin(), controller->runs.end()};
     o.run_prefixes = controller->run_prefixes;
+    o.partition = controller->partition;
     ControllerNode(o).serve();
   });
 }

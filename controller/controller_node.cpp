@@ -56,7 +56,11 @@ struct ControllerNode::Impl {
   std::map<std::string, EarlySamples> early;
   net::FinishedRuns finished{kRememberedRuns};  // their START, states and summaries are ignored
   std::deque<msg::GainsAck> stray_acks;          // acks for runs not live here, the oldest unregistered first
-  net::UnregisterQueue unregisters;              // every callback runs on the listener thread: none may wait
+  // Unregisters wait for acknowledgments that arrive on the listener thread, where every callback runs: they run
+  // on a thread of their own. While a run's command instance waits to be unregistered, no command is written (the
+  // writer must be quiet for a moment, see net::Writer::unregister): the states wait in their runs meanwhile.
+  int commands_held = 0;
+  net::UnregisterQueue unregisters;
   static constexpr std::size_t kMaxEarlyRuns = 64;
   static constexpr std::size_t kMaxEarlySamples = 4096;
   static constexpr std::size_t kRememberedRuns = 4096;
@@ -64,7 +68,7 @@ struct ControllerNode::Impl {
 
   explicit Impl(ControllerNodeOptions o)
       : options(std::move(o)),
-        node(options.domain, "pma-controller", options.transport),
+        node(options.domain, "pma-controller", options.transport, options.partition),
         command_writer(node.make_writer<msg::CommandPubSubType>(net::topic::kCommand, net::TopicKind::stream)),
         ack_writer(node.make_writer<msg::GainsAckPubSubType>(net::topic::kGainsAck, net::TopicKind::latest)),
         health(node, "controller") {
@@ -108,19 +112,32 @@ struct ControllerNode::Impl {
     finished.insert(id);
     const auto it = runs.find(id);
     if (it == runs.end()) return;
+    ++commands_held;
     unregisters.post([this, id, acked = std::move(it->second.acked_requests)] {
       msg::Command command_key;
       command_key.run_id(id);
       command_writer.unregister(command_key);
-      for (const std::uint32_t request : acked) {
+      for (const std::uint32_t request : acked) {  // rare, and written by a callback: never held off
         msg::GainsAck ack_key;
         ack_key.run_id(id);
         ack_key.request_id(request);
         ack_writer.unregister(ack_key);
       }
+      std::lock_guard lock(mutex);
+      if (--commands_held == 0) answer_held();
     });
     runs.erase(it);
     health.report("done", id);
+  }
+
+  /// Answers what arrived while commands were held (under `mutex`).
+  void answer_held() {
+    std::vector<std::string> complete;
+    for (auto& [id, run] : runs) {
+      answer_ready(id, run);
+      if (run.complete()) complete.push_back(id);
+    }
+    for (const std::string& id : complete) end_run(id);
   }
 
   void on_episode(const msg::EpisodeControl& e) {
@@ -193,7 +210,7 @@ struct ControllerNode::Impl {
 
   // Answers every step whose state and reference both arrived, in order.
   void answer_ready(const std::string& id, ControllerRun& run) {
-    for (;;) {
+    while (commands_held == 0) {
       const auto s = run.states.find(run.next_step);
       const auto r = run.references.find(run.next_step);
       if (s == run.states.end() || r == run.references.end()) return;

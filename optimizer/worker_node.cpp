@@ -43,7 +43,11 @@ struct Spec {
 /// The dds backend: a private plant and controller (child processes) and lockstep runs through them.
 class DdsEpisodes {
  public:
-  DdsEpisodes(net::DdsNode& node, const WorkerOptions& o) : options_(o) {
+  /// The worker's own participant for its episodes, in the partition of its private plant and controller: their
+  /// traffic never reaches the other workers' participants (nor theirs this one).
+  explicit DdsEpisodes(const WorkerOptions& o)
+      : options_(o), node_(o.domain, "pma-worker-episodes-" + o.name, o.transport, partition(o)) {
+    net::DdsNode& node = node_;
     control_ = &node.make_writer<msg::EpisodeControlPubSubType>(net::topic::kEpisode, net::TopicKind::latest);
     const std::string prefix = o.name + "-";
     node.make_reader<msg::EpisodeSummaryPubSubType>(
@@ -121,7 +125,7 @@ class DdsEpisodes {
     const std::filesystem::path logs = options_.log_dir / options_.name;
     const std::vector<std::string> common{"--domain", std::to_string(options_.domain), "--transport",
                                           std::string(net::transport_name(options_.transport)), "--run-prefix",
-                                          options_.name + "-"};
+                                          options_.name + "-", "--partition", partition(options_)};
     auto args = [&](const char* role) {
       std::vector<std::string> a{role};
       a.insert(a.end(), common.begin(), common.end());
@@ -158,6 +162,8 @@ class DdsEpisodes {
     return shutdown_seen_;
   }
 
+  static std::string partition(const WorkerOptions& o) { return "pma-worker-" + o.name; }
+
   const WorkerOptions& options_;
   Clock::time_point shutdown_seen_{};
   net::Writer<msg::EpisodeControl>* control_ = nullptr;
@@ -168,6 +174,7 @@ class DdsEpisodes {
   std::condition_variable changed_;
   std::map<std::string, msg::EpisodeSummary> summaries_;
   std::map<std::int32_t, std::string> health_;
+  net::DdsNode node_;  // last: destroyed first, so no callback runs into the members above
 };
 
 }  // namespace
@@ -221,7 +228,7 @@ struct WorkerNode::Impl {
         status_writer(node.make_writer<msg::WorkerStatusPubSubType>(net::topic::kWorkerStatus, net::TopicKind::latest)),
         result_writer(
             node.make_writer<msg::EvaluationResultPubSubType>(net::topic::kEvaluationResult, net::TopicKind::queue)) {
-    if (options.dds) dds = std::make_unique<DdsEpisodes>(node, options);
+    if (options.dds) dds = std::make_unique<DdsEpisodes>(options);
     node.make_reader<msg::StudySpecPubSubType>(net::topic::kStudy, net::TopicKind::latest,
                                                [this](const msg::StudySpec& s) { on_spec(s); });
     node.make_reader<msg::EvaluationRequestPubSubType>(net::topic::kEvaluationRequest, net::TopicKind::queue,

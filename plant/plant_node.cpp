@@ -84,7 +84,6 @@ struct PlantNode::Impl {
   std::map<std::string, std::shared_ptr<Run>> runs;  // live runs only
   net::FinishedRuns finished{kRememberedRuns};        // a re-delivered START of one of these is ignored
   std::vector<std::thread> exited;                    // threads of finished runs, joined at the next START
-  std::size_t finishing = 0;                          // runs between their last state and the end of finish()
   bool closing = false;
   // Acks of injections for runs not (or no longer) served here: kept for a late-matching injector, the oldest
   // unregistered beyond kMaxStrayAcks.
@@ -98,7 +97,7 @@ struct PlantNode::Impl {
 
   explicit Impl(PlantNodeOptions o)
       : options(std::move(o)),
-        node(options.domain, "pma-plant", options.transport),
+        node(options.domain, "pma-plant", options.transport, options.partition),
         reference_writer(node.make_writer<msg::ReferenceSamplePubSubType>(net::topic::kReference,
                                                                           net::TopicKind::stream)),
         state_writer(node.make_writer<msg::PlantStatePubSubType>(net::topic::kState, net::TopicKind::stream)),
@@ -298,7 +297,7 @@ struct PlantNode::Impl {
   void unregister_summary(const std::string& id) {
     msg::EpisodeSummary key;
     key.run_id(id);
-    summary_writer.unregister(key);
+    summary_writer.unregister_quiescing(key);  // written by run threads only
   }
 
   /// The end of a run, after its summary was written (readers already matched got all of the run): unregisters
@@ -312,7 +311,7 @@ struct PlantNode::Impl {
       acked.swap(run.acked_injections);
     }
     unregister_summary(run.id);
-    for (const std::uint32_t injection : acked) {
+    for (const std::uint32_t injection : acked) {  // written by the disturbance callback: never held off
       msg::DisturbanceAck ack_key;
       ack_key.run_id(run.id);
       ack_key.injection_id(injection);
@@ -323,7 +322,6 @@ struct PlantNode::Impl {
       finished.insert(run.id);
       exited.push_back(std::move(run.thread));  // assigned before this thread could take runs_mutex
       runs.erase(run.id);
-      --finishing;
     }
     run_ended.notify_all();
   }
@@ -368,19 +366,15 @@ struct PlantNode::Impl {
       spdlog::error("run {}: {}", run.id, ex.what());
       summary = failure_summary(run.id, ex.what());
     }
-    // The streams end before the summary: the orchestrator starts its next run when the summary arrives, and that
-    // run's states would keep the state writer from the all-acknowledged moment an unregister waits for (the next
-    // run also waits for this one's finish() before its step 0, for the same reason on the other writers).
-    {
-      std::lock_guard lock(runs_mutex);
-      ++finishing;
-    }
+    // The streams end before the summary, so that a tuning worker's next run (started when the summary arrives)
+    // finds the state writer quiet. Only run threads write these writers: holding their writes for the few ms an
+    // unregister waits for the acknowledgments is safe (see net::Writer::unregister_quiescing).
     msg::PlantState state_key;
     state_key.run_id(run.id);
-    state_writer.unregister(state_key);
+    state_writer.unregister_quiescing(state_key);
     msg::ReferenceSample reference_key;
     reference_key.run_id(run.id);
-    reference_writer.unregister(reference_key);  // false in lockstep: never written
+    reference_writer.unregister_quiescing(reference_key);  // false in lockstep: never written
     if (!summary_writer.write(summary)) spdlog::error("run {}: summary not written", run.id);
     const std::string status = summary.status().to_string();
     const std::string message = summary.message().to_string();
@@ -401,12 +395,6 @@ struct PlantNode::Impl {
     const bool lockstep = run.control.mode() == msg::LOOP_LOCKSTEP;
     health.report("running", run.id);
     spdlog::info("run {}: {} episode of {} steps (h = {})", run.id, lockstep ? "lockstep" : "real-time", s.steps, s.h);
-    {
-      // A run that just ended unregisters its instances, which needs its writers quiet for a moment (see
-      // net::Writer::unregister): back-to-back runs (a tuning worker's) start once it is done, a few ms.
-      std::unique_lock lock(runs_mutex);
-      run_ended.wait_for(lock, options.match_timeout, [&] { return finishing == 0 || closing; });
-    }
     // Lockstep needs a controller before step 0 (TRANSIENT_LOCAL then covers any reader matching later).
     if (!state_writer.matches().wait_for(1, options.match_timeout) ||
         (!lockstep && !reference_writer.matches().wait_for(1, options.match_timeout)) ||

@@ -86,8 +86,9 @@ void apply_history(Qos& qos, TopicKind kind) {
 
 }  // namespace
 
-DdsNode::DdsNode(int domain, const std::string& name, Transport transport) : domain_(domain) {
-  fdds::Log::SetVerbosity(std::getenv("PMA_TMP_DDS_WARN") ? fdds::Log::Warning : fdds::Log::Error);  // TMP
+DdsNode::DdsNode(int domain, const std::string& name, Transport transport, const std::string& partition)
+    : domain_(domain) {
+  fdds::Log::SetVerbosity(fdds::Log::Error);
   fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
   // 2.9.1: a participant listener with data_on_readers swallows reader data; we install none.
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), participant_qos(name, transport));
@@ -95,8 +96,14 @@ DdsNode::DdsNode(int domain, const std::string& name, Transport transport) : dom
     throw DdsError("DDS: cannot create a participant on domain " + std::to_string(domain) + " with transport " +
                    std::string(transport_name(transport)));
   }
-  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  fdds::PublisherQos pqos = fdds::PUBLISHER_QOS_DEFAULT;
+  fdds::SubscriberQos sqos = fdds::SUBSCRIBER_QOS_DEFAULT;
+  if (!partition.empty()) {
+    pqos.partition().push_back(partition.c_str());
+    sqos.partition().push_back(partition.c_str());
+  }
+  publisher_ = participant_->create_publisher(pqos);
+  subscriber_ = participant_->create_subscriber(sqos);
   if (publisher_ == nullptr || subscriber_ == nullptr) throw DdsError("DDS: cannot create publisher/subscriber");
 }
 

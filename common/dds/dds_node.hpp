@@ -185,26 +185,19 @@ class Writer final : public eprosima::fastdds::dds::DataWriterListener {
   /// Fast DDS 2.9.1 (StatefulWriter::check_acked_status) loops forever, holding the writer's lock, when an
   /// unregister is acknowledged in the same pass as older changes not yet acknowledged by every reader: the pass
   /// walks the history backwards and the removal of the instance's samples invalidates its iterator (measured: a
-  /// plant spinning at 45 % CPU that never published again, after a few back-to-back runs). So an unregister is
+  /// plant spinning at 45 % CPU that never published again, after a few back-to-back runs). So the unregister is
   /// written only at a moment when every reader has acknowledged everything this writer wrote, with writes held off
-  /// between the check and the unregister. Waiting for that takes up to one heartbeat period (a few ms); when it
-  /// does not happen within kAcknowledgeWait (a reader that stopped answering), the unregister stays pending and is
-  /// retried, oldest first, at the next call (still true: it will happen). Never call it from a reader callback
-  /// (the acknowledgments arrive on that thread): post it to an UnregisterQueue.
-  bool unregister(const T& key_sample) {
-    if (writer_ == nullptr) return false;
-    std::lock_guard serial(unregister_mutex_);
-    if (!registered(key_sample)) return false;
-    pending_.push_back(key_sample);
-    bool refused = false;
-    while (!pending_.empty()) {
-      const auto result = unregister_when_acknowledged(pending_.front());
-      if (result == Unregistered::later) break;
-      if (result == Unregistered::refused && pending_.size() == 1) refused = true;  // this call's own instance
-      pending_.pop_front();
-    }
-    return !refused;
-  }
+  /// between that check and the unregister, one unregister at a time. This call waits for such a moment without
+  /// holding writes off (a few ms: one heartbeat period); when none comes within kAcknowledgeWait (a reader that
+  /// stopped answering, or a writer that never pauses), the unregister stays pending and is retried, oldest first,
+  /// at the next call (still true: it will happen). Never call it from a reader callback (the acknowledgments
+  /// arrive on that thread): post it to an UnregisterQueue.
+  bool unregister(const T& key_sample) { return unregister_with(key_sample, false); }
+
+  /// The same, for a writer that does not pause by itself (several runs writing it): holds off this writer's
+  /// writes, from every thread, while it waits for the acknowledgments (a few ms). Only when no reader callback
+  /// writes it: the callback would block the very thread that receives the acknowledgments.
+  bool unregister_quiescing(const T& key_sample) { return unregister_with(key_sample, true); }
 
   [[nodiscard]] const MatchCounter& matches() const { return matches_; }
 
@@ -226,16 +219,33 @@ class Writer final : public eprosima::fastdds::dds::DataWriterListener {
     return writer_->get_key_value(&holder, handle) == ReturnCode_t::RETCODE_OK;
   }
 
-  Unregistered unregister_when_acknowledged(const T& key_sample) {
+  bool unregister_with(const T& key_sample, bool hold_writes) {
+    if (writer_ == nullptr) return false;
+    std::lock_guard serial(unregister_mutex_);
+    if (!registered(key_sample)) return false;
+    pending_.push_back(key_sample);
+    bool refused = false;
+    while (!pending_.empty()) {
+      const Unregistered result = unregister_when_acknowledged(pending_.front(), hold_writes);
+      if (result == Unregistered::later) break;
+      if (result == Unregistered::refused && pending_.size() == 1) refused = true;  // this call's own instance
+      pending_.pop_front();
+    }
+    return !refused;
+  }
+
+  Unregistered unregister_when_acknowledged(const T& key_sample, bool hold_writes) {
     using Clock = std::chrono::steady_clock;
     const auto deadline = Clock::now() + kAcknowledgeWait;
+    std::unique_lock held(write_mutex_, std::defer_lock);
+    if (hold_writes) held.lock();
     for (;;) {
       const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now());
       if (left.count() <= 0) return Unregistered::later;
-      // Waits without holding writes off: the run's last samples are usually still on their way.
       writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
           static_cast<int32_t>(left.count() / 1'000'000'000), static_cast<uint32_t>(left.count() % 1'000'000'000)));
-      std::lock_guard lock(write_mutex_);
+      std::unique_lock checked(write_mutex_, std::defer_lock);
+      if (!hold_writes) checked.lock();
       if (writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 0)) != ReturnCode_t::RETCODE_OK) {
         continue;  // a write came in between, or not acknowledged yet
       }
@@ -284,8 +294,10 @@ class Reader final : public eprosima::fastdds::dds::DataReaderListener {
 /// One DomainParticipant with one publisher and one subscriber. Entities are deleted in the destructor.
 class DdsNode {
  public:
-  /// Throws DdsError when the participant cannot be created (and names the domain and transport).
-  DdsNode(int domain, const std::string& name, Transport transport);
+  /// Throws DdsError when the participant cannot be created (and names the domain and transport). A non-empty
+  /// `partition` puts every endpoint in that DDS partition: they match only endpoints of the same partition (a
+  /// tuning worker keeps its private plant and controller traffic apart from the rest of the domain this way).
+  DdsNode(int domain, const std::string& name, Transport transport, const std::string& partition = "");
   ~DdsNode();
   DdsNode(const DdsNode&) = delete;
   DdsNode& operator=(const DdsNode&) = delete;
