@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "app/campaign_command.hpp"
 #include "common/child_process.hpp"
 #include "common/config_error.hpp"
 #include "common/dds/health.hpp"
@@ -207,11 +208,6 @@ struct Resolved {
   bool resumed = false;
 };
 
-std::filesystem::path database_in(const std::filesystem::path& p) {
-  if (std::filesystem::is_directory(p)) return p / "campaign.sqlite";
-  return p;
-}
-
 Resolved resolve(const CampaignCliOptions& o) {
   Resolved r;
   const std::filesystem::path given = o.file;
@@ -220,12 +216,12 @@ Resolved resolve(const CampaignCliOptions& o) {
     r.config = read_campaign_config(given);
     r.dir = std::filesystem::path(o.out) / (r.config.settings.name + "_campaign");
   } else if (o.resume) {
-    r.dir = database_in(given).parent_path();
+    r.dir = resolve_campaign_database(o.file).parent_path();
   } else {
     throw ConfigError(o.file + ": expected a campaign YAML file (a file with `studies:`), or --resume with a "
                                "campaign's folder or campaign.sqlite");
   }
-  const std::filesystem::path db = r.dir / "campaign.sqlite";
+  const std::filesystem::path db = r.dir / kCampaignDatabaseName;
   try {
     if (o.resume) {
       if (!std::filesystem::exists(db)) throw ConfigError(db.string() + ": no campaign database to resume");
@@ -271,7 +267,7 @@ int run_campaign_command(const CampaignCliOptions& o) {
   const std::size_t stored = static_cast<std::size_t>(r.store->evaluation_count());
   std::cerr << fmt::format("campaign {}: {} studies, {} local workers, domain {} ({}), database {}{}\n", settings.name,
                            r.config.studies.size(), workers, o.dds.domain, o.dds.transport,
-                           (r.dir / "campaign.sqlite").string(),
+                           (r.dir / kCampaignDatabaseName).string(),
                            r.resumed ? fmt::format(" (resumed: {} evaluations stored)", stored) : "");
 
   std::vector<std::unique_ptr<ChildProcess>> local;

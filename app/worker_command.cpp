@@ -40,8 +40,6 @@ void add_worker_command(CLI::App& app) {
   cmd->add_option("--episode-timeout", o->worker.episode_timeout_s, "dds: longest wait for one episode (s)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  // Test hook: answer this many requests, then swallow the rest while the heartbeat goes on (a stalled worker).
-  cmd->add_option("--stall-after", o->worker.stall_after)->group("");
   cmd->callback([o] {
     o->worker.domain = o->dds.domain;
     o->worker.transport = o->dds.parsed_transport();

@@ -389,7 +389,6 @@ struct WorkerNode::Impl {
   }
 
   void evaluate_loop() {
-    std::int64_t answered = 0;
     while (true) {
       msg::EvaluationRequest r;
       {
@@ -400,14 +399,10 @@ struct WorkerNode::Impl {
         queue.pop_front();
         busy = true;
       }
-      if (options.stall_after > 0 && answered >= options.stall_after) {
-        std::lock_guard lock(mutex);
-        busy = false;
-        continue;  // stalled: the request is swallowed, the heartbeat goes on
-      }
       const msg::EvaluationResult result = evaluate(r);
-      if (!result_writer.write(result)) spdlog::error("cannot publish the result of {} #{}", r.study().to_string(), r.evaluation());
-      ++answered;
+      if (!result_writer.write(result)) {
+        spdlog::error("cannot publish the result of {} #{}", r.study().to_string(), r.evaluation());
+      }
       {
         std::lock_guard lock(mutex);
         busy = false;

@@ -36,9 +36,6 @@ struct WorkerOptions {
   std::filesystem::path log_dir = "out/workers";  ///< the dds backend's plant and controller logs: <log_dir>/<name>/
   double episode_timeout_s = 120.0;               ///< dds: longest wait for one episode's summary
   std::chrono::milliseconds heartbeat{200};
-  /// Test hook: after this many answers the worker stops answering (but keeps its heartbeat), as a stalled one
-  /// would; 0: never.
-  std::int64_t stall_after = 0;
 };
 
 /// "<host>-<pid>", cut to the name rules.

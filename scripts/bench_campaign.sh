@@ -6,7 +6,7 @@
 #  2. Scaling: the same campaign run by `pma optimize` with 1, 2 and 4 local workers, for each backend; the wall
 #     time and evaluations/s `pma optimize` prints (from its start, worker start-up and discovery included), and
 #     the speed-up over 1 worker, from the same script run:
-#       inproc, 8 studies (multistart_bfo seeds 1..8) x 100 evaluations, h = 2e-5 (150 000 steps, ~3 ms an episode);
+#       inproc, 8 studies (multistart_bfo seeds 1..8) x 200 evaluations, h = 2e-5 (150 000 steps, ~3 ms an episode);
 #       inproc, the same with the paper's h = 0.01 (300 steps, ~6 us an episode: messaging-bound);
 #       dds,    4 studies x 25 evaluations, h = 0.01 (a 300-step lockstep run through a plant and a controller
 #               process per worker: latency-bound).
@@ -74,6 +74,6 @@ run_set() {
       "$(awk -v a="$base" -v b="$wall" 'BEGIN { print a / b }')"
   done
 }
-run_set "inproc, 3 ms episodes" "$(campaign inproc_heavy inproc 8 100 0.00002)"
+run_set "inproc, 3 ms episodes" "$(campaign inproc_heavy inproc 8 200 0.00002)"
 run_set "inproc, 6 us episodes" "$(campaign inproc_paper inproc 8 100 0.01)"
 run_set "dds, 300-step lockstep" "$(campaign dds dds 4 25 0.01)"

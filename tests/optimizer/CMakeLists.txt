@@ -9,7 +9,7 @@ pma_add_test(tuning_config_test SOURCES tuning_config_test.cpp DEPS pma::optimiz
 # app/optimize_command.cpp compiled into the test (the `pma` program registers it in app/main.cpp).
 pma_add_test(optimize_command_test
   SOURCES optimize_command_test.cpp ${PROJECT_SOURCE_DIR}/app/optimize_command.cpp
-          ${PROJECT_SOURCE_DIR}/app/optimize_campaign.cpp
+          ${PROJECT_SOURCE_DIR}/app/optimize_campaign.cpp ${PROJECT_SOURCE_DIR}/app/campaign_command.cpp
   DEPS pma::optimizer_io pma::scenario pma::sim pma::report pma::run_files pma::campaign pma::campaign_report
        pma::process CLI11::CLI11 fmt::fmt
        nlohmann_json::nlohmann_json)

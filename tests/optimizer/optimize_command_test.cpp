@@ -159,5 +159,20 @@ TEST(OptimizeCommand, BadInputIsOneClearErrorAndWritesNothing) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+TEST(OptimizeCommand, CampaignFileRefusesScenarioOptionsAndAResumeWithoutDatabase) {
+  TempDir dir;
+  const std::string campaign = "scenarios/campaigns/dds_check.yaml";
+  const std::string out = (dir.path() / "out").string();
+  // Scenario-only options name themselves; nothing is created.
+  EXPECT_NE(config_error({campaign, "--algorithm", "bfo", "--out", out}).find("--algorithm"), std::string::npos);
+  EXPECT_NE(config_error({campaign, "--param", "kp:0.1:10", "--out", out}).find("--param"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "out"));
+  // --resume of a folder that holds no campaign database.
+  std::filesystem::create_directories(dir.path() / "empty");
+  EXPECT_NE(config_error({(dir.path() / "empty").string(), "--resume"}).find("campaign.sqlite"), std::string::npos);
+  // --workers applies to campaigns only.
+  EXPECT_NE(config_error({kScenario, "--workers", "2", "--out", out}).find("--workers"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace pma
