@@ -88,7 +88,7 @@ void apply_history(Qos& qos, TopicKind kind) {
 
 DdsNode::DdsNode(int domain, const std::string& name, Transport transport, const std::string& partition)
     : domain_(domain) {
-  fdds::Log::SetVerbosity(std::getenv("PMA_TMP_DDS_WARN") ? fdds::Log::Warning : fdds::Log::Error);  // TMP, being removed
+  fdds::Log::SetVerbosity(fdds::Log::Error);
   fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
   // 2.9.1: a participant listener with data_on_readers swallows reader data; we install none.
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), participant_qos(name, transport));
