@@ -56,9 +56,9 @@ struct ControllerNode::Impl {
   std::map<std::string, EarlySamples> early;
   net::FinishedRuns finished{kRememberedRuns};  // their START, states and summaries are ignored
   std::deque<msg::GainsAck> stray_acks;          // acks for runs not live here, the oldest unregistered first
-  // Unregisters wait for acknowledgments that arrive on the listener thread, where every callback runs: they run
-  // on a thread of their own. While a run's command instance waits to be unregistered, no command is written (the
-  // writer must be quiet for a moment, see net::Writer::unregister): the states wait in their runs meanwhile.
+  // Unregisters wait for acknowledgments that arrive on the middleware's receive threads, where the callbacks run:
+  // they run on a thread of their own. While a run's command instance waits to be unregistered, no command is
+  // written (the writer must be quiet for a moment, see net::Writer::unregister): states wait in their runs.
   int commands_held = 0;
   net::UnregisterQueue unregisters;
   static constexpr std::size_t kMaxEarlyRuns = 64;
@@ -93,6 +93,11 @@ struct ControllerNode::Impl {
                                                       end_run(id);
                                                     });
     health.report("ready", options.runs.size() == 1 ? *options.runs.begin() : "");
+  }
+
+  ~Impl() {
+    node.close_callbacks();  // none may run while the members below go away
+    unregisters.stop();      // the job in progress may still write commands: the writers are alive
   }
 
   bool serves(const std::string& id) const {

@@ -116,6 +116,7 @@ struct PlantNode::Impl {
   }
 
   ~Impl() {
+    node.close_callbacks();  // none may run while the members below go away
     std::vector<std::thread> threads;
     {
       std::unique_lock lock(runs_mutex);
@@ -301,8 +302,8 @@ struct PlantNode::Impl {
   }
 
   /// The end of a run, after its summary was written (readers already matched got all of the run): unregisters
-  /// the run's other instances, so the writers drop its samples and free the slots, and hands the run's thread
-  /// over to be joined; the Run itself is freed when this thread returns.
+  /// the run's instances, so the writers drop its samples and free the slots, and hands the run's thread over to be
+  /// joined; the Run itself is freed when this thread returns.
   void finish(Run& run) {
     std::set<std::uint32_t> acked;
     {
@@ -310,6 +311,16 @@ struct PlantNode::Impl {
       run.finished = true;
       acked.swap(run.acked_injections);
     }
+    // Only run threads write these three: holding off the other runs' writes for the few ms an unregister waits
+    // for the acknowledgments is safe (see net::Writer::unregister_quiescing), and it keeps a writer that several
+    // runs share from never pausing. A tuning worker's next run starts when the summary arrives: its first state
+    // waits for the unregisters of this one's.
+    msg::PlantState state_key;
+    state_key.run_id(run.id);
+    state_writer.unregister_quiescing(state_key);
+    msg::ReferenceSample reference_key;
+    reference_key.run_id(run.id);
+    reference_writer.unregister_quiescing(reference_key);  // false in lockstep: never written
     unregister_summary(run.id);
     for (const std::uint32_t injection : acked) {  // written by the disturbance callback: never held off
       msg::DisturbanceAck ack_key;
@@ -366,15 +377,6 @@ struct PlantNode::Impl {
       spdlog::error("run {}: {}", run.id, ex.what());
       summary = failure_summary(run.id, ex.what());
     }
-    // The streams end before the summary, so that a tuning worker's next run (started when the summary arrives)
-    // finds the state writer quiet. Only run threads write these writers: holding their writes for the few ms an
-    // unregister waits for the acknowledgments is safe (see net::Writer::unregister_quiescing).
-    msg::PlantState state_key;
-    state_key.run_id(run.id);
-    state_writer.unregister_quiescing(state_key);
-    msg::ReferenceSample reference_key;
-    reference_key.run_id(run.id);
-    reference_writer.unregister_quiescing(reference_key);  // false in lockstep: never written
     if (!summary_writer.write(summary)) spdlog::error("run {}: summary not written", run.id);
     const std::string status = summary.status().to_string();
     const std::string message = summary.message().to_string();

@@ -15,11 +15,13 @@
 /// episode's, so a lockstep run is bit-identical to `pma simulate`. Real time: step every h * time_scale seconds,
 /// zero-order-hold the last command, count late and missing commands against the deadline.
 ///
-/// Lifecycle: every run has its own thread. When it ends (summary published, whatever its status), the run's
-/// instances on every writer above but health are unregistered (readers already matched got all of it; the writers
-/// then drop its samples and free the slots, so a late joiner no longer gets a finished run); its thread is joined
-/// at the next START or at shutdown and its state freed. The ids of the last 4096 finished runs are kept, so a
-/// re-delivered START of one is ignored. A long-lived plant thus serves any number of consecutive runs.
+/// Lifecycle: every run has its own thread. When the run ends (summary written, whatever its status), its instances
+/// on every writer above but health are unregistered: readers already matched got all of the run, and the writers
+/// then drop its samples and free the slots (a late joiner no longer gets a finished run). An unregister waits for
+/// every reader to acknowledge (a few ms; see net::Writer::unregister), holding off other runs' writes meanwhile.
+/// The thread is joined at the next START or at shutdown and the run's state freed; the ids of the last 4096
+/// finished runs are kept, so a re-delivered START of one is ignored. A long-lived plant thus serves any number of
+/// consecutive runs in bounded memory.
 
 #include <atomic>
 #include <chrono>

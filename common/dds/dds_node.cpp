@@ -70,12 +70,17 @@ fdds::DomainParticipantQos participant_qos(const std::string& name, Transport tr
   return qos;
 }
 
+/// `latest` keeps one sample per instance in the writer (what a late joiner gets), but 4 in a reader: a sample and
+/// the unregister that ends its instance can reach the reader before its callback takes them (the middleware
+/// hands changes over in order, several at once after a repair), and with one the unregister would replace the
+/// sample unread (the likely cause of a summary an orchestrator missed once, on a loaded machine). The callback
+/// takes them in order.
 template <class Qos>
-void apply_history(Qos& qos, TopicKind kind) {
+void apply_history(Qos& qos, TopicKind kind, bool reader) {
   qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
   qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-  const int depth = kind == TopicKind::stream ? 4096 : kind == TopicKind::queue ? 32 : 1;
+  const int depth = kind == TopicKind::stream ? 4096 : kind == TopicKind::queue ? 32 : reader ? 4 : 1;
   qos.history().depth = depth;
   qos.resource_limits().max_instances = 256;
   qos.resource_limits().max_samples_per_instance = depth;
@@ -135,7 +140,7 @@ fdds::Topic* DdsNode::topic(const std::string& name, fdds::TopicDataType* type) 
 
 fdds::DataWriter* DdsNode::create_writer(fdds::Topic* t, TopicKind kind, fdds::DataWriterListener* listener) {
   fdds::DataWriterQos qos = publisher_->get_default_datawriter_qos();
-  apply_history(qos, kind);
+  apply_history(qos, kind, false);
   // Fast resend of lost fragments (FASTDDS_NOTES: the default heartbeat stalls reliable writers for seconds).
   qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 5'000'000);
   fdds::DataWriter* w = publisher_->create_datawriter(t, qos, listener);
@@ -145,7 +150,7 @@ fdds::DataWriter* DdsNode::create_writer(fdds::Topic* t, TopicKind kind, fdds::D
 
 fdds::DataReader* DdsNode::create_reader(fdds::Topic* t, TopicKind kind, fdds::DataReaderListener* listener) {
   fdds::DataReaderQos qos = subscriber_->get_default_datareader_qos();
-  apply_history(qos, kind);
+  apply_history(qos, kind, true);
   // 2.9.1: a reader with a dynamic payload pool cannot store a change without payload, which is what an unregister
   // (or dispose) is on the wire; it refuses it without acknowledging ("Problem copying CacheChange, received data
   // is: 0 bytes"), the writer resends it forever and every later sample of that writer is stuck behind it. The

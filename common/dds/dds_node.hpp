@@ -10,11 +10,18 @@
 ///                 lockstep has one sample in flight, so nothing is ever overwritten unread.
 ///   queue     32  disturbance injections, gains updates: every request of a run reaches a late joiner.
 ///   latest     1  episode control, summary, acks, health: only the current state matters (a late joiner must
-///                 not replay a START that a STOP replaced).
+///                 not replay a START that a STOP replaced). Readers keep 4, so that an unregister arriving with
+///                 the instance's last sample never replaces it unread.
 /// Each writer holds at most 256 instances (resource_limits.max_instances), and KEEP_LAST keeps an instance's samples
 /// for late joiners until it is unregistered (Writer::unregister). So whoever writes per-run instances unregisters
 /// them when the run ends: the plant, the controller and the orchestrators do; a long-lived participant then
-/// serves any number of runs in bounded memory. A late joiner gets the runs still live, not the finished ones.
+/// serves any number of consecutive runs in bounded memory (measured: 6000 back-to-back 5-step runs through one
+/// plant and controller, flat RSS). A late joiner gets the runs still live, not the finished ones. An unregister
+/// waits until every reader acknowledged the writer's history (a Fast DDS 2.9.1 bug otherwise; and on a `latest`
+/// topic the unregister replaces the instance's one sample, which must have arrived first).
+/// Known limit: with several runs live at once on one long-lived pair, a stress of 4 concurrent 5-step runs at a
+/// time degraded after 800 to 4500 runs into GAP storms between the participants' receive threads (2.9.1 processes
+/// a GAP sequence number by sequence number); one run at a time, as a tuning worker runs them, did not.
 /// Writers use dynamic history memory, so the large bounded types cost only what a sample really holds; readers
 /// use preallocated-with-realloc memory, the one pool of Fast DDS 2.9.1 that accepts an unregister (a change
 /// without payload; see create_reader).
@@ -108,23 +115,28 @@ class FinishedRuns {
 class UnregisterQueue {
  public:
   UnregisterQueue() : thread_([this] { run(); }) {}
-  ~UnregisterQueue() {
-    {
-      std::lock_guard lock(mutex_);
-      stop_ = true;
-    }
-    wake_.notify_all();
-    thread_.join();
-  }
+  ~UnregisterQueue() { stop(); }
   UnregisterQueue(const UnregisterQueue&) = delete;
   UnregisterQueue& operator=(const UnregisterQueue&) = delete;
 
   void post(std::function<void()> job) {
     {
       std::lock_guard lock(mutex_);
+      if (stop_) return;
       jobs_.push_back(std::move(job));
     }
     wake_.notify_all();
+  }
+
+  /// Lets the job in progress finish, drops the others and ignores later posts; before the writers go away.
+  void stop() {
+    {
+      std::lock_guard lock(mutex_);
+      stop_ = true;
+      jobs_.clear();
+    }
+    wake_.notify_all();
+    if (thread_.joinable()) thread_.join();
   }
 
  private:
@@ -146,6 +158,37 @@ class UnregisterQueue {
   std::deque<std::function<void()>> jobs_;
   bool stop_ = false;
   std::thread thread_;  // last: starts once the members above exist
+};
+
+/// Lets a participant stop its reader callbacks before it takes itself apart: a callback may otherwise run on a
+/// middleware thread while the members it uses are being destroyed (DdsNode deletes the entities last).
+class CallbackGate {
+ public:
+  bool enter() {
+    std::lock_guard lock(mutex_);
+    if (closed_) return false;
+    ++in_flight_;
+    return true;
+  }
+  void leave() {
+    {
+      std::lock_guard lock(mutex_);
+      --in_flight_;
+    }
+    idle_.notify_all();
+  }
+  /// From now on callbacks return at once; waits for those in flight.
+  void close() {
+    std::unique_lock lock(mutex_);
+    closed_ = true;
+    idle_.wait(lock, [&] { return in_flight_ == 0; });
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable idle_;
+  int in_flight_ = 0;
+  bool closed_ = false;
 };
 
 /// Counts matches of one endpoint and lets a thread wait for them.
@@ -249,10 +292,14 @@ class Writer final : public eprosima::fastdds::dds::DataWriterListener {
       if (writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 0)) != ReturnCode_t::RETCODE_OK) {
         continue;  // a write came in between, or not acknowledged yet
       }
-      return writer_->unregister_instance(const_cast<T*>(&key_sample), eprosima::fastdds::dds::HANDLE_NIL) ==
-                     ReturnCode_t::RETCODE_OK
-                 ? Unregistered::now
-                 : Unregistered::refused;
+      const ReturnCode_t result =
+          writer_->unregister_instance(const_cast<T*>(&key_sample), eprosima::fastdds::dds::HANDLE_NIL);
+      if (result == ReturnCode_t::RETCODE_OK) return Unregistered::now;
+      // Not registered (any more): nothing to do. Anything else (the writer's lock not had within its
+      // max_blocking_time, ...) is worth another try: dropping it would leave the instance registered for good.
+      return result == ReturnCode_t::RETCODE_PRECONDITION_NOT_MET || result == ReturnCode_t::RETCODE_BAD_PARAMETER
+                 ? Unregistered::refused
+                 : Unregistered::later;
     }
   }
 
@@ -275,7 +322,15 @@ class Reader final : public eprosima::fastdds::dds::DataReaderListener {
   [[nodiscard]] const MatchCounter& matches() const { return matches_; }
 
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
+    if (gate_ != nullptr && !gate_->enter()) return;
+    struct Leave {
+      CallbackGate* gate;
+      ~Leave() {
+        if (gate != nullptr) gate->leave();
+      }
+    } leave{gate_};
     eprosima::fastdds::dds::SampleInfo info;
+    // valid_data is false for a change of instance state (an unregistered run): nothing for the callback.
     while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
       if (info.valid_data) callback_(sample_);
     }
@@ -286,9 +341,11 @@ class Reader final : public eprosima::fastdds::dds::DataReaderListener {
   }
 
  private:
+  friend class DdsNode;
   Callback callback_;
   T sample_;  // reused: no allocation per sample once its sequences have grown
   MatchCounter matches_;
+  CallbackGate* gate_ = nullptr;
 };
 
 /// One DomainParticipant with one publisher and one subscriber. Entities are deleted in the destructor.
@@ -317,11 +374,16 @@ class DdsNode {
   Reader<typename PubSubType::type>& make_reader(const std::string& topic_name, TopicKind kind,
                                                  typename Reader<typename PubSubType::type>::Callback callback) {
     auto reader = std::make_shared<Reader<typename PubSubType::type>>(std::move(callback));
+    reader->gate_ = &gate_;
     eprosima::fastdds::dds::Topic* t = topic(topic_name, new PubSubType());
     create_reader(t, kind, reader.get());
     listeners_.push_back(reader);
     return *reader;
   }
+
+  /// Stops every reader callback of this node for good, waiting for those in flight. A participant calls it first
+  /// when it shuts down, before the state its callbacks use goes away (the entities are deleted only with the node).
+  void close_callbacks() { gate_.close(); }
 
   [[nodiscard]] int domain() const { return domain_; }
   /// This participant's GUID prefix, as text (identifies the process on the wire).
@@ -340,6 +402,7 @@ class DdsNode {
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::vector<std::shared_ptr<void>> listeners_;  // freed only after every entity was deleted
+  CallbackGate gate_;
 };
 
 }  // namespace pma::net

@@ -86,9 +86,8 @@ double in_process_ise(const Scenario& s) {
 
 /// A 5-step PMA scenario whose gain depends on n, so that every run has its own ISE (no cross-talk between runs).
 Scenario short_scenario(int n) {
-  return load_scenario_text("name: cycle\nt_final: 0.05\ncontroller: {type: pma, kp: " + std::to_string(1.0 + 0.01 * n) +
-                                "}\n",
-                            "cycle");
+  const std::string kp = std::to_string(1.0 + 0.01 * n);
+  return load_scenario_text("name: cycle\nt_final: 0.05\ncontroller: {type: pma, kp: " + kp + "}\n", "cycle");
 }
 
 // Before finished runs were unregistered, every writer's 256-instance limit (one instance per run id) made the
@@ -127,7 +126,8 @@ TEST(RunLifecycle, OnePlantAndControllerServe400ConsecutiveRuns) {
   // A finished run's state is freed: 300 more runs cost no memory worth speaking of (measured: under 0.3 MiB, the
   // bounded memory of finished run ids; the bound catches a leak of more than ~14 KiB per run).
   EXPECT_LT(rss_kib(plant->pid()) - plant_rss, 4096) << "plant RSS grew from " << plant_rss << " KiB";
-  EXPECT_LT(rss_kib(controller->pid()) - controller_rss, 4096) << "controller RSS grew from " << controller_rss << " KiB";
+  EXPECT_LT(rss_kib(controller->pid()) - controller_rss, 4096)
+      << "controller RSS grew from " << controller_rss << " KiB";
   plant->stop(5s);
   controller->stop(5s);
   const std::string plant_log = slurp(dir.path() / "plant.log");
@@ -142,7 +142,8 @@ TEST(RunLifecycle, RunPrefixServesOnlyRunsWithThatPrefix) {
   EXPECT_NE(slurp(dir.path() / "bad_prefix.log").find("run id"), std::string::npos)
       << slurp(dir.path() / "bad_prefix.log");
 
-  auto plant = start_pma({"plant", "--domain", "151", "--run-prefix", "a-", "--run", "exact"}, dir.path() / "plant.log");
+  auto plant =
+      start_pma({"plant", "--domain", "151", "--run-prefix", "a-", "--run", "exact"}, dir.path() / "plant.log");
   auto controller = start_pma({"controller", "--domain", "151", "--run-prefix", "a-", "--run-prefix", "b-", "--run",
                                "exact"},
                               dir.path() / "controller.log");
