@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,14 @@ inline void add_dds_options(CLI::App* cmd, DdsCliOptions& o, bool with_runs, boo
                   "FASTRTPS_DEFAULT_PROFILES_FILE to an XML profile)")
       ->check(CLI::IsMember({"shm", "loopback", "network"}))
       ->capture_default_str();
+  cmd->add_option_function<long>(
+         "--emulate-latency",
+         [](const long& us) { net::set_emulated_latency(std::chrono::microseconds(us)); },
+         "Emulate a network link: every DDS message this process and the ones it starts receive is handed on US "
+         "microseconds late (lockstep numbers do not change, only the loop's timing; sets " +
+             std::string(net::kEmulatedLatencyEnv) + ")")
+      ->type_name("US")
+      ->check(CLI::Range(0L, net::kMaxEmulatedLatencyUs));
   if (with_runs) {
     cmd->add_option("--run", o.runs, "Serve only these run ids (repeatable; default: every run)")
         ->allow_extra_args(false)

@@ -9,16 +9,19 @@
 #       inproc, 8 studies (multistart_bfo seeds 1..8) x 200 evaluations, h = 2e-5 (150 000 steps, ~3 ms an episode);
 #       inproc, the same with the paper's h = 0.01 (300 steps, ~6 us an episode: messaging-bound);
 #       dds,    4 studies x 25 evaluations, h = 0.01 (a 300-step lockstep run through a plant and a controller
-#               process per worker: latency-bound).
-# Every DDS process uses domain 230-232 and shared memory only. Environment: BENCH_GRID (32), BENCH_SEEDS (5),
-# BENCH_WORKERS ("1 2 4").
+#               process per worker, over shared memory: CPU-bound, every hop a wake-up of another process);
+#       dds,    8 studies x 50 evaluations, h = 0.01, t_final = 1 (100 steps), over loopback UDP with an emulated
+#               link latency of BENCH_LATENCY_US (1000) on every message (`--emulate-latency`: the loop as it runs
+#               across machines; latency-bound), with 1, 2, 4 and 8 workers.
+# Every DDS process uses domain 230-232, shared memory or loopback UDP only. Environment: BENCH_GRID (32),
+# BENCH_SEEDS (5), BENCH_WORKERS ("1 2 4"), BENCH_LATENCY_WORKERS ("1 2 4 8"), BENCH_LATENCY_US (1000).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 build=build-bench
 grid=${BENCH_GRID:-32}
 seeds=${BENCH_SEEDS:-5}
-read -r -a counts <<<"${BENCH_WORKERS:-1 2 4}"
+latency_us=${BENCH_LATENCY_US:-1000}
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPMA_WERROR=ON -DPMA_BUILD_TESTS=OFF \
   -DPMA_BUILD_BENCHMARKS=ON >/dev/null
 cmake --build "$build" -j2 --target tuning_bench pma
@@ -35,7 +38,8 @@ echo
 "$build/bench/tuning_bench" --grid "$grid" --seeds "$seeds" --start 1,1,1,1
 echo
 
-# campaign NAME BACKEND STUDIES EVALUATIONS H: writes the campaign file, prints its path.
+# campaign NAME BACKEND STUDIES EVALUATIONS H [SET]: writes the campaign file, prints its path; SET is one more
+# scenario override ("t_final=1").
 campaign() {
   local file=$out/$1.yaml
   {
@@ -43,7 +47,7 @@ campaign() {
     echo "defaults:"
     echo "  scenario: $PWD/scenarios/03_pma_reference_1.yaml"
     echo "  backend: $2"
-    echo "  set: [\"h=$5\"]"
+    echo "  set: [\"h=$5\"${6:+, \"$6\"}]"
     echo "  optimizer: {max_evaluations: $4}"
     echo "studies:"
     echo "  - name: ms"
@@ -57,12 +61,15 @@ campaign() {
 
 echo "== 2. campaign wall time against workers ($(nproc) cores)"
 printf '| campaign | workers | evaluations | wall [s] | evaluations/s | speed-up vs 1 worker |\n|---|---|---|---|---|---|\n'
+# run_set NAME FILE "COUNTS" [pma optimize options...]
 run_set() {
-  local name=$1 file=$2 base=""
+  local name=$1 file=$2 base="" counts
+  read -r -a counts <<<"$3"
+  shift 3
   for w in "${counts[@]}"; do
     local domain=$((229 + (w > 2 ? 3 : w)))
     local log=$out/$name-w$w.log
-    "$pma" optimize "$file" --workers "$w" --domain "$domain" --out "$out/$name-w$w" --no-plots -q >"$log" 2>&1 ||
+    "$pma" optimize "$file" --workers "$w" --domain "$domain" --out "$out/$name-w$w" --no-plots -q "$@" >"$log" 2>&1 ||
       { echo "campaign $name with $w workers failed:" >&2; tail -20 "$log" >&2; exit 1; }
     local line evals wall rate
     line=$(grep -E '^[0-9]+ evaluations in ' "$log" | tail -1)
@@ -74,6 +81,9 @@ run_set() {
       "$(awk -v a="$base" -v b="$wall" 'BEGIN { print a / b }')"
   done
 }
-run_set "inproc, 3 ms episodes" "$(campaign inproc_heavy inproc 8 200 0.00002)"
-run_set "inproc, 6 us episodes" "$(campaign inproc_paper inproc 8 100 0.01)"
-run_set "dds, 300-step lockstep" "$(campaign dds dds 4 25 0.01)"
+workers=${BENCH_WORKERS:-1 2 4}
+run_set "inproc, 3 ms episodes" "$(campaign inproc_heavy inproc 8 200 0.00002)" "$workers"
+run_set "inproc, 6 us episodes" "$(campaign inproc_paper inproc 8 100 0.01)" "$workers"
+run_set "dds shm, 300-step lockstep" "$(campaign dds dds 4 25 0.01)" "$workers"
+run_set "dds udp + ${latency_us} us link, 100-step lockstep" "$(campaign dds_link dds 8 50 0.01 t_final=1)" \
+  "${BENCH_LATENCY_WORKERS:-1 2 4 8}" --transport loopback --emulate-latency "$latency_us"

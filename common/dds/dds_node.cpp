@@ -2,12 +2,19 @@
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/log/Log.hpp>
+#include <fastdds/rtps/transport/ChainingTransport.h>
+#include <fastdds/rtps/transport/ChainingTransportDescriptor.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
+#include <charconv>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
 #include <cstdlib>
 #include <iomanip>
 #include <sstream>
+#include <thread>
 
 namespace pma::net {
 
@@ -29,6 +36,23 @@ std::string_view transport_name(Transport transport) {
   return "?";
 }
 
+std::chrono::microseconds emulated_latency() {
+  const char* text = std::getenv(kEmulatedLatencyEnv);
+  if (text == nullptr || *text == '\0') return std::chrono::microseconds(0);
+  const std::string_view value(text);
+  long us = -1;
+  const auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), us);
+  if (error != std::errc() || end != value.data() + value.size() || us < 0 || us > kMaxEmulatedLatencyUs) {
+    throw DdsError(std::string(kEmulatedLatencyEnv) + ": expected microseconds, an integer from 0 to " +
+                   std::to_string(kMaxEmulatedLatencyUs) + ", got '" + std::string(value) + "'");
+  }
+  return std::chrono::microseconds(us);
+}
+
+void set_emulated_latency(std::chrono::microseconds latency) {
+  ::setenv(kEmulatedLatencyEnv, std::to_string(latency.count()).c_str(), 1);
+}
+
 void MatchCounter::update(int current) {
   {
     std::lock_guard lock(mutex_);
@@ -44,11 +68,116 @@ bool MatchCounter::wait_for(int n, std::chrono::milliseconds timeout) const {
 
 namespace {
 
+namespace rtps = eprosima::fastdds::rtps;
+
+/// Wraps a transport and delays what it receives, as a link would (see emulated_latency): a received message is
+/// copied into a queue and handed on by the transport's own delivery thread once `latency` has passed since it
+/// arrived, in arrival order (so delays do not add up behind each other). Sends are untouched.
+class DelayedTransport final : public rtps::ChainingTransport {
+ public:
+  struct Descriptor final : rtps::ChainingTransportDescriptor {
+    Descriptor(std::shared_ptr<rtps::TransportDescriptorInterface> low, std::chrono::microseconds l)
+        : ChainingTransportDescriptor(std::move(low)), latency(l) {}
+    rtps::TransportInterface* create_transport() const override { return new DelayedTransport(*this); }
+    std::chrono::microseconds latency;
+  };
+
+  explicit DelayedTransport(const Descriptor& d) : ChainingTransport(d), descriptor_(d) {}
+  ~DelayedTransport() override {
+    {
+      std::lock_guard lock(mutex_);
+      stop_ = true;
+      queue_.clear();
+    }
+    changed_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+  DelayedTransport(const DelayedTransport&) = delete;
+  DelayedTransport& operator=(const DelayedTransport&) = delete;
+
+  rtps::TransportDescriptorInterface* get_configuration() override { return &descriptor_; }
+
+  bool send(eprosima::fastrtps::rtps::SenderResource* low, const eprosima::fastrtps::rtps::octet* buffer,
+            uint32_t size, eprosima::fastrtps::rtps::LocatorsIterator* begin,
+            eprosima::fastrtps::rtps::LocatorsIterator* end,
+            const std::chrono::steady_clock::time_point& timeout) override {
+    return low->send(buffer, size, begin, end, timeout);
+  }
+
+  void receive(rtps::TransportReceiverInterface* next, const eprosima::fastrtps::rtps::octet* buffer, uint32_t size,
+               const eprosima::fastrtps::rtps::Locator_t& local,
+               const eprosima::fastrtps::rtps::Locator_t& remote) override {
+    {
+      std::lock_guard lock(mutex_);
+      if (stop_) return;
+      if (!thread_.joinable()) thread_ = std::thread([this] { deliver(); });
+      queue_.push_back(Message{std::chrono::steady_clock::now() + descriptor_.latency, next, local, remote,
+                               std::vector<eprosima::fastrtps::rtps::octet>(buffer, buffer + size)});
+    }
+    changed_.notify_all();
+  }
+
+  /// The channel's receiver goes away with it: its queued messages are dropped, and one being handed on finishes
+  /// first.
+  bool CloseInputChannel(const eprosima::fastrtps::rtps::Locator_t& locator) override {
+    {
+      std::lock_guard lock(mutex_);
+      std::erase_if(queue_, [&](const Message& m) { return m.local == locator; });
+    }
+    { std::lock_guard wait_for_delivery(delivering_); }
+    return ChainingTransport::CloseInputChannel(locator);
+  }
+
+ private:
+  struct Message {
+    std::chrono::steady_clock::time_point due;
+    rtps::TransportReceiverInterface* next;
+    eprosima::fastrtps::rtps::Locator_t local;
+    eprosima::fastrtps::rtps::Locator_t remote;
+    std::vector<eprosima::fastrtps::rtps::octet> bytes;
+  };
+
+  void deliver() {
+    std::unique_lock lock(mutex_);
+    for (;;) {
+      changed_.wait(lock, [&] { return stop_ || !queue_.empty(); });
+      if (stop_) return;
+      const auto due = queue_.front().due;
+      if (std::chrono::steady_clock::now() < due) {
+        changed_.wait_until(lock, due, [&] { return stop_; });
+        continue;  // the queue may have changed meanwhile (a channel closed)
+      }
+      std::lock_guard delivering(delivering_);  // taken before the queue lock is released
+      Message m = std::move(queue_.front());
+      queue_.pop_front();
+      lock.unlock();
+      m.next->OnDataReceived(m.bytes.data(), static_cast<uint32_t>(m.bytes.size()), m.local, m.remote);
+      lock.lock();
+    }
+  }
+
+  Descriptor descriptor_;
+  std::mutex mutex_;
+  std::mutex delivering_;
+  std::condition_variable changed_;
+  std::deque<Message> queue_;
+  bool stop_ = false;
+  std::thread thread_;
+};
+
 fdds::DomainParticipantQos participant_qos(const std::string& name, Transport transport) {
   fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
   qos.name(name);
-  if (std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE") != nullptr) return qos;  // deployment: the XML decides
+  const std::chrono::microseconds latency = emulated_latency();
+  if (std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE") != nullptr) {  // deployment: the XML decides
+    if (latency.count() > 0) {
+      throw DdsError(std::string(kEmulatedLatencyEnv) +
+                     " (--emulate-latency) cannot be combined with FASTRTPS_DEFAULT_PROFILES_FILE: the XML profile "
+                     "decides the transports");
+    }
+    return qos;
+  }
   // Discovery that recovers fast when an announcement is lost (seen on loaded 2-core machines): more initial
   // announcements, then one per second instead of every 3 s; a vanished participant is dropped after 10 s.
   auto& discovery = qos.wire_protocol().builtin.discovery_config;
@@ -56,17 +185,27 @@ fdds::DomainParticipantQos participant_qos(const std::string& name, Transport tr
   discovery.initial_announcements.period = eprosima::fastrtps::Duration_t(0, 50'000'000);
   discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(1, 0);
   discovery.leaseDuration = eprosima::fastrtps::Duration_t(10, 0);
-  if (transport == Transport::network) return qos;
+  if (latency.count() > 0 && transport == Transport::shm) {
+    // Fast DDS 2.9.1 does not recognise a wrapped shared-memory transport as one (discovery finds no peer).
+    throw DdsError(std::string(kEmulatedLatencyEnv) +
+                   " (--emulate-latency) emulates a network link: use --transport loopback or network, not shm");
+  }
+  if (transport == Transport::network && latency.count() == 0) return qos;
   qos.transport().use_builtin_transports = false;
   if (transport == Transport::shm) {
-    auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
+    auto shm = std::make_shared<rtps::SharedMemTransportDescriptor>();
     shm->segment_size(2 * 1024 * 1024);
     qos.transport().user_transports.push_back(shm);
-  } else {
-    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-    udp->interfaceWhiteList.emplace_back("127.0.0.1");
-    qos.transport().user_transports.push_back(udp);
+    return qos;
   }
+  // loopback, or network with an emulated latency: UDP only (processes on one machine then talk over UDP too).
+  std::shared_ptr<rtps::TransportDescriptorInterface> udp = [&] {
+    auto d = std::make_shared<rtps::UDPv4TransportDescriptor>();
+    if (transport == Transport::loopback) d->interfaceWhiteList.emplace_back("127.0.0.1");
+    return d;
+  }();
+  if (latency.count() > 0) udp = std::make_shared<DelayedTransport::Descriptor>(udp, latency);
+  qos.transport().user_transports.push_back(udp);
   return qos;
 }
 
