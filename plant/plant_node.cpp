@@ -5,6 +5,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <set>
@@ -47,6 +48,11 @@ struct Run {
   std::set<std::uint32_t> acked_injections;  // each ack is an instance of pma/disturbance_ack, unregistered at the end
   std::string refused;                        // START refused (invalid scenario): its thread only reports it
   bool finished = false;                     // under mutex: no ack of this run is written any more
+  // Lockstep without pacing: while set (under mutex), the command callback takes the steps itself, which saves the
+  // wake-up of this run's thread on every step; the thread only waits for the end (`loop_over`).
+  std::function<void(const msg::Command&)> step_on_command;
+  bool loop_over = false;                    // under mutex
+  Clock::time_point last_step_time;          // under mutex: the last command taken by the callback
   std::atomic<std::int64_t> step{-1};  // the last step whose state was published
   std::atomic<bool> stop{false};
   std::atomic<std::uint64_t> rejected_samples{0};
@@ -199,6 +205,10 @@ struct PlantNode::Impl {
       run->late_commands.fetch_add(1);  // real time: arrived after its tick; lockstep never gets here
       return;
     }
+    if (run->step_on_command && static_cast<std::int64_t>(c.step()) == run->step.load()) {
+      run->step_on_command(c);  // steps, publishes the next state; notifies the run's thread at the end only
+      return;
+    }
     run->commands[c.step()] = ReceivedCommand{c, now};
     run->changed.notify_all();
   }
@@ -311,13 +321,15 @@ struct PlantNode::Impl {
       run.finished = true;
       acked.swap(run.acked_injections);
     }
-    // Only run threads write these three: holding off the other runs' writes for the few ms an unregister waits
-    // for the acknowledgments is safe (see net::Writer::unregister_quiescing), and it keeps a writer that several
-    // runs share from never pausing. A tuning worker's next run starts when the summary arrives: its first state
-    // waits for the unregisters of this one's.
+    // The command callback writes states (lockstep), so the state writer's unregister must not hold writes off
+    // (the callback would block the thread that receives the acknowledgments): it waits for a pause in the writes,
+    // and when several runs keep it busy it stays pending and is retried at the next run's end. Only run threads
+    // write the other two: holding off the other runs' writes for the few ms an unregister waits for the
+    // acknowledgments is safe (see net::Writer::unregister_quiescing). A tuning worker's next run starts when the
+    // summary arrives: its first state waits for the unregisters of this one's.
     msg::PlantState state_key;
     state_key.run_id(run.id);
-    state_writer.unregister_quiescing(state_key);
+    state_writer.unregister(state_key);
     msg::ReferenceSample reference_key;
     reference_key.run_id(run.id);
     reference_writer.unregister_quiescing(reference_key);  // false in lockstep: never written
@@ -338,8 +350,13 @@ struct PlantNode::Impl {
   }
 
   void add_disturbance(Run& run, std::int64_t k, std::span<double> d) {
-    run.scenario.schedule->value(k, d);
     std::lock_guard lock(run.mutex);
+    add_disturbance_locked(run, k, d);
+  }
+
+  /// d_k: the scenario's schedule plus the accepted injections; run.mutex held.
+  static void add_disturbance_locked(Run& run, std::int64_t k, std::span<double> d) {
+    run.scenario.schedule->value(k, d);
     const std::size_t dim = d.size();
     for (const Injection& inj : run.injections) {
       if (k < inj.first || k > inj.last) continue;
@@ -444,15 +461,53 @@ struct PlantNode::Impl {
     };
 
     std::int64_t k = 0;
-    for (;; ++k) {
-      if (!lockstep) {
-        // Real time: tick k at t0 + k * period; first step the plant from k-1 with the held command.
-        const auto target = t0 + k * tick;
-        std::this_thread::sleep_until(target);
-        const auto now = Clock::now();
+    // Step k's state goes out: metrics, then the sample. False when the run is over (its last step, a stop, or
+    // the state not written). `locked`: the caller holds run.mutex.
+    auto publish_step = [&](bool locked) {
+      metrics.add(k, plant.state(), {s.reference_samples.col(k).data(), dim});
+      published[static_cast<std::size_t>(k)] = Clock::now();
+      if (locked) {
+        run.step.store(k);
+      } else {
+        std::lock_guard lock(run.mutex);
+        run.step.store(k);
+      }
+      // Lockstep: the controller and the monitor take xi*_k from the same resolved scenario, which saves one
+      // message per step (a quarter of the step's latency, measured against a bare ping-pong).
+      if (!publish(run, k, plant.state(), u_applied, d_applied, ref, state, !lockstep)) {
+        status = "failed";
+        message = "state " + std::to_string(k) + " not written";
+        return false;
+      }
+      return k < s.steps && !run.stop.load();
+    };
+    // Lockstep: u_k arrived (run.mutex held); steps the plant to k + 1 and publishes it. False when the run is over.
+    auto lockstep_step = [&](const msg::Command& c) {
+      take_command(c, k);
+      std::fill(d.begin(), d.end(), 0.0);
+      add_disturbance_locked(run, k, d);
+      if (!plant.step(u, d) || !within_bound(plant.state(), s.plant.divergence_bound)) {
+        status = "diverged";
+        message = "state diverged at step " + std::to_string(k + 1);
+        return false;
+      }
+      u_applied = u;
+      d_applied = d;
+      const auto now = Clock::now();
+      period.add(micros(now - last_tick));
+      last_tick = now;
+      ++k;
+      return publish_step(true);
+    };
+
+    if (!lockstep) {
+      for (;; ++k) {
         if (k > 0) {
+          // Real time: tick k at t0 + k * period; first step the plant from k-1 with the held command.
+          std::this_thread::sleep_until(t0 + k * tick);
+          const auto now = Clock::now();
           period.add(micros(now - last_tick));
-          jitter.add(std::abs(micros(now - target)));
+          jitter.add(std::abs(micros(now - (t0 + k * tick))));
           std::unique_lock lock(run.mutex);
           const auto it = run.commands.find(static_cast<std::uint64_t>(k - 1));
           if (it == run.commands.end()) {
@@ -474,56 +529,70 @@ struct PlantNode::Impl {
           }
           u_applied = u;
           d_applied = d;
+          last_tick = now;
         }
-        last_tick = now;
+        if (!publish_step(false)) break;
       }
-      metrics.add(k, plant.state(), {s.reference_samples.col(k).data(), dim});
-      published[static_cast<std::size_t>(k)] = Clock::now();
-      {
-        std::lock_guard lock(run.mutex);
-        run.step.store(k);
-      }
-      // Lockstep: the controller and the monitor take xi*_k from the same resolved scenario, which saves one
-      // message per step (a quarter of the step's latency, measured against a bare ping-pong).
-      if (!publish(run, k, plant.state(), u_applied, d_applied, ref, state, !lockstep)) {
-        status = "failed";
-        message = "state " + std::to_string(k) + " not written";
-        break;
-      }
-      if (k == s.steps || run.stop.load()) break;
-      if (!lockstep) continue;
-
-      // Lockstep: wait for u_k.
+    } else if (publish_step(false)) {
       std::unique_lock lock(run.mutex);
-      const bool got = run.changed.wait_for(lock, options.command_timeout, [&] {
-        return run.stop.load() || run.commands.count(static_cast<std::uint64_t>(k)) != 0;
-      });
-      if (run.stop.load()) break;
-      if (!got) {
-        status = "failed";
-        message = "no command for step " + std::to_string(k) + " within " +
-                  std::to_string(options.command_timeout.count()) + " ms";
-        break;
-      }
-      const ReceivedCommand cmd = run.commands[static_cast<std::uint64_t>(k)];
-      run.commands.erase(run.commands.begin(), run.commands.upper_bound(static_cast<std::uint64_t>(k)));
-      lock.unlock();
-      take_command(cmd.sample, k);
-      std::fill(d.begin(), d.end(), 0.0);
-      add_disturbance(run, k, d);
-      if (!plant.step(u, d) || !within_bound(plant.state(), s.plant.divergence_bound)) {
-        status = "diverged";
-        message = "state diverged at step " + std::to_string(k + 1);
-        break;
-      }
-      u_applied = u;
-      d_applied = d;
-      const auto now = Clock::now();
-      period.add(micros(now - last_tick));
-      last_tick = now;
-      if (pace > 0.0) {
-        std::this_thread::sleep_until(t0 + std::chrono::duration_cast<Clock::duration>(
-                                               std::chrono::duration<double>(static_cast<double>(k + 1) / pace)));
+      if (pace <= 0.0) {
+        // The command callback takes the steps (see Run::step_on_command); this thread waits for the end, for a
+        // stop, or until no command came for command_timeout.
+        bool running = true;
+        run.last_step_time = Clock::now();
+        run.step_on_command = [&](const msg::Command& c) {
+          if (!running) return;
+          try {
+            running = lockstep_step(c);
+          } catch (const std::exception& ex) {
+            status = "failed";
+            message = ex.what();
+            running = false;
+          }
+          run.last_step_time = Clock::now();
+          if (!running) {
+            run.loop_over = true;
+            run.changed.notify_all();
+          }
+        };
+        // A command that arrived before the callback took over.
+        if (const auto it = run.commands.find(static_cast<std::uint64_t>(k)); it != run.commands.end()) {
+          const msg::Command early = it->second.sample;
+          run.commands.clear();
+          run.step_on_command(early);
+        }
+        while (!run.loop_over && !run.stop.load()) {
+          const auto until = run.last_step_time + options.command_timeout;
+          if (Clock::now() >= until) {
+            status = "failed";
+            message = "no command for step " + std::to_string(k) + " within " +
+                      std::to_string(options.command_timeout.count()) + " ms";
+            break;
+          }
+          run.changed.wait_until(lock, until);
+        }
+        run.step_on_command = nullptr;  // under the lock: no callback is in it, and none enters it again
+      } else {
+        // Paced: this thread waits for each command and sleeps to the pace.
+        for (;;) {
+          const bool got = run.changed.wait_for(lock, options.command_timeout, [&] {
+            return run.stop.load() || run.commands.count(static_cast<std::uint64_t>(k)) != 0;
+          });
+          if (run.stop.load()) break;
+          if (!got) {
+            status = "failed";
+            message = "no command for step " + std::to_string(k) + " within " +
+                      std::to_string(options.command_timeout.count()) + " ms";
+            break;
+          }
+          const msg::Command cmd = run.commands[static_cast<std::uint64_t>(k)].sample;
+          run.commands.erase(run.commands.begin(), run.commands.upper_bound(static_cast<std::uint64_t>(k)));
+          if (!lockstep_step(cmd)) break;
+          lock.unlock();
+          std::this_thread::sleep_until(t0 + std::chrono::duration_cast<Clock::duration>(
+                                                 std::chrono::duration<double>(static_cast<double>(k) / pace)));
+          lock.lock();
+        }
       }
     }
     if (run.stop.load() && status == "ok" && k < s.steps) {

@@ -70,5 +70,25 @@ TEST(Lockstep, FourConcurrentRunsOnOneDomainDoNotCrossTalk) {
   }
 }
 
+// --pace: the plant's thread takes each command and sleeps to the pace (unpaced runs step in the command callback).
+TEST(Lockstep, PacedRunKeepsThePaceAndTheNumbers) {
+  TestDir dir;
+  const std::string scenario = (source_dir() / "scenarios" / "03_pma_reference_1.yaml").string();
+  auto run = [&](const std::string& tag, std::vector<std::string> extra) {
+    std::vector<std::string> args{"run", scenario, "--domain", "123", "--set", "t_final=0.5", "--no-plots",
+                                  "--run-id", tag, "--out", (dir.path() / "out").string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    EXPECT_EQ(run_pma(args, dir.path() / (tag + ".log")), 0) << slurp(dir.path() / (tag + ".log"));
+    return read_json(dir.path() / "out" / tag / "summary.json")["plant_summary"];
+  };
+  const auto fast = run("fast", {});
+  const auto paced = run("paced", {"--pace", "200"});
+  ASSERT_EQ(paced["status"], "ok");
+  EXPECT_EQ(paced["steps"].get<int>(), 50);
+  EXPECT_EQ(fast["ise"].get<double>(), paced["ise"].get<double>());
+  EXPECT_GE(paced["wall_time_s"].get<double>(), 49 / 200.0);  // step k + 1 not before k / 200 s
+  EXPECT_GE(paced["loop"]["period_p50_us"].get<double>(), 4000.0);  // 5 ms a step, less the time a step takes
+}
+
 }  // namespace
 }  // namespace pma::system_test

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <limits>
+#include <map>
 #include <mutex>
 #include <optional>
 
@@ -202,6 +203,55 @@ TEST(Runtime, PlantRejectsBadSamplesWithAReasonAndACounter) {
   const std::string log = slurp(dir.path() / "plant.log");
   EXPECT_NE(log.find("command 0 rejected: command u has dimension 3, expected 2"), std::string::npos) << log;
   EXPECT_NE(log.find("command 1 rejected: command u[0] is not finite"), std::string::npos) << log;
+}
+
+// Lockstep: a controller that stops answering fails the run command_timeout after the last command it sent.
+TEST(Runtime, LockstepRunFailsWhenTheControllerFallsSilent) {
+  TestDir dir;
+  auto plant = start_pma({"plant", "--domain", "134", "--run", "silent", "--command-timeout-ms", "400"},
+                         dir.path() / "plant.log");
+  net::DdsNode node(134, "test-controller", net::Transport::shm);
+  std::mutex m;
+  std::condition_variable cv;
+  std::map<std::uint64_t, std::chrono::steady_clock::time_point> states;
+  std::optional<msg::EpisodeSummary> summary;
+  std::chrono::steady_clock::time_point summary_time;
+  auto& episode = node.make_writer<msg::EpisodeControlPubSubType>(net::topic::kEpisode, net::TopicKind::latest);
+  auto& command = node.make_writer<msg::CommandPubSubType>(net::topic::kCommand, net::TopicKind::stream);
+  node.make_reader<msg::PlantStatePubSubType>(net::topic::kState, net::TopicKind::stream, [&](const msg::PlantState& s) {
+    std::lock_guard lock(m);
+    states[s.step()] = std::chrono::steady_clock::now();
+    cv.notify_all();
+  });
+  node.make_reader<msg::EpisodeSummaryPubSubType>(net::topic::kSummary, net::TopicKind::latest,
+                                                  [&](const msg::EpisodeSummary& s) {
+                                                    std::lock_guard lock(m);
+                                                    summary = s;
+                                                    summary_time = std::chrono::steady_clock::now();
+                                                    cv.notify_all();
+                                                  });
+  ASSERT_TRUE(command.matches().wait_for(1, 20s));
+  const Scenario s = load_scenario_text("name: silent\nt_final: 0.1\ncontroller: {type: open_loop}\n", "silent");
+  ASSERT_TRUE(episode.write(start_message("silent", s)));
+  std::unique_lock lock(m);
+  for (std::uint64_t k = 0; k < 3; ++k) {  // answers steps 0, 1 and 2, then nothing
+    ASSERT_TRUE(cv.wait_for(lock, 20s, [&] { return states.count(k) != 0; })) << "state " << k;
+    msg::Command c;
+    c.run_id("silent");
+    c.step(k);
+    c.u({0.0, 0.0});
+    ASSERT_TRUE(command.write(c));
+  }
+  ASSERT_TRUE(cv.wait_for(lock, 20s, [&] { return summary.has_value(); }));
+  EXPECT_EQ(summary->status().to_string(), "failed");
+  EXPECT_EQ(summary->message().to_string(), "no command for step 3 within 400 ms");
+  EXPECT_EQ(summary->steps(), 3u);
+  ASSERT_EQ(states.count(3), 1u);
+  EXPECT_EQ(states.count(4), 0u);
+  // Counted from the last step: both arrival times are this process's; 100 ms for a late delivery of state 3.
+  EXPECT_GE(summary_time - states[3], 300ms);
+  lock.unlock();
+  plant->stop(5s);
 }
 
 TEST(Runtime, RealTimeModeReportsLoopStatistics) {
