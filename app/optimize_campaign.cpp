@@ -272,14 +272,21 @@ int run_campaign_command(const CampaignCliOptions& o) {
 
   std::vector<std::unique_ptr<ChildProcess>> local;
   const std::filesystem::path logs = r.dir / "workers";
+  // Pinned once the local workers fill the CPUs: each lockstep loop then stays on one core (measured, 2 cores,
+  // 2 dds workers: 13 % faster); fewer workers run faster unpinned (a loop's two processes on two cores).
+  std::vector<int> cpus = o.pin_workers ? allowed_cpus() : std::vector<int>{};
+  if (static_cast<std::size_t>(workers) < cpus.size()) cpus.clear();
   for (int i = 0; i < workers; ++i) {
     const std::string name = fmt::format("{}-{}-w{}", settings.name.substr(0, 24), ::getpid(), i);
-    local.push_back(std::make_unique<ChildProcess>(
-        self_executable(),
-        std::vector<std::string>{"worker", "--domain", std::to_string(o.dds.domain), "--transport", o.dds.transport,
-                                 "--name", name, "--capacity", std::to_string(settings.capacity), "--log-dir",
-                                 logs.string()},
-        logs / (name + ".log")));
+    std::vector<std::string> args{"worker",  "--domain",   std::to_string(o.dds.domain),
+                                  "--transport", o.dds.transport, "--name",
+                                  name,      "--capacity", std::to_string(settings.capacity),
+                                  "--log-dir", logs.string()};
+    if (!cpus.empty()) {
+      args.push_back("--cpu");
+      args.push_back(std::to_string(cpus[static_cast<std::size_t>(i) % cpus.size()]));
+    }
+    local.push_back(std::make_unique<ChildProcess>(self_executable(), args, logs / (name + ".log")));
   }
   if (workers == 0) {
     std::cerr << fmt::format("waiting for workers: start `pma worker --domain {} --transport {}` on any machine of "

@@ -55,6 +55,7 @@ struct OptimizeOptions {
   CLI::Option* starts_opt = nullptr;
   CampaignCliOptions campaign;
   CLI::Option* workers_opt = nullptr;
+  CLI::Option* no_pin_opt = nullptr;
 };
 
 /// Defaults, then --config, then the options given on the command line. Every error is a ConfigError naming the
@@ -326,13 +327,19 @@ void add_optimize_command(CLI::App& app) {
                                    "Campaign: local workers to start (default: the campaign's `workers`, else one per "
                                    "core; 0: only workers already on the domain)")
                        ->check(CLI::Range(-1, 64));
+  o->no_pin_opt = cmd->add_flag("!--no-pin", o->campaign.pin_workers,
+                                "Campaign: do not pin the local workers (default, when they are at least as many as "
+                                "the CPUs: worker i with its dds backend's plant and controller on the i-th CPU, "
+                                "round-robin, so that each lockstep loop stays on one core)");
   add_dds_options(cmd, o->campaign.dds, false);
   cmd->callback([o] {
     if (o->scenario.empty()) throw ConfigError("optimize: expected a scenario or campaign file (see --help)");
     const bool campaign = o->campaign.resume || (std::filesystem::is_regular_file(o->scenario) &&
                                                  is_campaign_file(o->scenario));
     if (!campaign) {
-      if (o->workers_opt->count() > 0) throw ConfigError("--workers: applies to a campaign file, not a scenario");
+      for (const CLI::Option* opt : {o->workers_opt, o->no_pin_opt}) {
+        if (opt->count() > 0) throw ConfigError(opt->get_name() + ": applies to a campaign file, not a scenario");
+      }
       run_optimize(*o);
       return;
     }

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "app/dds_options.hpp"
+#include "common/child_process.hpp"
 #include "common/config_error.hpp"
 #include "optimizer/worker_node.hpp"
 
@@ -14,6 +15,7 @@ struct WorkerCliOptions {
   DdsCliOptions dds;
   optimizer::WorkerOptions worker;
   std::string backends = "inproc,dds";
+  int cpu = -1;
 };
 
 }  // namespace
@@ -40,6 +42,11 @@ void add_worker_command(CLI::App& app) {
   cmd->add_option("--episode-timeout", o->worker.episode_timeout_s, "dds: longest wait for one episode (s)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd->add_option("--cpu", o->cpu,
+                  "Pin this worker and its dds backend's plant and controller to this CPU (a lockstep loop on one "
+                  "core wakes its processes without crossing cores; `pma optimize` pins its local workers "
+                  "round-robin; default: not pinned)")
+      ->check(CLI::NonNegativeNumber);
   cmd->callback([o] {
     o->worker.domain = o->dds.domain;
     o->worker.transport = o->dds.parsed_transport();
@@ -47,6 +54,7 @@ void add_worker_command(CLI::App& app) {
     o->worker.dds = o->backends.find("dds") != std::string::npos;
     try {
       optimizer::validate(o->worker);
+      if (o->cpu >= 0) pin_to_cpu(o->cpu);  // before any thread: they and the children inherit it
     } catch (const std::invalid_argument& e) {
       throw ConfigError(e.what());
     }

@@ -1,16 +1,20 @@
 #include "common/child_process.hpp"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <spawn.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -98,6 +102,33 @@ void exit_with_parent() {
   if (parent <= 1) return;
   ::prctl(PR_SET_PDEATHSIG, SIGTERM);
   if (::getppid() != static_cast<pid_t>(parent)) std::raise(SIGTERM);  // the parent died before prctl
+}
+
+std::vector<int> allowed_cpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  std::vector<int> cpus;
+  if (::sched_getaffinity(0, sizeof set, &set) != 0) return cpus;
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (CPU_ISSET(c, &set)) cpus.push_back(c);
+  }
+  return cpus;
+}
+
+void pin_to_cpu(int cpu) {
+  const std::vector<int> allowed = allowed_cpus();
+  if (std::find(allowed.begin(), allowed.end(), cpu) == allowed.end()) {
+    std::ostringstream list;
+    for (std::size_t i = 0; i < allowed.size(); ++i) list << (i > 0 ? "," : "") << allowed[i];
+    throw std::invalid_argument("--cpu: CPU " + std::to_string(cpu) + " is not one this process may use (allowed: " +
+                                list.str() + ")");
+  }
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  if (::sched_setaffinity(0, sizeof set, &set) != 0) {
+    throw std::runtime_error("--cpu: cannot pin to CPU " + std::to_string(cpu) + ": " + std::strerror(errno));
+  }
 }
 
 std::filesystem::path self_executable() { return std::filesystem::read_symlink("/proc/self/exe"); }

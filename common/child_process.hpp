@@ -47,6 +47,14 @@ inline constexpr const char* kParentPidVariable = "PMA_PARENT_PID";
 /// orchestrator killed with kill -9 do not linger. The signal follows the parent *thread* that started the child.
 void exit_with_parent();
 
+/// The CPUs this process may run on (sched_getaffinity), in increasing order.
+std::vector<int> allowed_cpus();
+
+/// Pins the calling thread to one CPU; the threads it creates and the processes they start inherit it, so call it
+/// before the process starts any thread. Throws std::invalid_argument naming the CPUs allowed when `cpu` is not
+/// one of them.
+void pin_to_cpu(int cpu);
+
 /// The path of the running executable (/proc/self/exe), to start participants of the same build.
 std::filesystem::path self_executable();
 

@@ -11,14 +11,18 @@
 ///         pma/summary          EpisodeSummary        control  metrics, loop statistics, fault counts
 ///         pma/health           ParticipantHealth     health
 ///
-/// Lockstep: publish xi*_k and xi_k, wait (bounded) for u_k, apply d_k, step; the arithmetic is the in-process
-/// episode's, so a lockstep run is bit-identical to `pma simulate`. Real time: step every h * time_scale seconds,
-/// zero-order-hold the last command, count late and missing commands against the deadline.
+/// Lockstep: publish xi_k, wait (bounded: command_timeout since the last step) for u_k, apply d_k, step; the
+/// arithmetic is the in-process episode's, so a lockstep run is bit-identical to `pma simulate`. Unpaced, the
+/// command callback itself takes the step and publishes xi_{k+1} (the run's thread only waits for the end): a step
+/// costs one bare DDS round trip, no wake-up of another thread. Paced (`pace_steps_per_s`), the run's thread takes
+/// each command and sleeps to the pace. Real time: step every h * time_scale seconds, zero-order-hold the last
+/// command, count late and missing commands against the deadline.
 ///
 /// Lifecycle: every run has its own thread. When the run ends (summary written, whatever its status), its instances
 /// on every writer above but health are unregistered: readers already matched got all of the run, and the writers
 /// then drop its samples and free the slots (a late joiner no longer gets a finished run). An unregister waits for
-/// every reader to acknowledge (a few ms; see net::Writer::unregister), holding off other runs' writes meanwhile.
+/// every reader to acknowledge (a few ms; see net::Writer::unregister); the summary and reference writers hold off
+/// other runs' writes meanwhile, the state writer (written by the command callback) waits for a pause instead.
 /// The thread is joined at the next START or at shutdown and the run's state freed; the ids of the last 4096
 /// finished runs are kept, so a re-delivered START of one is ignored. A long-lived plant thus serves any number of
 /// consecutive runs in bounded memory.

@@ -1,15 +1,17 @@
 #!/usr/bin/env bash
-# Tuning campaign benchmark (not a test), two parts:
+# Tuning campaign benchmark (not a test), three parts:
 #  1. Quality: bench/tuning_bench: the best ISE of a dense 32^4 log grid over the default box of
 #     scenarios/03_pma_reference_1.yaml, then the evaluations each algorithm needs (seeds 1..5, 1000 evaluations)
 #     to come within 1% of it, from the paper's gains (1, 20, 100, 0.1) and from (1, 1, 1, 1).
-#  2. Scaling: the same campaign run by `pma optimize` with 1, 2 and 4 local workers, for each backend; the wall
+#  2. The machine's own ceiling for two processes: one in-process `pma optimize` alone, then two at once.
+#  3. Scaling: the same campaign run by `pma optimize` with 1, 2 and 4 local workers, for each backend; the wall
 #     time and evaluations/s `pma optimize` prints (from its start, worker start-up and discovery included), and
 #     the speed-up over 1 worker, from the same script run:
 #       inproc, 8 studies (multistart_bfo seeds 1..8) x 200 evaluations, h = 2e-5 (150 000 steps, ~3 ms an episode);
 #       inproc, the same with the paper's h = 0.01 (300 steps, ~6 us an episode: messaging-bound);
-#       dds,    4 studies x 25 evaluations, h = 0.01 (a 300-step lockstep run through a plant and a controller
-#               process per worker, over shared memory: CPU-bound, every hop a wake-up of another process);
+#       dds,    8 studies x 50 evaluations, h = 0.01 (a 300-step lockstep run through a plant and a controller
+#               process per worker, over shared memory: CPU-bound, every hop a wake-up of another process), with
+#               the local workers pinned (the default once they fill the CPUs) and with --no-pin;
 #       dds,    8 studies x 50 evaluations, h = 0.01, t_final = 1 (100 steps), over loopback UDP with an emulated
 #               link latency of BENCH_LATENCY_US (1000) on every message (`--emulate-latency`: the loop as it runs
 #               across machines; latency-bound), with 1, 2, 4 and 8 workers.
@@ -59,7 +61,23 @@ campaign() {
   echo "$file"
 }
 
-echo "== 2. campaign wall time against workers ($(nproc) cores)"
+echo "== 2. what the machine gives two processes: the same in-process tuning (no DDS, no pool) alone, then two at once"
+tune_alone() {
+  "$pma" optimize scenarios/03_pma_reference_1.yaml --set h=0.00002 --max-evals 300 --no-plots -q \
+    --out "$out/baseline-$1" >/dev/null
+}
+t0=$(date +%s.%N)
+tune_alone a
+t1=$(date +%s.%N)
+tune_alone b &
+other=$!
+tune_alone c
+wait "$other"
+t2=$(date +%s.%N)
+awk -v a="$t0" -v b="$t1" -v c="$t2" \
+  'BEGIN { printf "one: %.2f s, two at once: %.2f s, throughput ratio (the ceiling of 2 workers): %.2f\n\n", b - a, c - b, 2 * (b - a) / (c - b) }'
+
+echo "== 3. campaign wall time against workers ($(nproc) cores)"
 printf '| campaign | workers | evaluations | wall [s] | evaluations/s | speed-up vs 1 worker |\n|---|---|---|---|---|---|\n'
 # run_set NAME FILE "COUNTS" [pma optimize options...]
 run_set() {
@@ -84,6 +102,7 @@ run_set() {
 workers=${BENCH_WORKERS:-1 2 4}
 run_set "inproc, 3 ms episodes" "$(campaign inproc_heavy inproc 8 200 0.00002)" "$workers"
 run_set "inproc, 6 us episodes" "$(campaign inproc_paper inproc 8 100 0.01)" "$workers"
-run_set "dds shm, 300-step lockstep" "$(campaign dds dds 4 25 0.01)" "$workers"
+run_set "dds shm, 300-step lockstep" "$(campaign dds dds 8 50 0.01)" "$workers"
+run_set "dds shm, 300-step lockstep, --no-pin" "$(campaign dds dds 8 50 0.01)" "$workers" --no-pin
 run_set "dds udp + ${latency_us} us link, 100-step lockstep" "$(campaign dds_link dds 8 50 0.01 t_final=1)" \
   "${BENCH_LATENCY_WORKERS:-1 2 4 8}" --transport loopback --emulate-latency "$latency_us"

@@ -170,8 +170,10 @@ TEST(OptimizeCommand, CampaignFileRefusesScenarioOptionsAndAResumeWithoutDatabas
   // --resume of a folder that holds no campaign database.
   std::filesystem::create_directories(dir.path() / "empty");
   EXPECT_NE(config_error({(dir.path() / "empty").string(), "--resume"}).find("campaign.sqlite"), std::string::npos);
-  // --workers applies to campaigns only.
-  EXPECT_NE(config_error({kScenario, "--workers", "2", "--out", out}).find("--workers"), std::string::npos);
+  // --workers and --no-pin apply to campaigns only.
+  EXPECT_EQ(config_error({kScenario, "--workers", "2", "--out", out}),
+            "--workers: applies to a campaign file, not a scenario");
+  EXPECT_EQ(config_error({kScenario, "--no-pin", "--out", out}), "--no-pin: applies to a campaign file, not a scenario");
 }
 
 }  // namespace
