@@ -272,10 +272,12 @@ int run_campaign_command(const CampaignCliOptions& o) {
 
   std::vector<std::unique_ptr<ChildProcess>> local;
   const std::filesystem::path logs = r.dir / "workers";
-  // Pinned once the local workers fill the CPUs: each lockstep loop then stays on one core (measured, 2 cores,
-  // 2 dds workers: 13 % faster); fewer workers run faster unpinned (a loop's two processes on two cores).
+  // One local worker per CPU: each is pinned to its own, so that its lockstep loop stays on one core (measured on
+  // 2 cores, 2 dds workers over shared memory: 1.61 x one worker pinned, 1.25 x unpinned). Fewer workers run
+  // faster unpinned (a loop's two processes on two cores), more of them too (8 on 2 cores, over a 1 ms link:
+  // 31 s unpinned, 49 s pinned: the scheduler can no longer even out the cores).
   std::vector<int> cpus = o.pin_workers ? allowed_cpus() : std::vector<int>{};
-  if (static_cast<std::size_t>(workers) < cpus.size()) cpus.clear();
+  if (static_cast<std::size_t>(workers) != cpus.size()) cpus.clear();
   for (int i = 0; i < workers; ++i) {
     const std::string name = fmt::format("{}-{}-w{}", settings.name.substr(0, 24), ::getpid(), i);
     std::vector<std::string> args{"worker",  "--domain",   std::to_string(o.dds.domain),

@@ -18,7 +18,7 @@ struct CampaignCliOptions {
   std::string out = "out";
   bool plots = true;
   bool quiet = false;
-  bool pin_workers = true;  ///< when the local workers are at least the CPUs: worker i on the i-th (round-robin)
+  bool pin_workers = true;  ///< with one local worker per CPU: worker i pinned to the i-th
 };
 
 /// Runs the campaign; returns the exit code (0 every study done, 1 a study failed, 130 interrupted). Throws

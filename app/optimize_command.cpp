@@ -328,9 +328,9 @@ void add_optimize_command(CLI::App& app) {
                                    "core; 0: only workers already on the domain)")
                        ->check(CLI::Range(-1, 64));
   o->no_pin_opt = cmd->add_flag("!--no-pin", o->campaign.pin_workers,
-                                "Campaign: do not pin the local workers (default, when they are at least as many as "
-                                "the CPUs: worker i with its dds backend's plant and controller on the i-th CPU, "
-                                "round-robin, so that each lockstep loop stays on one core)");
+                                "Campaign: do not pin the local workers (default, with one local worker per CPU: "
+                                "worker i with its dds backend's plant and controller on the i-th CPU, so that each "
+                                "lockstep loop stays on one core)");
   add_dds_options(cmd, o->campaign.dds, false);
   cmd->callback([o] {
     if (o->scenario.empty()) throw ConfigError("optimize: expected a scenario or campaign file (see --help)");

@@ -44,8 +44,8 @@ void add_worker_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--cpu", o->cpu,
                   "Pin this worker and its dds backend's plant and controller to this CPU (a lockstep loop on one "
-                  "core wakes its processes without crossing cores; `pma optimize` pins its local workers "
-                  "round-robin; default: not pinned)")
+                  "core wakes its processes without crossing cores; `pma optimize` pins its local workers when they are "
+                  "one per CPU; default: not pinned)")
       ->check(CLI::NonNegativeNumber);
   cmd->callback([o] {
     o->worker.domain = o->dds.domain;

@@ -11,7 +11,7 @@
 #       inproc, the same with the paper's h = 0.01 (300 steps, ~6 us an episode: messaging-bound);
 #       dds,    8 studies x 50 evaluations, h = 0.01 (a 300-step lockstep run through a plant and a controller
 #               process per worker, over shared memory: CPU-bound, every hop a wake-up of another process), with
-#               the local workers pinned (the default once they fill the CPUs) and with --no-pin;
+#               the local workers pinned (the default with one worker per CPU) and with --no-pin;
 #       dds,    8 studies x 50 evaluations, h = 0.01, t_final = 1 (100 steps), over loopback UDP with an emulated
 #               link latency of BENCH_LATENCY_US (1000) on every message (`--emulate-latency`: the loop as it runs
 #               across machines; latency-bound), with 1, 2, 4 and 8 workers.
