@@ -205,7 +205,10 @@ struct PlantNode::Impl {
       run->late_commands.fetch_add(1);  // real time: arrived after its tick; lockstep never gets here
       return;
     }
-    if (run->step_on_command && static_cast<std::int64_t>(c.step()) == run->step.load()) {
+    // Stepped here unless another run's end holds the state writer's writes off (see finish): then the run's thread
+    // takes this command, as this thread must stay free for the acknowledgments that hold waits for.
+    if (run->step_on_command && static_cast<std::int64_t>(c.step()) == run->step.load() &&
+        !state_writer.writes_held()) {
       run->step_on_command(c);  // steps, publishes the next state; notifies the run's thread at the end only
       return;
     }
@@ -321,15 +324,13 @@ struct PlantNode::Impl {
       run.finished = true;
       acked.swap(run.acked_injections);
     }
-    // The command callback writes states (lockstep), so the state writer's unregister must not hold writes off
-    // (the callback would block the thread that receives the acknowledgments): it waits for a pause in the writes,
-    // and when several runs keep it busy it stays pending and is retried at the next run's end. Only run threads
-    // write the other two: holding off the other runs' writes for the few ms an unregister waits for the
-    // acknowledgments is safe (see net::Writer::unregister_quiescing). A tuning worker's next run starts when the
-    // summary arrives: its first state waits for the unregisters of this one's.
+    // Holding off the other runs' writes for the few ms an unregister waits for the acknowledgments keeps a writer
+    // that several runs share from never pausing (see net::Writer::unregister_quiescing). Run threads write these
+    // three, and so does the command callback the state writer, but not while its writes are held (on_command).
+    // A tuning worker's next run starts when the summary arrives: its first state waits for these unregisters.
     msg::PlantState state_key;
     state_key.run_id(run.id);
-    state_writer.unregister(state_key);
+    state_writer.unregister_quiescing(state_key);
     msg::ReferenceSample reference_key;
     reference_key.run_id(run.id);
     reference_writer.unregister_quiescing(reference_key);  // false in lockstep: never written
@@ -555,13 +556,15 @@ struct PlantNode::Impl {
             run.changed.notify_all();
           }
         };
-        // A command that arrived before the callback took over.
-        if (const auto it = run.commands.find(static_cast<std::uint64_t>(k)); it != run.commands.end()) {
-          const msg::Command early = it->second.sample;
-          run.commands.clear();
-          run.step_on_command(early);
-        }
         while (!run.loop_over && !run.stop.load()) {
+          // A command the callback left to this thread: one that came before the callback took over, or while
+          // another run's end held the state writer (see on_command).
+          if (const auto it = run.commands.find(static_cast<std::uint64_t>(k)); it != run.commands.end()) {
+            const msg::Command held = it->second.sample;
+            run.commands.erase(run.commands.begin(), run.commands.upper_bound(static_cast<std::uint64_t>(k)));
+            run.step_on_command(held);
+            continue;
+          }
           const auto until = run.last_step_time + options.command_timeout;
           if (Clock::now() >= until) {
             status = "failed";

@@ -45,6 +45,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -256,6 +257,10 @@ class Writer final : public eprosima::fastdds::dds::DataWriterListener {
   /// writes it: the callback would block the very thread that receives the acknowledgments.
   bool unregister_quiescing(const T& key_sample) { return unregister_with(key_sample, true); }
 
+  /// True while an unregister_quiescing holds this writer's writes off: a reader callback that would write it then
+  /// hands the write to a thread of its own instead (it would block the thread the acknowledgments arrive on).
+  [[nodiscard]] bool writes_held() const { return writes_held_.load(); }
+
   [[nodiscard]] const MatchCounter& matches() const { return matches_; }
 
   void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
@@ -295,7 +300,16 @@ class Writer final : public eprosima::fastdds::dds::DataWriterListener {
     using Clock = std::chrono::steady_clock;
     const auto deadline = Clock::now() + kAcknowledgeWait;
     std::unique_lock held(write_mutex_, std::defer_lock);
-    if (hold_writes) held.lock();
+    struct Flag {
+      std::atomic<bool>& flag;
+      ~Flag() { flag.store(false); }
+    };
+    std::optional<Flag> holding;
+    if (hold_writes) {
+      writes_held_.store(true);  // before the lock: a callback that sees it false may still take the lock first
+      holding.emplace(Flag{writes_held_});
+      held.lock();
+    }
     for (;;) {
       const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now());
       if (left.count() <= 0) return Unregistered::later;
@@ -321,6 +335,7 @@ class Writer final : public eprosima::fastdds::dds::DataWriterListener {
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
   MatchCounter matches_;
   std::mutex write_mutex_;       // no write between "all acknowledged" and the unregister
+  std::atomic<bool> writes_held_{false};
   std::mutex unregister_mutex_;  // one unregister at a time (each must find the previous one acknowledged)
   std::deque<T> pending_;        // under unregister_mutex_; registered instances only, so at most max_instances
 };
