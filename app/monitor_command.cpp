@@ -20,6 +20,7 @@ struct MonitorCommandOptions {
   std::string out = "out";
   bool plots = true;
   bool status_line = true;
+  bool ready_after_plant = false;
 };
 
 void run_monitor(const MonitorCommandOptions& o) {
@@ -33,6 +34,7 @@ void run_monitor(const MonitorCommandOptions& o) {
   options.out = o.out;
   options.plots = o.plots;
   options.status_line = o.status_line;
+  options.ready_after_plant = o.ready_after_plant;
   MonitorNode monitor(std::move(options));
   spdlog::info("monitor: domain {}, transport {}, recording {} into {}", o.dds.domain, o.dds.transport,
                o.dds.runs.empty() ? std::string("every run") : fmt::format("runs {}", fmt::join(o.dds.runs, ", ")),
@@ -53,6 +55,9 @@ void add_monitor_command(CLI::App& app) {
   cmd->add_option("--out,-o", options->out, "Output folder")->capture_default_str();
   cmd->add_flag("!--no-plots", options->plots, "Skip the PNG plots");
   cmd->add_flag("!--no-status", options->status_line, "No live status line (it is only shown on a terminal)");
+  cmd->add_flag("--ready-after-plant", options->ready_after_plant,
+                "Report ready only once a plant's state and summary writers are matched (at most 30 s; `pma run` "
+                "uses it, so that its START goes out only when this monitor will get the whole run)");
   cmd->callback([options] { run_monitor(*options); });
 }
 

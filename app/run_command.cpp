@@ -60,14 +60,18 @@ class RunObserver {
                                                          health_[h.pid()] = h;
                                                          changed_.notify_all();
                                                        });
-    node.make_reader<msg::EpisodeSummaryPubSubType>(net::topic::kSummary, net::TopicKind::latest,
-                                                    [this](const msg::EpisodeSummary& s) {
-                                                      if (s.run_id().to_string() != run_id_) return;
-                                                      std::lock_guard lock(mutex_);
-                                                      summary_ = s;
-                                                      changed_.notify_all();
-                                                    });
+    summary_reader_ = &node.make_reader<msg::EpisodeSummaryPubSubType>(
+        net::topic::kSummary, net::TopicKind::latest, [this](const msg::EpisodeSummary& s) {
+          if (s.run_id().to_string() != run_id_) return;
+          std::lock_guard lock(mutex_);
+          summary_ = s;
+          changed_.notify_all();
+        });
   }
+
+  /// Whether this orchestrator's summary reader matched a plant: the plant drops a finished run's summary once
+  /// every reader matched *then* has it, so START waits for this too.
+  bool summary_matched() const { return summary_reader_->matches().count() > 0; }
 
   /// Waits until pred() holds (checked under the lock), the deadline passes, or `alive()` turns false.
   template <class Pred, class Alive>
@@ -89,6 +93,7 @@ class RunObserver {
 
  private:
   std::string run_id_;
+  net::Reader<msg::EpisodeSummary>* summary_reader_ = nullptr;
   std::mutex mutex_;
   std::condition_variable changed_;
   std::map<int32_t, msg::ParticipantHealth> health_;
@@ -126,7 +131,7 @@ int run_episode_over_dds(const RunOptions& o) {
   children["plant"] = std::make_unique<ChildProcess>(self, with("plant", {}), logs / "plant.log");
   children["controller"] = std::make_unique<ChildProcess>(self, with("controller", {}), logs / "controller.log");
   if (o.monitor) {
-    std::vector<std::string> extra{"--out", o.out, "--no-status"};
+    std::vector<std::string> extra{"--out", o.out, "--no-status", "--ready-after-plant"};
     if (!o.plots) extra.emplace_back("--no-plots");
     children["monitor"] = std::make_unique<ChildProcess>(self, with("monitor", extra), logs / "monitor.log");
   }
@@ -157,10 +162,11 @@ int run_episode_over_dds(const RunOptions& o) {
             for (auto& [role, child] : children) {
               if (!observer.has_state(child->pid(), "ready")) return false;
             }
-            return true;
+            return observer.summary_matched();
           },
           Clock::now() + 30s, alive)) {
-    return fail("the participants did not report ready within 30 s");
+    return fail(observer.summary_matched() ? "the participants did not report ready within 30 s"
+                                           : "the plant's summary writer was not matched within 30 s");
   }
 
   msg::EpisodeControl start;

@@ -35,6 +35,7 @@ using Clock = std::chrono::steady_clock;
 constexpr auto kFlushPeriod = std::chrono::milliseconds(500);
 /// Samples of a run whose START never arrives (e.g. a START that a STOP replaced) are dropped after this.
 constexpr auto kPendingLifetime = std::chrono::seconds(30);
+constexpr auto kPlantMatchWait = std::chrono::milliseconds(30000);  // MonitorNodeOptions::ready_after_plant
 /// A run without START keeps at most this many samples per topic (a stream's history depth is 4096).
 constexpr std::size_t kMaxPendingSamples = 16384;
 /// Rejected samples of one run logged individually; later ones are only counted.
@@ -190,12 +191,12 @@ struct MonitorNode::Impl {
     health = std::make_unique<net::HealthReporter>(*node, "monitor");
     node->make_reader<msg::EpisodeControlPubSubType>(net::topic::kEpisode, net::TopicKind::latest,
                                                      [this](const msg::EpisodeControl& e) { on_episode(e); });
-    node->make_reader<msg::PlantStatePubSubType>(net::topic::kState, net::TopicKind::stream,
-                                                 [this](const msg::PlantState& s) { on_state(s); });
+    auto& state_reader = node->make_reader<msg::PlantStatePubSubType>(
+        net::topic::kState, net::TopicKind::stream, [this](const msg::PlantState& s) { on_state(s); });
     node->make_reader<msg::ReferenceSamplePubSubType>(net::topic::kReference, net::TopicKind::stream,
                                                       [this](const msg::ReferenceSample& r) { on_reference(r); });
-    node->make_reader<msg::EpisodeSummaryPubSubType>(net::topic::kSummary, net::TopicKind::latest,
-                                                     [this](const msg::EpisodeSummary& s) { on_summary(s); });
+    auto& summary_reader = node->make_reader<msg::EpisodeSummaryPubSubType>(
+        net::topic::kSummary, net::TopicKind::latest, [this](const msg::EpisodeSummary& s) { on_summary(s); });
     node->make_reader<msg::GainsAckPubSubType>(net::topic::kGainsAck, net::TopicKind::latest,
                                                [this](const msg::GainsAck& a) { on_gains_ack(a); });
     node->make_reader<msg::DisturbanceAckPubSubType>(net::topic::kDisturbanceAck, net::TopicKind::latest,
@@ -203,6 +204,12 @@ struct MonitorNode::Impl {
     // Threads last: nothing below can throw, so a failed construction never leaves a joinable thread behind.
     housekeeper = std::thread([this] { housekeep(); });
     finisher = std::thread([this] { finish_loop(); });
+    if (options.ready_after_plant && !(state_reader.matches().wait_for(1, kPlantMatchWait) &&
+                                       summary_reader.matches().wait_for(1, kPlantMatchWait))) {
+      spdlog::warn("monitor: no plant matched within {} s; ready anyway (a run that ends before one matches is not "
+                   "recorded)",
+                   kPlantMatchWait.count() / 1000);
+    }
     health->report("ready", options.runs.size() == 1 ? *options.runs.begin() : "");
   }
 

@@ -50,7 +50,7 @@ class DdsEpisodes {
     net::DdsNode& node = node_;
     control_ = &node.make_writer<msg::EpisodeControlPubSubType>(net::topic::kEpisode, net::TopicKind::latest);
     const std::string prefix = o.name + "-";
-    node.make_reader<msg::EpisodeSummaryPubSubType>(
+    summary_reader_ = &node.make_reader<msg::EpisodeSummaryPubSubType>(
         net::topic::kSummary, net::TopicKind::latest, [this, prefix](const msg::EpisodeSummary& s) {
           const std::string id = s.run_id().to_string();
           if (id.rfind(prefix, 0) != 0) return;
@@ -141,7 +141,8 @@ class DdsEpisodes {
       const auto it = health_.find(pid);
       return it != health_.end() && it->second == "ready";
     };
-    while (!(ready(plant_->pid()) && ready(controller_->pid()))) {
+    // The summary reader too: the plant drops a finished run's summary once every reader matched then has it.
+    while (!(ready(plant_->pid()) && ready(controller_->pid()) && summary_reader_->matches().count() > 0)) {
       for (ChildProcess* child : {plant_.get(), controller_.get()}) {
         if (!child->running()) {
           throw std::runtime_error("the dds backend's " + std::string(child == plant_.get() ? "plant" : "controller") +
@@ -167,6 +168,7 @@ class DdsEpisodes {
   const WorkerOptions& options_;
   Clock::time_point shutdown_seen_{};
   net::Writer<msg::EpisodeControl>* control_ = nullptr;
+  net::Reader<msg::EpisodeSummary>* summary_reader_ = nullptr;
   std::unique_ptr<ChildProcess> plant_;
   std::unique_ptr<ChildProcess> controller_;
   std::uint64_t runs_ = 0;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <condition_variable>
+#include <map>
 #include <mutex>
 #include <optional>
 
@@ -90,6 +91,35 @@ TEST(Monitor, KilledMonitorLosesAtMostTheLastSecond) {
   // 100 steps/s: the last second is at most ~100 rows (plus the row waiting for its successor).
   EXPECT_GE(rows, at_kill - 100 - 2) << "rows " << rows << " with state " << at_kill << " published at the kill";
   EXPECT_LT(rows, 301);
+}
+
+// `pma run` starts its monitor with --ready-after-plant: a plant drops a finished run's samples once the readers
+// matched then have them, so a monitor must be matched before START (a late match once recorded nothing).
+TEST(Monitor, ReadyAfterPlantWaitsForAPlantsWriters) {
+  TestDir dir;
+  net::DdsNode node(142, "test-observer", net::Transport::shm);
+  std::mutex m;
+  std::condition_variable cv;
+  std::map<int, std::string> states;
+  node.make_reader<msg::ParticipantHealthPubSubType>(net::topic::kHealth, net::TopicKind::latest,
+                                                     [&](const msg::ParticipantHealth& h) {
+                                                       std::lock_guard lock(m);
+                                                       states[h.pid()] = h.state().to_string();
+                                                       cv.notify_all();
+                                                     });
+  auto monitor = start_pma({"monitor", "--domain", "142", "--run", "r1", "--ready-after-plant", "--no-status", "--out",
+                            (dir.path() / "out").string()},
+                           dir.path() / "monitor.log");
+  const auto ready = [&](pid_t pid) { return states.count(pid) != 0 && states[pid] == "ready"; };
+  std::unique_lock lock(m);
+  EXPECT_FALSE(cv.wait_for(lock, 2s, [&] { return ready(monitor->pid()); })) << "ready without a plant";
+  lock.unlock();
+  auto plant = start_pma({"plant", "--domain", "142", "--run", "r1"}, dir.path() / "plant.log");
+  lock.lock();
+  EXPECT_TRUE(cv.wait_for(lock, 30s, [&] { return ready(monitor->pid()); })) << slurp(dir.path() / "monitor.log");
+  lock.unlock();
+  monitor->stop(5s);
+  plant->stop(5s);
 }
 
 }  // namespace
