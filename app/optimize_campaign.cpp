@@ -280,10 +280,9 @@ int run_campaign_command(const CampaignCliOptions& o) {
   if (static_cast<std::size_t>(workers) != cpus.size()) cpus.clear();
   for (int i = 0; i < workers; ++i) {
     const std::string name = fmt::format("{}-{}-w{}", settings.name.substr(0, 24), ::getpid(), i);
-    std::vector<std::string> args{"worker",  "--domain",   std::to_string(o.dds.domain),
-                                  "--transport", o.dds.transport, "--name",
-                                  name,      "--capacity", std::to_string(settings.capacity),
-                                  "--log-dir", logs.string()};
+    std::vector<std::string> args{"worker", "--domain", std::to_string(o.dds.domain), "--transport", o.dds.transport,
+                                  "--name", name, "--capacity", std::to_string(settings.capacity), "--log-dir",
+                                  logs.string()};
     if (!cpus.empty()) {
       args.push_back("--cpu");
       args.push_back(std::to_string(cpus[static_cast<std::size_t>(i) % cpus.size()]));

@@ -169,14 +169,7 @@ int run_episode_over_dds(const RunOptions& o) {
                                            : "the plant's summary writer was not matched within 30 s");
   }
 
-  msg::EpisodeControl start;
-  start.run_id(run_id);
-  start.command(msg::EPISODE_START);
-  start.mode(realtime ? msg::LOOP_REALTIME : msg::LOOP_LOCKSTEP);
-  start.time_scale(o.time_scale);
-  start.deadline_fraction(o.deadline);
-  start.pace_steps_per_s(o.pace);
-  start.scenario_json(json);
+  const msg::EpisodeControl start = net::episode_start(run_id, json, !realtime, o.time_scale, o.deadline, o.pace);
   if (!episode.write(start)) return fail("cannot publish START");
   const auto started = Clock::now();
 

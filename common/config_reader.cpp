@@ -28,21 +28,24 @@ std::string ConfigSource::locate(const std::string& key, const YAML::Node& node)
   return file;
 }
 
-YAML::Node load_yaml_with_overrides(const std::filesystem::path& file, const std::vector<std::string>& overrides,
-                                    ConfigSource& source) {
-  source.file = file.string();
+YAML::Node load_yaml_file(const std::filesystem::path& file) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) {
     throw ConfigError(file.string() + ": expected a readable YAML file, but it does not exist or is not a file");
   }
-  YAML::Node root;
   try {
-    root = YAML::LoadFile(file.string());
+    return YAML::LoadFile(file.string());
   } catch (const YAML::ParserException& e) {
     throw ConfigError(file.string() + ":" + std::to_string(e.mark.line + 1) + ": expected valid YAML: " + e.msg);
   } catch (const YAML::Exception& e) {
     throw ConfigError(file.string() + ": cannot read: " + e.what());
   }
+}
+
+YAML::Node load_yaml_with_overrides(const std::filesystem::path& file, const std::vector<std::string>& overrides,
+                                    ConfigSource& source) {
+  source.file = file.string();
+  YAML::Node root = load_yaml_file(file);
   if (!root.IsMap()) throw ConfigError(file.string() + ": expected a YAML mapping at the top level");
 
   for (const std::string& text : overrides) {

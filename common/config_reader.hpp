@@ -28,6 +28,9 @@ struct ConfigSource {
   [[nodiscard]] std::string locate(const std::string& key, const YAML::Node& node) const;
 };
 
+/// Loads a YAML file; throws ConfigError naming the file (missing, not a file, not valid YAML with its line).
+YAML::Node load_yaml_file(const std::filesystem::path& file);
+
 /// Loads a YAML file and applies `key=value` overrides (dotted keys, numeric segments index lists; the value is
 /// parsed as YAML, so `--set controller.kp=2` and `--set xi0=[0,0]` both work). Throws ConfigError naming the
 /// file or the override.

@@ -100,14 +100,7 @@ struct ControllerNode::Impl {
     unregisters.stop();      // the job in progress may still write commands: the writers are alive
   }
 
-  bool serves(const std::string& id) const {
-    if (options.runs.empty() && options.run_prefixes.empty()) return true;
-    if (options.runs.count(id) != 0) return true;
-    for (const std::string& prefix : options.run_prefixes) {
-      if (id.starts_with(prefix)) return true;
-    }
-    return false;
-  }
+  bool serves(const std::string& id) const { return net::serves_run(options.runs, options.run_prefixes, id); }
 
   /// Ends a run (under `mutex`): unregisters its instances, after everything it wrote (the plant got every
   /// command), frees its state and remembers its id. Also for a run not live here (its summary came first), so

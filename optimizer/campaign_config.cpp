@@ -392,18 +392,7 @@ bool is_valid_id(std::string_view id) {
 }
 
 bool is_campaign_file(const fs::path& file) {
-  std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) {
-    throw ConfigError(file.string() + ": expected a readable YAML file, but it does not exist or is not a file");
-  }
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(file.string() + ":" + std::to_string(e.mark.line + 1) + ": expected valid YAML: " + e.msg);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(file.string() + ": cannot read: " + e.what());
-  }
+  const YAML::Node root = load_yaml_file(file);
   return root.IsMap() && root["studies"].IsDefined();
 }
 

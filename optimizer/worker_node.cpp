@@ -77,14 +77,7 @@ class DdsEpisodes {
   msg::EpisodeSummary run(const Scenario& scenario) {
     ensure_children();
     const std::string run_id = options_.name + "-" + std::to_string(++runs_);
-    msg::EpisodeControl start;
-    start.run_id(run_id);
-    start.command(msg::EPISODE_START);
-    start.mode(msg::LOOP_LOCKSTEP);
-    start.time_scale(1.0);
-    start.deadline_fraction(1.0);
-    start.pace_steps_per_s(0.0);
-    start.scenario_json(scenario_to_json(scenario).dump());
+    const msg::EpisodeControl start = net::episode_start(run_id, scenario_to_json(scenario).dump());
     if (!control_->write(start)) throw std::runtime_error("cannot publish START of " + run_id);
     const auto deadline = Clock::now() + seconds(options_.episode_timeout_s);
     std::optional<msg::EpisodeSummary> summary;

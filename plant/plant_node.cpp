@@ -135,14 +135,7 @@ struct PlantNode::Impl {
     for (auto& t : threads) t.join();
   }
 
-  bool serves(const std::string& id) const {
-    if (options.runs.empty() && options.run_prefixes.empty()) return true;
-    if (options.runs.count(id) != 0) return true;
-    for (const std::string& prefix : options.run_prefixes) {
-      if (id.starts_with(prefix)) return true;
-    }
-    return false;
-  }
+  bool serves(const std::string& id) const { return net::serves_run(options.runs, options.run_prefixes, id); }
 
   static void request_stop(Run& run) {
     std::lock_guard lock(run.mutex);  // under the lock: the stepping thread cannot miss the wake-up

@@ -13,6 +13,28 @@ void validate_run_id(std::string_view run_id) {
   }
 }
 
+bool serves_run(const std::set<std::string>& runs, const std::vector<std::string>& prefixes, std::string_view id) {
+  if (runs.empty() && prefixes.empty()) return true;
+  if (runs.count(std::string(id)) != 0) return true;
+  for (const std::string& prefix : prefixes) {
+    if (id.starts_with(prefix)) return true;
+  }
+  return false;
+}
+
+msg::EpisodeControl episode_start(const std::string& run_id, const std::string& scenario_json, bool lockstep,
+                                  double time_scale, double deadline_fraction, double pace) {
+  msg::EpisodeControl start;
+  start.run_id(run_id);
+  start.command(msg::EPISODE_START);
+  start.mode(lockstep ? msg::LOOP_LOCKSTEP : msg::LOOP_REALTIME);
+  start.time_scale(time_scale);
+  start.deadline_fraction(deadline_fraction);
+  start.pace_steps_per_s(pace);
+  start.scenario_json(scenario_json);
+  return start;
+}
+
 void to_sequence(std::span<const double> values, std::vector<double>& out, std::size_t bound) {
   if (values.size() > bound) {
     throw std::invalid_argument("sample: " + std::to_string(values.size()) + " values exceed the bound of " +
