@@ -13,9 +13,10 @@ void validate_run_id(std::string_view run_id) {
   }
 }
 
-bool serves_run(const std::set<std::string>& runs, const std::vector<std::string>& prefixes, std::string_view id) {
+bool serves_run(const std::set<std::string>& runs, const std::vector<std::string>& prefixes,
+                const std::string& id) {
   if (runs.empty() && prefixes.empty()) return true;
-  if (runs.count(std::string(id)) != 0) return true;
+  if (runs.count(id) != 0) return true;
   for (const std::string& prefix : prefixes) {
     if (id.starts_with(prefix)) return true;
   }
