@@ -69,8 +69,8 @@ class RunObserver {
         });
   }
 
-  /// Whether this orchestrator's summary reader matched a plant: the plant drops a finished run's summary once
-  /// every reader matched *then* has it, so START waits for this too.
+  /// Whether this orchestrator's summary reader matched a plant: START waits for this too, so that the summary is
+  /// delivered as it is written rather than from the plant's history.
   bool summary_matched() const { return summary_reader_->matches().count() > 0; }
 
   /// Waits until pred() holds (checked under the lock), the deadline passes, or `alive()` turns false.

@@ -46,9 +46,8 @@ struct MonitorNodeOptions {
   /// How long after a run's summary its missing samples are waited for before the run is closed without them.
   std::chrono::milliseconds summary_grace{2000};
   /// Report "ready" only once a plant's state and summary writers are matched (at most 30 s): an orchestrator that
-  /// waits for "ready" before its START then knows no sample of the run goes out before this monitor listens. A
-  /// plant drops a finished run's samples once every reader matched *then* has them, so a monitor that matches
-  /// later gets nothing of that run.
+  /// waits for "ready" before its START then knows this monitor listens. (A plant keeps a finished run's samples
+  /// for late joiners until its next run ends, and drops them then.)
   bool ready_after_plant = false;
 };
 

@@ -134,7 +134,7 @@ class DdsEpisodes {
       const auto it = health_.find(pid);
       return it != health_.end() && it->second == "ready";
     };
-    // The summary reader too: the plant drops a finished run's summary once every reader matched then has it.
+    // The summary reader too: the summary then arrives as it is written, not from the plant's history.
     while (!(ready(plant_->pid()) && ready(controller_->pid()) && summary_reader_->matches().count() > 0)) {
       for (ChildProcess* child : {plant_.get(), controller_.get()}) {
         if (!child->running()) {

@@ -8,6 +8,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <thread>
 #include <vector>
@@ -96,6 +97,13 @@ struct PlantNode::Impl {
   std::mutex stray_mutex;
   std::deque<msg::DisturbanceAck> stray_acks;
   net::UnregisterQueue unregisters;  // for the callbacks, which must not wait for acknowledgments themselves
+  // The last finished run, whose instances are unregistered when the next run ends (see finish).
+  struct Retired {
+    std::string id;
+    std::set<std::uint32_t> acked_injections;
+  };
+  std::mutex retired_mutex;
+  std::optional<Retired> retired;
   net::Reader<msg::Command>* command_reader = nullptr;
 
   static constexpr std::size_t kRememberedRuns = 4096;
@@ -307,33 +315,25 @@ struct PlantNode::Impl {
     summary_writer.unregister_quiescing(key);  // written by run threads only
   }
 
-  /// The end of a run, after its summary was written (readers already matched got all of the run): unregisters
-  /// the run's instances, so the writers drop its samples and free the slots, and hands the run's thread over to be
-  /// joined; the Run itself is freed when this thread returns.
+  /// The end of a run, after its summary was written: unregisters the previous finished run's instances (this
+  /// one's wait for the next run's end) and hands the run's thread over to be joined; the Run itself is freed when
+  /// this thread returns.
   void finish(Run& run) {
-    std::set<std::uint32_t> acked;
+    Retired ended{run.id, {}};
     {
       std::lock_guard lock(run.mutex);
       run.finished = true;
-      acked.swap(run.acked_injections);
+      ended.acked_injections.swap(run.acked_injections);
     }
-    // Holding off the other runs' writes for the few ms an unregister waits for the acknowledgments keeps a writer
-    // that several runs share from never pausing (see net::Writer::unregister_quiescing). Run threads write these
-    // three, and so does the command callback the state writer, but not while its writes are held (on_command).
-    // A tuning worker's next run starts when the summary arrives: its first state waits for these unregisters.
-    msg::PlantState state_key;
-    state_key.run_id(run.id);
-    state_writer.unregister_quiescing(state_key);
-    msg::ReferenceSample reference_key;
-    reference_key.run_id(run.id);
-    reference_writer.unregister_quiescing(reference_key);  // false in lockstep: never written
-    unregister_summary(run.id);
-    for (const std::uint32_t injection : acked) {  // written by the disturbance callback: never held off
-      msg::DisturbanceAck ack_key;
-      ack_key.run_id(run.id);
-      ack_key.injection_id(injection);
-      ack_writer.unregister(ack_key);
+    // The run's instances stay registered until the next run ends, so that a reader matching late (a monitor
+    // whose discovery of this plant lagged) still gets the whole run from the writers' history.
+    std::optional<Retired> previous;
+    {
+      std::lock_guard lock(retired_mutex);
+      previous.swap(retired);
+      retired = std::move(ended);
     }
+    if (previous) unregister_run(*previous);
     {
       std::lock_guard lock(runs_mutex);
       finished.insert(run.id);
@@ -341,6 +341,26 @@ struct PlantNode::Impl {
       runs.erase(run.id);
     }
     run_ended.notify_all();
+  }
+
+  /// Unregisters a finished run's instances: the writers drop its samples and free the slots. Holding off the
+  /// other runs' writes for the few ms an unregister waits for the acknowledgments keeps a writer that several runs
+  /// share from never pausing (see net::Writer::unregister_quiescing). Run threads write these three, and so does
+  /// the command callback the state writer, but not while its writes are held (on_command).
+  void unregister_run(const Retired& r) {
+    msg::PlantState state_key;
+    state_key.run_id(r.id);
+    state_writer.unregister_quiescing(state_key);
+    msg::ReferenceSample reference_key;
+    reference_key.run_id(r.id);
+    reference_writer.unregister_quiescing(reference_key);  // false in lockstep: never written
+    unregister_summary(r.id);
+    for (const std::uint32_t injection : r.acked_injections) {  // written by the disturbance callback: not held
+      msg::DisturbanceAck ack_key;
+      ack_key.run_id(r.id);
+      ack_key.injection_id(injection);
+      ack_writer.unregister(ack_key);
+    }
   }
 
   void add_disturbance(Run& run, std::int64_t k, std::span<double> d) {

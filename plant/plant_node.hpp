@@ -18,11 +18,12 @@
 /// each command and sleeps to the pace. Real time: step every h * time_scale seconds, zero-order-hold the last
 /// command, count late and missing commands against the deadline.
 ///
-/// Lifecycle: every run has its own thread. When the run ends (summary written, whatever its status), its instances
-/// on every writer above but health are unregistered: readers already matched got all of the run, and the writers
-/// then drop its samples and free the slots (a late joiner no longer gets a finished run). An unregister waits for
-/// every reader to acknowledge (a few ms; see net::Writer::unregister); the summary and reference writers hold off
-/// other runs' writes meanwhile, the state writer (written by the command callback) waits for a pause instead.
+/// Lifecycle: every run has its own thread. When a run ends (summary written, whatever its status), the instances of
+/// the run that ended before it on every writer above but health are unregistered: the writers drop its samples and
+/// free the slots. So a reader that matches late (a monitor whose discovery lagged) still gets the last finished run
+/// whole, and a late joiner no longer gets older ones. An unregister waits for every reader to acknowledge (a few
+/// ms; see net::Writer::unregister) and holds off other runs' writes meanwhile; the command callback then leaves
+/// its step to the run's thread.
 /// The thread is joined at the next START or at shutdown and the run's state freed; the ids of the last 4096
 /// finished runs are kept, so a re-delivered START of one is ignored. A long-lived plant thus serves any number of
 /// consecutive runs in bounded memory.

@@ -93,8 +93,7 @@ TEST(Monitor, KilledMonitorLosesAtMostTheLastSecond) {
   EXPECT_LT(rows, 301);
 }
 
-// `pma run` starts its monitor with --ready-after-plant: a plant drops a finished run's samples once the readers
-// matched then have them, so a monitor must be matched before START (a late match once recorded nothing).
+// `pma run` starts its monitor with --ready-after-plant, and sends START only once the monitor is ready.
 TEST(Monitor, ReadyAfterPlantWaitsForAPlantsWriters) {
   TestDir dir;
   net::DdsNode node(142, "test-observer", net::Transport::shm);
