@@ -2,8 +2,9 @@ cmake_minimum_required(VERSION 3.25)
 project(pma_ds_control VERSION 0.1.0 LANGUAGES CXX)
 
 # Para-model agent (PMA) control of dynamical-system reaching motions, distributed over Fast DDS.
-# Layout: one folder per participant (plant/, controller/, disturb/, monitor/, optimizer/), each holding a pure
-# core library (no DDS, no I/O) and later its DDS node; common/ holds what every participant shares.
+# Layout: one folder per layer of the shared code (config/, metrics/, episode/, scenario/, transport/, output/, ...)
+# and one per participant (plant/, controller/, disturb/, monitor/, optimizer/), a participant's folder split by
+# layer into core/ (pure: no DDS, no I/O) and node/ (its DDS participant). cmake/layers.cmake is the table.
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -21,6 +22,16 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 find_package(NLopt REQUIRED)
+# Debian's libnlopt-cxx-dev installs its C++ library as a second package named "NLopt" (cmake/nlopt_cxx) beside the
+# C one found above (cmake/nlopt); load its target NLopt::nlopt_cxx from there unless it is already known.
+if(NOT TARGET NLopt::nlopt_cxx)
+  find_package(nlopt_cxx CONFIG REQUIRED NAMES NLopt HINTS "${NLopt_DIR}/../nlopt_cxx")
+  if(NOT TARGET NLopt::nlopt_cxx)
+    message(FATAL_ERROR "NLopt's C++ library (target NLopt::nlopt_cxx, package libnlopt-cxx-dev) was not found; "
+                        "set nlopt_cxx_DIR to the folder of its NLoptConfig.cmake")
+  endif()
+endif()
+find_package(SQLite3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -38,25 +49,76 @@ if(PMA_WERROR)
   target_compile_options(pma_warnings INTERFACE -Werror)
 endif()
 
-# pma_add_library(<name> SOURCES ... DEPS ...): a library pma_<name> with alias pma::<name>; headers are included
-# as "<folder>/<file>.hpp" from the repository root.
+include(cmake/layers.cmake)
+
+# pma_add_library(<name> SOURCES ... [DEPS ...] [PRIVATE_DEPS ...]): library pma_<name>, alias pma::<name>, made of the
+# folder it is declared in, one library per folder of the layer table (cmake/layers.cmake). Its include root holds
+# only that folder, so a file includes "plant/core/ds_plant.hpp" exactly when its library links pma::plant; every
+# pma:: dependency must be an edge the table allows, and a core links no external library but Eigen and NLopt.
 function(pma_add_library name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  file(RELATIVE_PATH folder ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  if(NOT DEFINED PMA_LAYER_OF_${folder})
+    message(FATAL_ERROR "pma::${name}: folder ${folder}/ is not in the layer table (cmake/layers.cmake)")
+  endif()
+  get_property(taken GLOBAL PROPERTY PMA_LIB_OF_FOLDER_${folder})
+  if(taken)
+    message(FATAL_ERROR "pma::${name}: folder ${folder}/ already makes pma::${taken}; one library per folder")
+  endif()
+  foreach(dep IN LISTS ARG_DEPS ARG_PRIVATE_DEPS)
+    if(dep MATCHES "^pma::(.+)$")
+      get_property(dep_folder GLOBAL PROPERTY PMA_FOLDER_OF_LIB_${CMAKE_MATCH_1})
+      if(NOT dep_folder)
+        message(FATAL_ERROR "pma::${name} (${folder}/) links ${dep}, which is not defined yet: folders are added "
+                            "bottom layer first, so this is an upward or unknown edge")
+      endif()
+      pma_layer_allows(ok ${folder} ${dep_folder})
+      if(NOT ok)
+        list(GET PMA_LAYER_NAMES ${PMA_LAYER_OF_${folder}} from_layer)
+        list(GET PMA_LAYER_NAMES ${PMA_LAYER_OF_${dep_folder}} to_layer)
+        message(FATAL_ERROR "pma::${name} (${folder}/, ${from_layer}) may not link ${dep} (${dep_folder}/, "
+                            "${to_layer}): not an edge of the layer table (cmake/layers.cmake)")
+      endif()
+    elseif(PMA_LAYER_OF_${folder} EQUAL 1 AND NOT dep IN_LIST PMA_CORE_EXTERNAL_LINKS)
+      message(FATAL_ERROR "pma::${name} (${folder}/) is a pure core and may link only ${PMA_CORE_EXTERNAL_LINKS}, "
+                          "not ${dep}")
+    endif()
+  endforeach()
+  set_property(GLOBAL PROPERTY PMA_FOLDER_OF_LIB_${name} ${folder})
+  set_property(GLOBAL PROPERTY PMA_LIB_OF_FOLDER_${folder} ${name})
+
+  set(root ${PROJECT_BINARY_DIR}/include/${name})
+  get_filename_component(parent ${root}/${folder} DIRECTORY)
+  file(MAKE_DIRECTORY ${parent})
+  file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR} ${root}/${folder} SYMBOLIC)
+
   add_library(pma_${name} ${ARG_SOURCES})
   add_library(pma::${name} ALIAS pma_${name})
-  target_include_directories(pma_${name} PUBLIC ${PROJECT_SOURCE_DIR})
-  target_link_libraries(pma_${name} PUBLIC ${ARG_DEPS} PRIVATE pma_warnings)
+  target_include_directories(pma_${name} PUBLIC $<BUILD_INTERFACE:${root}>)
+  target_link_libraries(pma_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS} pma_warnings)
 endfunction()
 
-add_subdirectory(idl)
-add_subdirectory(common)
-add_subdirectory(plant)
-add_subdirectory(controller)
-add_subdirectory(disturb)
+# Bottom layer first (pma_add_library refuses a link to a library not defined yet).
+add_subdirectory(config)
+add_subdirectory(process)
+add_subdirectory(metrics)
+add_subdirectory(plant/core)
 add_subdirectory(reference)
-add_subdirectory(monitor)
-add_subdirectory(sim)
-add_subdirectory(optimizer)
+add_subdirectory(controller/core)
+add_subdirectory(disturb/core)
+add_subdirectory(episode)
+add_subdirectory(optimizer/core)
+add_subdirectory(scenario)
+add_subdirectory(optimizer/tuning)
+add_subdirectory(idl)
+add_subdirectory(transport)
+add_subdirectory(output)
+add_subdirectory(optimizer/output)
+add_subdirectory(plant/node)
+add_subdirectory(controller/node)
+add_subdirectory(disturb/node)
+add_subdirectory(monitor/node)
+add_subdirectory(optimizer/node)
 add_subdirectory(app)
 
 if(PMA_BUILD_TESTS)

@@ -1,7 +1,12 @@
-# The `pma` program: one subcommand per participant or tool.
-add_executable(pma main.cpp simulate_command.cpp node_commands.cpp run_command.cpp disturb_command.cpp monitor_command.cpp optimize_command.cpp
-  campaign_command.cpp optimize_campaign.cpp worker_command.cpp)
-target_include_directories(pma PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(pma PRIVATE PMA_VERSION="${PROJECT_VERSION}" PMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(pma PRIVATE pma::scenario pma::sim pma::report pma::run_files pma::plant_node pma::controller_node pma::injector pma::monitor_node pma::optimizer_io pma::campaign_report pma::campaign pma::tuning_dds pma::process
-  CLI11::CLI11 fmt::fmt spdlog::spdlog pma_warnings)
+# The `pma` program: one subcommand per participant or tool. The subcommands are a library, so tests link them
+# instead of compiling their sources again; the executable is main.cpp alone.
+pma_add_library(app
+  SOURCES simulate_command.cpp run_files.cpp node_commands.cpp run_command.cpp disturb_command.cpp
+          monitor_command.cpp optimize_command.cpp campaign_command.cpp optimize_campaign.cpp worker_command.cpp
+  DEPS pma::scenario pma::episode pma::output pma::tuning pma::optimizer_output pma::plant_node pma::controller_node
+       pma::disturb_node pma::monitor_node pma::optimizer_node pma::process CLI11::CLI11 fmt::fmt spdlog::spdlog)
+target_compile_definitions(pma_app PRIVATE PMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(pma main.cpp)
+target_compile_definitions(pma PRIVATE PMA_VERSION="${PROJECT_VERSION}")
+target_link_libraries(pma PRIVATE pma::app pma_warnings)

@@ -4,9 +4,9 @@
 #include <memory>
 #include <optional>
 
-#include "common/config_error.hpp"
-#include "optimizer/campaign_report.hpp"
-#include "optimizer/campaign_store.hpp"
+#include "config/config_error.hpp"
+#include "optimizer/output/campaign_report.hpp"
+#include "optimizer/output/campaign_store.hpp"
 
 namespace pma {
 namespace {

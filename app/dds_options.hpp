@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "common/dds/dds_node.hpp"
-#include "common/dds/messages.hpp"
+#include "transport/dds_node.hpp"
+#include "transport/messages.hpp"
 
 namespace pma {
 

@@ -9,10 +9,10 @@
 #include <optional>
 
 #include "app/dds_options.hpp"
-#include "common/config_error.hpp"
-#include "common/dds/messages.hpp"
-#include "common/scenario.hpp"
-#include "disturb/injector.hpp"
+#include "config/config_error.hpp"
+#include "transport/messages.hpp"
+#include "scenario/scenario.hpp"
+#include "disturb/node/injector.hpp"
 #include "idl/pmaPubSubTypes.h"
 
 namespace pma {

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "app/dds_options.hpp"
-#include "monitor/monitor_node.hpp"
+#include "monitor/node/monitor_node.hpp"
 
 namespace pma {
 namespace {

@@ -3,8 +3,8 @@
 #include <memory>
 
 #include "app/dds_options.hpp"
-#include "controller/controller_node.hpp"
-#include "plant/plant_node.hpp"
+#include "controller/node/controller_node.hpp"
+#include "plant/node/plant_node.hpp"
 
 namespace pma {
 

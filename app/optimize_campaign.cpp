@@ -17,11 +17,11 @@
 #include <vector>
 
 #include "app/campaign_command.hpp"
-#include "common/child_process.hpp"
-#include "common/config_error.hpp"
-#include "common/dds/health.hpp"
-#include "optimizer/campaign.hpp"
-#include "optimizer/campaign_report.hpp"
+#include "process/child_process.hpp"
+#include "config/config_error.hpp"
+#include "transport/health.hpp"
+#include "optimizer/node/campaign.hpp"
+#include "optimizer/output/campaign_report.hpp"
 
 namespace pma {
 namespace {

@@ -16,16 +16,16 @@
 #include <vector>
 
 #include "app/optimize_campaign.hpp"
-#include "common/config_error.hpp"
-#include "common/scenario.hpp"
-#include "monitor/report.hpp"
-#include "monitor/run_files.hpp"
-#include "optimizer/campaign_config.hpp"
-#include "optimizer/optimize.hpp"
-#include "optimizer/pma_objective.hpp"
-#include "optimizer/tuning_config.hpp"
-#include "optimizer/tuning_report.hpp"
-#include "sim/episode.hpp"
+#include "config/config_error.hpp"
+#include "scenario/scenario.hpp"
+#include "output/report.hpp"
+#include "app/run_files.hpp"
+#include "optimizer/tuning/campaign_config.hpp"
+#include "optimizer/core/optimize.hpp"
+#include "optimizer/tuning/pma_objective.hpp"
+#include "optimizer/tuning/tuning_config.hpp"
+#include "optimizer/output/tuning_report.hpp"
+#include "episode/episode.hpp"
 
 namespace pma {
 namespace {
@@ -288,7 +288,7 @@ void add_optimize_command(CLI::App& app) {
   auto o = std::make_shared<OptimizeOptions>();
   CLI::App* cmd = app.add_subcommand(
       "optimize",
-      "Tune a PMA scenario's gains {kp, ki, k_alpha, k_beta} (any subset) for the lowest ISE (SPEC section 6).\n"
+      "Tune a PMA scenario's gains {kp, ki, k_alpha, k_beta} (any subset) for the lowest ISE (docs/math.md §6).\n"
       "With a scenario file: in-process; the scenario's own gains are a start point; a diverging episode scores the "
       "failure penalty and is marked failed. Writes OUT/<scenario>_opt/: history.csv, best.json, convergence.png, "
       "and best/ (the best gains re-run: trajectory.csv, summary.json, time.png, phase.png).\n"

@@ -11,12 +11,12 @@
 #include <mutex>
 #include <optional>
 
-#include "common/child_process.hpp"
+#include "process/child_process.hpp"
 #include "app/dds_options.hpp"
-#include "common/config_error.hpp"
-#include "common/dds/health.hpp"
-#include "common/dds/messages.hpp"
-#include "common/scenario.hpp"
+#include "config/config_error.hpp"
+#include "transport/health.hpp"
+#include "transport/messages.hpp"
+#include "scenario/scenario.hpp"
 #include "idl/pmaPubSubTypes.h"
 
 namespace pma {

@@ -8,11 +8,11 @@
 #include <iostream>
 #include <memory>
 
-#include "common/config_error.hpp"
-#include "common/scenario.hpp"
-#include "monitor/report.hpp"
-#include "monitor/run_files.hpp"
-#include "sim/episode.hpp"
+#include "config/config_error.hpp"
+#include "scenario/scenario.hpp"
+#include "output/report.hpp"
+#include "app/run_files.hpp"
+#include "episode/episode.hpp"
 
 namespace pma {
 namespace {

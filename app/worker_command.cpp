@@ -4,9 +4,9 @@
 #include <sstream>
 
 #include "app/dds_options.hpp"
-#include "common/child_process.hpp"
-#include "common/config_error.hpp"
-#include "optimizer/worker_node.hpp"
+#include "process/child_process.hpp"
+#include "config/config_error.hpp"
+#include "optimizer/node/worker_node.hpp"
 
 namespace pma {
 namespace {

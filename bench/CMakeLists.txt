@@ -1,7 +1,7 @@
 # Google Benchmark programs. episode_bench: steps/s of a full closed-loop episode, library path vs a straight loop
 # doing the same mathematics (run it with scripts/bench.sh).
 add_executable(episode_bench episode_bench.cpp)
-target_link_libraries(episode_bench PRIVATE pma::sim pma::controller pma::plant pma::reference pma::disturb
+target_link_libraries(episode_bench PRIVATE pma::episode pma::controller pma::plant pma::reference pma::disturb
   benchmark::benchmark pma_warnings)
 
 # dds_pingpong: bare Fast DDS round trips (raw API, not pma::net::DdsNode) with the project's sample type, QoS and
@@ -13,5 +13,5 @@ target_link_libraries(dds_pingpong PRIVATE pma::idl fastrtps fastcdr CLI11::CLI1
 # scripts/bench_campaign.sh, which also measures campaign wall time against the number of workers).
 add_executable(tuning_bench tuning_bench.cpp)
 target_compile_definitions(tuning_bench PRIVATE PMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(tuning_bench PRIVATE pma::optimizer_io pma::optimizer pma::scenario CLI11::CLI11 fmt::fmt
+target_link_libraries(tuning_bench PRIVATE pma::tuning pma::optimizer pma::scenario CLI11::CLI11 fmt::fmt
   pma_warnings)

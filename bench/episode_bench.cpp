@@ -1,5 +1,5 @@
 /// @file
-/// Steps per second of a full closed-loop episode (SPEC sections 1, 2 and 6): the library path (run_episode with a
+/// Steps per second of a full closed-loop episode (docs/math.md §1, 2 and 6): the library path (run_episode with a
 /// DsPlant and a PmaController, metrics only, as the optimizer runs it) against the same mathematics written as one
 /// straight loop over fixed-size arrays, for a LinearDs plant and for a GmrDs plant. Each pair's straight loop is
 /// checked once, before timing, to reproduce the library's metrics; the binary ends with the ratio library/straight.
@@ -23,14 +23,14 @@
 #include <string>
 #include <vector>
 
-#include "controller/pma.hpp"
-#include "disturb/disturbance_schedule.hpp"
-#include "plant/demonstration.hpp"
-#include "plant/ds_plant.hpp"
-#include "plant/gmr_ds.hpp"
-#include "plant/linear_ds.hpp"
+#include "controller/core/pma.hpp"
+#include "disturb/core/disturbance_schedule.hpp"
+#include "plant/core/demonstration.hpp"
+#include "plant/core/ds_plant.hpp"
+#include "plant/core/gmr_ds.hpp"
+#include "plant/core/linear_ds.hpp"
 #include "reference/reference.hpp"
-#include "sim/episode.hpp"
+#include "episode/episode.hpp"
 
 namespace pma {
 namespace {
@@ -79,7 +79,7 @@ StraightMetrics straight_episode(const StraightCommon& c, const double* referenc
   bool diverged = false;
   for (std::int64_t k = 0;; ++k) {
     const double* ref = reference + kDim * static_cast<std::size_t>(k);
-    // SPEC section 6, sample k: e = xi - xi*, and the distance to xi_f for the final error.
+    // docs/math.md §6, sample k: e = xi - xi*, and the distance to xi_f for the final error.
     double sq = 0.0, fsq = 0.0;
     for (std::size_t i = 0; i < kDim; ++i) {
       const double e = xi[i] - ref[i];
@@ -97,7 +97,7 @@ StraightMetrics straight_episode(const StraightCommon& c, const double* referenc
     ++samples;
     if (k == c.last) break;
 
-    // SPEC section 2: S += h K_i eps; U += K_p (k_alpha exp(-k_beta k) - y); u = S U, never non-finite.
+    // docs/math.md §2: S += h K_i eps; U += K_p (k_alpha exp(-k_beta k) - y); u = S U, never non-finite.
     const double sk = static_cast<double>(k);
     std::array<double, kDim> u;
     for (std::size_t i = 0; i < kDim; ++i) {
@@ -112,7 +112,7 @@ StraightMetrics straight_episode(const StraightCommon& c, const double* referenc
       }
     }
 
-    // SPEC section 1, plain Euler (mu = 1), no disturbance; then the divergence check of SPEC section 6.
+    // docs/math.md §1, plain Euler (mu = 1), no disturbance; then the divergence check of docs/math.md §6.
     std::array<double, kDim> xi_dot;
     f(xi, xi_dot);
     bool ok = true;
@@ -150,7 +150,7 @@ struct StraightLinear {
   }
 };
 
-/// GMR (SPEC section 1) from tables derived here from the joint mixture, independently of GmrDs's own tables:
+/// GMR (docs/math.md §1) from tables derived here from the joint mixture, independently of GmrDs's own tables:
 ///     log g_k = log pi_k - 0.5 log det S_x^k - d/2 log 2pi - 0.5 (xi - mu_x^k)^T (S_x^k)^-1 (xi - mu_x^k)
 ///     f_hat(xi) = sum_k exp(log g_k - max) (A_k xi + b_k) / sum_k exp(log g_k - max).
 /// GmrDs uses the Cholesky form |L^-1 (xi - mu)|^2 and drops the constant -d/2 log 2pi (it cancels), so the two

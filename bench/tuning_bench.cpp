@@ -14,10 +14,10 @@
 #include <thread>
 #include <vector>
 
-#include "common/scenario.hpp"
-#include "optimizer/optimize.hpp"
-#include "optimizer/pma_objective.hpp"
-#include "optimizer/tuning_config.hpp"
+#include "scenario/scenario.hpp"
+#include "optimizer/core/optimize.hpp"
+#include "optimizer/tuning/pma_objective.hpp"
+#include "optimizer/tuning/tuning_config.hpp"
 
 using namespace pma;
 using namespace pma::optimizer;

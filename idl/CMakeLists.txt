@@ -19,6 +19,9 @@ endforeach()
 
 add_library(pma_idl ${gen_sources})
 add_library(pma::idl ALIAS pma_idl)
-# Consumers include "idl/state.h"; generated code includes its siblings by bare name.
+# Consumers include "idl/pma.h"; generated code includes its siblings by bare name.
 target_include_directories(pma_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated ${gen_dir})
 target_link_libraries(pma_idl PUBLIC fastcdr fastrtps)
+# The generated types sit in the adapters layer of the layer table (cmake/layers.cmake).
+set_property(GLOBAL PROPERTY PMA_FOLDER_OF_LIB_idl idl)
+set_property(GLOBAL PROPERTY PMA_LIB_OF_FOLDER_idl idl)

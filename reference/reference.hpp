@@ -1,12 +1,12 @@
 #pragma once
 /// @file
-/// Time-indexed references xi*(t_k), k = 0..N, from xi_0 to xi_f (SPEC section 3). Each generator returns a
+/// Time-indexed references xi*(t_k), k = 0..N, from xi_0 to xi_f (docs/math.md §3). Each generator returns a
 /// d x (N+1) matrix whose column k is xi*_k. Pure: files are read by the callers.
 
 #include <Eigen/Core>
 #include <cstdint>
 
-#include "plant/dynamical_system.hpp"
+#include "plant/core/dynamical_system.hpp"
 
 namespace pma {
 

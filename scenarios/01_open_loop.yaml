@@ -1,4 +1,4 @@
-# Experiment 1 (SPEC section 7): open loop, u = 0. The learned DS f_hat = A (xi - xi_a) converges to its own
+# Experiment 1 (docs/math.md §7): open loop, u = 0. The learned DS f_hat = A (xi - xi_a) converges to its own
 # attractor xi_a = (0.6, 0.2), away from the target xi_f = (1, 0.6): final error |xi_a - xi_f| = 0.566.
 name: 01_open_loop
 description: Open loop on the learned DS; converges to xi_a, away from xi_f

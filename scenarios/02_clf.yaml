@@ -1,5 +1,5 @@
 # Experiment 2: Lyapunov (CLF) stabilisation of the learned DS to xi_f (Khansari-Zadeh & Billard).
-# rho0 = 10, kappa0 = 10 (SPEC section 4): with the defaults rho0 = 1, kappa0 = 0.1 rho vanishes like |e|^3 near
+# rho0 = 10, kappa0 = 10 (docs/math.md §4): with the defaults rho0 = 1, kappa0 = 0.1 rho vanishes like |e|^3 near
 # xi_f and the run ends 0.54 away; with these V decreases at every step and the run ends ~3.4e-3 from xi_f.
 name: 02_clf
 description: CLF control of the learned DS; V decreases every step and xi reaches xi_f

@@ -1,5 +1,5 @@
 # Experiment 3: PMA tracking reference "1" (the exact DS rolled out with h), the paper's sanity gains.
-# SPEC section 2: open-loop ISE 0.725; PMA (K_p, K_i, k_alpha, k_beta) = (1, 20, 100, 0.1) gives ISE ~3.1e-4.
+# docs/math.md §2: open-loop ISE 0.725; PMA (K_p, K_i, k_alpha, k_beta) = (1, 20, 100, 0.1) gives ISE ~3.1e-4.
 name: 03_pma_reference_1
 description: PMA tracking reference 1 (exact DS), gains (1, 20, 100, 0.1)
 h: 0.01

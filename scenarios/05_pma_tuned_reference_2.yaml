@@ -1,5 +1,5 @@
 # Experiment 5 (first half): the PMA with gains optimised for reference "2" (the minimum-jerk curve of
-# experiment 4), minimising the ISE as the paper does with BFO (SPEC section 6).
+# experiment 4), minimising the ISE as the paper does with BFO (docs/math.md §6).
 # The gains come from a multistart coordinate search in log space (200 starts, seed 7) over
 # K_p in [0.01, 100], K_i in [0.1, 2000], k_alpha in [1, 1e4], k_beta in [0.001, 10]. The landscape has a ridge:
 # u = S U is proportional to K_p K_i, so only their product (~85.6) is determined. `pma optimize` (the optimizer

@@ -1,5 +1,5 @@
 # Experiment 6: disturbance case 1 (linear), d_0 = 0.1, d_k = 0.1 + d_{k-1}, on both axes over the paper's window
-# t_alpha < t_k < t_beta = (1.74, 1.81): for h = 0.01 the disturbed steps are k = 175..180 (SPEC section 5).
+# t_alpha < t_k < t_beta = (1.74, 1.81): for h = 0.01 the disturbed steps are k = 175..180 (docs/math.md §5).
 # The PMA of experiment 3 rejects it after t_beta.
 name: 06_disturbance_linear
 description: PMA on reference 1 with the linear disturbance (case 1) over (1.74, 1.81)

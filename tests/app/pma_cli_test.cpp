@@ -72,7 +72,7 @@ TEST_F(PmaCli, SimulateWritesCsvSummaryAndPlots) {
   EXPECT_EQ(rows, 301u);
   const auto summary = nlohmann::json::parse(slurp(run / "summary.json"));
   EXPECT_EQ(summary["status"], "ok");
-  EXPECT_NEAR(summary["metrics"]["ise"].get<double>(), 3.1e-4, 0.05e-4);  // SPEC section 2 sanity figure
+  EXPECT_NEAR(summary["metrics"]["ise"].get<double>(), 3.1e-4, 0.05e-4);  // docs/math.md §2 sanity figure
   EXPECT_EQ(summary["config"]["controller"]["k_alpha"], 100.0);         // the resolved config, defaults included
   EXPECT_THAT(r.out, HasSubstr("sanity"));
   // no staging folder is left behind

@@ -1,4 +1,4 @@
-#include "controller/clf.hpp"
+#include "controller/core/clf.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,8 +7,8 @@
 #include <memory>
 #include <stdexcept>
 
-#include "plant/ds_plant.hpp"
-#include "plant/linear_ds.hpp"
+#include "plant/core/ds_plant.hpp"
+#include "plant/core/linear_ds.hpp"
 
 namespace pma {
 namespace {
@@ -71,7 +71,7 @@ TEST(Clf, LyapunovStrictlyDecreasesAndReachesTarget) {
   bool decreasing = false;
   const double final_distance = run_clf(p, 0.01, &decreasing);
   EXPECT_TRUE(decreasing);
-  // SPEC section 4 measured 3.4e-3; open loop ends 0.566 away (at xi_a).
+  // docs/math.md §4 measured 3.4e-3; open loop ends 0.566 away (at xi_a).
   EXPECT_NEAR(final_distance, 3.4e-3, 0.2e-3);
   bool small_h_decreasing = false;
   run_clf(defaults(), 0.001, &small_h_decreasing);
@@ -80,7 +80,7 @@ TEST(Clf, LyapunovStrictlyDecreasesAndReachesTarget) {
 
 TEST(Clf, DefaultsApproachSlowly) {
   bool decreasing = false;
-  EXPECT_NEAR(run_clf(defaults(), 0.01, &decreasing), 0.54, 0.01);  // SPEC section 4: 0.54
+  EXPECT_NEAR(run_clf(defaults(), 0.01, &decreasing), 0.54, 0.01);  // docs/math.md §4: 0.54
 }
 
 TEST(Clf, RescaleKeepsEveryStepDecreasingWithLargeGains) {

@@ -3,10 +3,10 @@
 #include <array>
 #include <memory>
 
-#include "controller/open_loop.hpp"
-#include "controller/pma.hpp"
-#include "plant/ds_plant.hpp"
-#include "plant/linear_ds.hpp"
+#include "controller/core/open_loop.hpp"
+#include "controller/core/pma.hpp"
+#include "plant/core/ds_plant.hpp"
+#include "plant/core/linear_ds.hpp"
 
 namespace pma {
 namespace {
@@ -18,7 +18,7 @@ TEST(OpenLoop, AlwaysZero) {
   EXPECT_EQ(u, (std::array<double, 3>{0.0, 0.0, 0.0}));
 }
 
-// SPEC section 6 invariant: with K_i = 0 the integral term S stays 0, so u = S U is identically 0 along a run.
+// docs/math.md §6 invariant: with K_i = 0 the integral term S stays 0, so u = S U is identically 0 along a run.
 TEST(Pma, ZeroIntegralGainGivesZeroCommandAlongARun) {
   auto model = std::make_shared<const LinearDs>(-2.0 * Eigen::MatrixXd::Identity(2, 2), Eigen::Vector2d(0.6, 0.2));
   DsPlant plant(model, 0.01, 1.0, Eigen::Vector2d::Zero());

@@ -1,4 +1,4 @@
-#include "controller/ipi.hpp"
+#include "controller/core/ipi.hpp"
 
 #include <gtest/gtest.h>
 

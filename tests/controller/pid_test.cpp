@@ -1,4 +1,4 @@
-#include "controller/pid.hpp"
+#include "controller/core/pid.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "controller/pma.hpp"
+#include "controller/core/pma.hpp"
 
 #include <gtest/gtest.h>
 
@@ -74,7 +74,7 @@ TEST(Pma, OutputScaleDivides) {
 TEST(Pma, ZeroFromRestAndResetRestarts) {
   PmaController c(2, paper_params());
   std::array<double, 2> u{1.0, 1.0};
-  c.update(0, std::array{0.0, 0.0}, std::array{0.0, 0.0}, u);  // xi_0 = xi*_0 = 0 gives u_0 = 0 (SPEC 2)
+  c.update(0, std::array{0.0, 0.0}, std::array{0.0, 0.0}, u);  // xi_0 = xi*_0 = 0 gives u_0 = 0 (docs/math.md §2)
   EXPECT_EQ(u[0], 0.0);
   EXPECT_EQ(u[1], 0.0);
   const auto first = two_steps(*std::make_unique<PmaController>(1, paper_params()));

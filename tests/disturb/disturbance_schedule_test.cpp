@@ -1,4 +1,4 @@
-#include "disturb/disturbance_schedule.hpp"
+#include "disturb/core/disturbance_schedule.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // The values of every profile, by hand, through DisturbanceSchedule (which is where profiles are evaluated).
-#include "disturb/profile.hpp"
+#include "disturb/core/profile.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include <numbers>
 #include <vector>
 
-#include "disturb/disturbance_schedule.hpp"
-#include "disturb/step_window.hpp"
+#include "disturb/core/disturbance_schedule.hpp"
+#include "disturb/core/step_window.hpp"
 
 namespace pma {
 namespace {

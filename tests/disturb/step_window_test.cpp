@@ -1,4 +1,4 @@
-#include "disturb/step_window.hpp"
+#include "disturb/core/step_window.hpp"
 
 #include <gtest/gtest.h>
 

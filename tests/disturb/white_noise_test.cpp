@@ -1,4 +1,4 @@
-#include "disturb/white_noise.hpp"
+#include "disturb/core/white_noise.hpp"
 
 #include <gtest/gtest.h>
 

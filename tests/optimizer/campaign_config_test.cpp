@@ -1,6 +1,6 @@
 // The campaign file of `pma optimize campaign.yaml`: the shipped examples, expansion, defaults, the JSON form, and
 // one ConfigError naming file:line and key for every kind of mistake.
-#include "optimizer/campaign_config.hpp"
+#include "optimizer/tuning/campaign_config.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "common/config_error.hpp"
-#include "tests/common/test_files.hpp"
+#include "config/config_error.hpp"
+#include "tests/support/test_files.hpp"
 
 namespace pma::optimizer {
 namespace {

@@ -1,6 +1,6 @@
 // The campaign report from a hand-made store (values computed by hand), and `pma campaign report`: in-process as
 // app/main.cpp registers it, and the built program's exit code.
-#include "optimizer/campaign_report.hpp"
+#include "optimizer/output/campaign_report.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -12,8 +12,8 @@
 #include <tuple>
 
 #include "app/campaign_command.hpp"
-#include "common/config_error.hpp"
-#include "tests/common/test_files.hpp"
+#include "config/config_error.hpp"
+#include "tests/support/test_files.hpp"
 
 namespace pma::optimizer {
 namespace {

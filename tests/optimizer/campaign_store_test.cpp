@@ -1,6 +1,6 @@
 // The SQLite store of a campaign: exact round trips, duplicates, errors naming the file, WAL, durability across a
 // killed writer, and concurrent writers and readers.
-#include "optimizer/campaign_store.hpp"
+#include "optimizer/output/campaign_store.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -18,7 +18,7 @@
 #include <sstream>
 #include <thread>
 
-#include "tests/common/test_files.hpp"
+#include "tests/support/test_files.hpp"
 
 namespace pma::optimizer {
 namespace {

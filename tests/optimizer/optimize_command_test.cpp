@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "common/config_error.hpp"
-#include "tests/common/test_files.hpp"
+#include "config/config_error.hpp"
+#include "tests/support/test_files.hpp"
 
 namespace pma {
 namespace {

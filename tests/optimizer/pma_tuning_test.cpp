@@ -1,14 +1,14 @@
-// The PMA tuning objective and the default strategy on the shipped scenario (SPEC section 6, issue 4).
+// The PMA tuning objective and the default strategy on the shipped scenario (docs/math.md §6, issue 4).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
-#include "common/scenario.hpp"
-#include "optimizer/optimize.hpp"
-#include "optimizer/pma_objective.hpp"
-#include "optimizer/tuning_config.hpp"
+#include "scenario/scenario.hpp"
+#include "optimizer/core/optimize.hpp"
+#include "optimizer/tuning/pma_objective.hpp"
+#include "optimizer/tuning/tuning_config.hpp"
 
 namespace pma::optimizer {
 namespace {
@@ -20,7 +20,7 @@ Scenario reference_1() { return load_scenario("scenarios/03_pma_reference_1.yaml
 TEST(PmaObjective, IseOfTheScenarioGainsIsTheSimulatedOne) {
   const PmaTuningObjective objective(reference_1(), kAllGains);
   EXPECT_EQ(objective.scenario_values(), (std::vector<double>{1.0, 20.0, 100.0, 0.1}));
-  // SPEC section 2: the sanity gains give ISE about 3.1e-4.
+  // docs/math.md §2: the sanity gains give ISE about 3.1e-4.
   EXPECT_NEAR(objective.ise(objective.scenario_values()), 3.1028e-4, 1e-7);
 }
 

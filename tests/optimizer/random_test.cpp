@@ -1,4 +1,4 @@
-#include "optimizer/random.hpp"
+#include "optimizer/core/random.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "optimizer/search_space.hpp"
+#include "optimizer/core/search_space.hpp"
 
 #include <gtest/gtest.h>
 

@@ -10,7 +10,7 @@
 #include <thread>
 #include <vector>
 
-#include "optimizer/optimize.hpp"
+#include "optimizer/core/optimize.hpp"
 
 namespace pma::optimizer {
 namespace {

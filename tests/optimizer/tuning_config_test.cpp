@@ -1,14 +1,14 @@
 // `pma optimize` configuration: the optimizer: YAML section, --param, and the history CSV / plot script.
-#include "optimizer/tuning_config.hpp"
+#include "optimizer/tuning/tuning_config.hpp"
 
 #include <gtest/gtest.h>
 
 #include <sstream>
 #include <string>
 
-#include "common/config_error.hpp"
-#include "optimizer/tuning_report.hpp"
-#include "tests/common/test_files.hpp"
+#include "config/config_error.hpp"
+#include "optimizer/output/tuning_report.hpp"
+#include "tests/support/test_files.hpp"
 
 namespace pma::optimizer {
 namespace {

@@ -3,6 +3,3 @@ pma_add_test(plant_test
   DEPS pma::plant)
 
 # The test writes its own LASA-layout .mat files with matio, hence the direct MATIO dependency.
-pma_add_test(plant_io_test
-  SOURCES demonstration_io_test.cpp
-  DEPS pma::plant_io PkgConfig::MATIO)

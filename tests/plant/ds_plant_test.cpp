@@ -1,4 +1,4 @@
-#include "plant/ds_plant.hpp"
+#include "plant/core/ds_plant.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "plant/linear_ds.hpp"
+#include "plant/core/linear_ds.hpp"
 
 namespace pma {
 namespace {

@@ -1,4 +1,4 @@
-#include "plant/gmm.hpp"
+#include "plant/core/gmm.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-#include "plant/gmr_ds.hpp"
+#include "plant/core/gmr_ds.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "plant/demonstration.hpp"
-#include "plant/linear_ds.hpp"
+#include "plant/core/demonstration.hpp"
+#include "plant/core/linear_ds.hpp"
 
 // Counts every heap allocation of the process while g_count_allocations is set: this test binary interposes malloc
 // (glibc), which operator new and Eigen's aligned_malloc both end in, so it sees every kind of allocation.

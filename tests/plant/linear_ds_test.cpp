@@ -1,4 +1,4 @@
-#include "plant/linear_ds.hpp"
+#include "plant/core/linear_ds.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Regression and outcome tests for every shipped scenario (SPEC section 7): each scenario's ISE is pinned, and
+// Regression and outcome tests for every shipped scenario (docs/math.md §7): each scenario's ISE is pinned, and
 // each experiment shows what the paper's figure shows.
 #include <gtest/gtest.h>
 
@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <map>
 
-#include "common/scenario.hpp"
-#include "sim/episode.hpp"
+#include "scenario/scenario.hpp"
+#include "episode/episode.hpp"
 
 namespace pma {
 namespace {
@@ -62,7 +62,7 @@ TEST(ShippedScenarios, OpenLoopEndsAwayFromTarget) {
   const EpisodeResult r = run(s);
   // converges to xi_a = (0.6, 0.2): |xi_a - xi_f| = 0.566
   EXPECT_GT(r.metrics.final_error, 0.5);
-  EXPECT_NEAR(r.metrics.ise, 0.725, 5e-4);  // SPEC section 2 sanity figure
+  EXPECT_NEAR(r.metrics.ise, 0.725, 5e-4);  // docs/math.md §2 sanity figure
 }
 
 TEST(ShippedScenarios, ClfDecreasesVEveryStepAndEndsTenTimesCloserThanOpenLoop) {

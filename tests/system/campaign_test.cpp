@@ -8,7 +8,7 @@
 #include <map>
 #include <regex>
 
-#include "optimizer/campaign_store.hpp"
+#include "optimizer/output/campaign_store.hpp"
 #include "system_support.hpp"
 
 namespace pma::system_test {

@@ -1,9 +1,9 @@
 #pragma once
 // For system tests that play a participant themselves (orchestrator, controller) against real processes.
 
-#include "common/dds/dds_node.hpp"
-#include "common/dds/messages.hpp"
-#include "common/scenario.hpp"
+#include "transport/dds_node.hpp"
+#include "transport/messages.hpp"
+#include "scenario/scenario.hpp"
 #include "idl/pmaPubSubTypes.h"
 
 namespace pma::system_test {

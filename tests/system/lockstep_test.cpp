@@ -42,7 +42,7 @@ TEST(Lockstep, NoArgumentRunsThePaperPmaExperiment) {
             0)
       << slurp(dir.path() / "run.log");
   const auto summary = read_json(dir.path() / "out" / "03_pma_reference_1" / "summary.json");
-  EXPECT_NEAR(summary["metrics"]["ise"].get<double>(), 3.1e-4, 0.05e-4);  // SPEC section 2 sanity figure
+  EXPECT_NEAR(summary["metrics"]["ise"].get<double>(), 3.1e-4, 0.05e-4);  // docs/math.md §2 sanity figure
   EXPECT_NE(slurp(dir.path() / "run.log").find("03_pma_reference_1"), std::string::npos);
 }
 

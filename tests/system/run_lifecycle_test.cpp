@@ -9,11 +9,11 @@
 #include <mutex>
 #include <optional>
 
-#include "common/dds/dds_node.hpp"
-#include "common/scenario.hpp"
+#include "transport/dds_node.hpp"
+#include "scenario/scenario.hpp"
 #include "dds_support.hpp"
 #include "idl/pmaPubSubTypes.h"
-#include "sim/episode.hpp"
+#include "episode/episode.hpp"
 #include "system_support.hpp"
 
 namespace pma::system_test {

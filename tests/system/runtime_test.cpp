@@ -8,11 +8,11 @@
 #include <mutex>
 #include <optional>
 
-#include "common/dds/dds_node.hpp"
-#include "common/scenario.hpp"
-#include "controller/pma.hpp"
+#include "transport/dds_node.hpp"
+#include "scenario/scenario.hpp"
+#include "controller/core/pma.hpp"
 #include "idl/pmaPubSubTypes.h"
-#include "sim/episode.hpp"
+#include "episode/episode.hpp"
 #include "dds_support.hpp"
 #include "system_support.hpp"
 

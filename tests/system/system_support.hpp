@@ -15,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-#include "common/child_process.hpp"
+#include "process/child_process.hpp"
 
 namespace pma::system_test {
 

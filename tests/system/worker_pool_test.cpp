@@ -10,9 +10,9 @@
 #include <mutex>
 #include <thread>
 
-#include "common/dds/dds_node.hpp"
+#include "transport/dds_node.hpp"
 #include "idl/pmaPubSubTypes.h"
-#include "optimizer/worker_pool.hpp"
+#include "optimizer/node/worker_pool.hpp"
 #include "system_support.hpp"
 
 namespace pma::system_test {

@@ -1,0 +1,316 @@
+#include "config/config_reader.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace pma {
+namespace {
+
+bool is_index(const std::string& segment) {
+  return !segment.empty() && segment.find_first_not_of("0123456789") == std::string::npos;
+}
+
+std::vector<std::string> split_key(const std::string& key) {
+  std::vector<std::string> parts;
+  std::stringstream in(key);
+  std::string part;
+  while (std::getline(in, part, '.')) parts.push_back(part);
+  return parts;
+}
+
+}  // namespace
+
+std::string ConfigSource::locate(const std::string& key, const YAML::Node& node) const {
+  for (const auto& [overridden, text] : overrides) {
+    if (key == overridden || key.rfind(overridden + ".", 0) == 0) return text;
+  }
+  if (node.IsDefined() && node.Mark().line >= 0) return file + ":" + std::to_string(node.Mark().line + 1);
+  return file;
+}
+
+YAML::Node load_yaml_file(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    throw ConfigError(file.string() + ": expected a readable YAML file, but it does not exist or is not a file");
+  }
+  try {
+    return YAML::LoadFile(file.string());
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(file.string() + ":" + std::to_string(e.mark.line + 1) + ": expected valid YAML: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(file.string() + ": cannot read: " + e.what());
+  }
+}
+
+YAML::Node load_yaml_with_overrides(const std::filesystem::path& file, const std::vector<std::string>& overrides,
+                                    ConfigSource& source) {
+  source.file = file.string();
+  YAML::Node root = load_yaml_file(file);
+  if (!root.IsMap()) throw ConfigError(file.string() + ": expected a YAML mapping at the top level");
+
+  for (const std::string& text : overrides) {
+    const std::string label = "--set " + text;
+    const auto eq = text.find('=');
+    if (eq == std::string::npos || eq == 0) throw ConfigError(label + ": expected key=value");
+    const std::string key = text.substr(0, eq);
+    YAML::Node value;
+    try {
+      value = YAML::Load(text.substr(eq + 1));
+    } catch (const YAML::Exception& e) {
+      throw ConfigError(label + ": " + key + ": expected a YAML value: " + e.what());
+    }
+    const std::vector<std::string> parts = split_key(key);
+    YAML::Node node = root;
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      const std::string& part = parts[i];
+      if (part.empty()) throw ConfigError(label + ": expected a dotted key without empty parts");
+      const bool last = i + 1 == parts.size();
+      if (node.IsSequence()) {
+        if (!is_index(part) || std::stoul(part) >= node.size()) {
+          throw ConfigError(label + ": " + key + ": expected a list index below " + std::to_string(node.size()) +
+                            " at '" + part + "'");
+        }
+        const auto index = std::stoul(part);
+        if (last) {
+          node[index] = value;
+        } else {
+          YAML::Node next = node[index];
+          node.reset(next);  // yaml-cpp: plain assignment would overwrite the referenced node
+        }
+        continue;
+      }
+      if (!node.IsMap() && !node.IsNull()) {
+        throw ConfigError(label + ": " + key + ": '" + part + "' is below a value that is not a mapping");
+      }
+      if (last) {
+        node[part] = value;
+      } else {
+        if (!node[part].IsDefined() || node[part].IsNull()) node[part] = YAML::Node(YAML::NodeType::Map);
+        YAML::Node next = node[part];
+        node.reset(next);
+      }
+    }
+    source.overrides[key] = label;
+  }
+  return root;
+}
+
+YAML::Node load_yaml_text(const std::string& text, const std::string& label, ConfigSource& source) {
+  source.file = label;
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(label + ":" + std::to_string(e.mark.line + 1) + ": expected valid YAML: " + e.msg);
+  }
+  if (!root.IsMap()) throw ConfigError(label + ": expected a YAML mapping at the top level");
+  return root;
+}
+
+ConfigMap::ConfigMap(YAML::Node node, std::string path, std::shared_ptr<const ConfigSource> source)
+    : node_(std::move(node)), path_(std::move(path)), source_(std::move(source)) {
+  if (!node_.IsMap()) {
+    throw ConfigError(source_->locate(path_, node_) + ": " + (path_.empty() ? "(top level)" : path_) +
+                      ": expected a mapping of keys to values, got " + describe(node_));
+  }
+}
+
+std::string ConfigMap::full_key(std::string_view key) const {
+  return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+}
+
+std::string ConfigMap::describe(const YAML::Node& node) const {
+  if (!node.IsDefined() || node.IsNull()) return "nothing";
+  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  if (node.IsSequence()) return "a list of " + std::to_string(node.size());
+  return "a mapping";
+}
+
+bool ConfigMap::has(std::string_view key) const {
+  const YAML::Node n = node_[std::string(key)];
+  return n.IsDefined() && !n.IsNull();
+}
+
+YAML::Node ConfigMap::node_at(std::string_view key) {
+  read_.emplace(key);
+  return node_[std::string(key)];
+}
+
+void ConfigMap::fail(std::string_view key, std::string_view expected) const {
+  const YAML::Node n = node_[std::string(key)];
+  const std::string k = full_key(key);
+  std::string message = source_->locate(k, n.IsDefined() ? n : node_) + ": " + k + ": expected " +
+                        std::string(expected);
+  if (n.IsDefined()) message += ", got " + describe(n);
+  throw ConfigError(message);
+}
+
+double ConfigMap::number(std::string_view key, std::optional<double> fallback) {
+  const YAML::Node n = node_at(key);
+  if (!n.IsDefined() || n.IsNull()) {
+    if (fallback) return *fallback;
+    fail(key, "a number (required)");
+  }
+  double value = 0.0;
+  if (!n.IsScalar() || !YAML::convert<double>::decode(n, value)) fail(key, "a number");
+  if (!std::isfinite(value)) fail(key, "a finite number");
+  return value;
+}
+
+std::int64_t ConfigMap::integer(std::string_view key, std::optional<std::int64_t> fallback) {
+  const YAML::Node n = node_at(key);
+  if (!n.IsDefined() || n.IsNull()) {
+    if (fallback) return *fallback;
+    fail(key, "an integer (required)");
+  }
+  long long value = 0;
+  if (!n.IsScalar() || !YAML::convert<long long>::decode(n, value)) fail(key, "an integer");
+  return value;
+}
+
+bool ConfigMap::boolean(std::string_view key, std::optional<bool> fallback) {
+  const YAML::Node n = node_at(key);
+  if (!n.IsDefined() || n.IsNull()) {
+    if (fallback) return *fallback;
+    fail(key, "true or false (required)");
+  }
+  bool value = false;
+  if (!n.IsScalar() || !YAML::convert<bool>::decode(n, value)) fail(key, "true or false");
+  return value;
+}
+
+std::string ConfigMap::string(std::string_view key, std::optional<std::string> fallback) {
+  const YAML::Node n = node_at(key);
+  if (!n.IsDefined() || n.IsNull()) {
+    if (fallback) return *fallback;
+    fail(key, "a string (required)");
+  }
+  if (!n.IsScalar()) fail(key, "a string");
+  return n.Scalar();
+}
+
+std::string ConfigMap::choice(std::string_view key, const std::vector<std::string>& allowed,
+                              std::optional<std::string> fallback) {
+  std::string options;
+  for (const auto& a : allowed) options += (options.empty() ? "" : " | ") + a;
+  const YAML::Node n = node_[std::string(key)];
+  if ((!n.IsDefined() || n.IsNull()) && !fallback) fail(key, "one of " + options + " (required)");
+  const std::string value = string(key, fallback);
+  for (const auto& a : allowed) {
+    if (a == value) return value;
+  }
+  fail(key, "one of " + options);
+}
+
+std::optional<Eigen::VectorXd> ConfigMap::optional_vector(std::string_view key, std::optional<std::size_t> size) {
+  if (!has(key)) {
+    read_.emplace(key);
+    return std::nullopt;
+  }
+  return vector(key, size);
+}
+
+Eigen::VectorXd ConfigMap::vector(std::string_view key, std::optional<std::size_t> size) {
+  const YAML::Node n = node_at(key);
+  const std::string expected =
+      size ? "a list of " + std::to_string(*size) + " finite numbers" : std::string("a non-empty list of finite numbers");
+  if (!n.IsDefined() || n.IsNull()) fail(key, expected + " (required)");
+  if (!n.IsSequence() || n.size() == 0 || (size && n.size() != *size)) fail(key, expected);
+  Eigen::VectorXd v(static_cast<Eigen::Index>(n.size()));
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    double x = 0.0;
+    if (!n[i].IsScalar() || !YAML::convert<double>::decode(n[i], x) || !std::isfinite(x)) {
+      fail(key, expected + " (entry " + std::to_string(i) + " is not)");
+    }
+    v[static_cast<Eigen::Index>(i)] = x;
+  }
+  return v;
+}
+
+Eigen::MatrixXd ConfigMap::matrix(std::string_view key, std::optional<std::size_t> rows,
+                                  std::optional<std::size_t> cols) {
+  const YAML::Node n = node_at(key);
+  std::string expected = "a list of ";
+  expected += rows ? std::to_string(*rows) : std::string("one or more");
+  expected += " rows of ";
+  expected += cols ? std::to_string(*cols) : std::string("equally many");
+  expected += " finite numbers";
+  if (!n.IsDefined() || n.IsNull()) fail(key, expected + " (required)");
+  if (!n.IsSequence() || n.size() == 0 || (rows && n.size() != *rows)) fail(key, expected);
+  const std::size_t width = cols ? *cols : (n[0].IsSequence() ? n[0].size() : 0);
+  if (width == 0) fail(key, expected);
+  Eigen::MatrixXd m(static_cast<Eigen::Index>(n.size()), static_cast<Eigen::Index>(width));
+  for (std::size_t r = 0; r < n.size(); ++r) {
+    if (!n[r].IsSequence() || n[r].size() != width) fail(key, expected + " (row " + std::to_string(r) + " is not)");
+    for (std::size_t c = 0; c < width; ++c) {
+      double x = 0.0;
+      if (!n[r][c].IsScalar() || !YAML::convert<double>::decode(n[r][c], x) || !std::isfinite(x)) {
+        fail(key, expected + " (row " + std::to_string(r) + " is not)");
+      }
+      m(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = x;
+    }
+  }
+  return m;
+}
+
+std::vector<std::int64_t> ConfigMap::integer_list(std::string_view key) {
+  const YAML::Node n = node_at(key);
+  if (!n.IsSequence()) fail(key, "a list of integers");
+  std::vector<std::int64_t> out;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    long long x = 0;
+    if (!n[i].IsScalar() || !YAML::convert<long long>::decode(n[i], x)) fail(key, "a list of integers");
+    out.push_back(x);
+  }
+  return out;
+}
+
+std::filesystem::path ConfigMap::file_path(std::string_view key) {
+  const std::string text = string(key);
+  if (text.empty()) fail(key, "a file path");
+  std::filesystem::path p(text);
+  const std::string k = full_key(key);
+  const bool overridden = source_->locate(k, YAML::Node()) != source_->file;
+  if (p.is_relative() && !overridden) p = std::filesystem::path(source_->file).parent_path() / p;
+  return p.lexically_normal();
+}
+
+ConfigMap ConfigMap::map(std::string_view key) {
+  const YAML::Node n = node_at(key);
+  if (!n.IsDefined() || n.IsNull()) fail(key, "a mapping (required)");
+  if (!n.IsMap()) fail(key, "a mapping of keys to values");
+  return ConfigMap(n, full_key(key), source_);
+}
+
+std::optional<ConfigMap> ConfigMap::optional_map(std::string_view key) {
+  if (!has(key)) {
+    read_.emplace(key);
+    return std::nullopt;
+  }
+  return map(key);
+}
+
+std::vector<ConfigMap> ConfigMap::map_list(std::string_view key) {
+  const YAML::Node n = node_at(key);
+  std::vector<ConfigMap> out;
+  if (!n.IsDefined() || n.IsNull()) return out;
+  if (!n.IsSequence()) fail(key, "a list of mappings");
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    if (!n[i].IsMap()) fail(key, "a list of mappings (entry " + std::to_string(i) + " is not)");
+    out.emplace_back(n[i], full_key(key) + "." + std::to_string(i), source_);
+  }
+  return out;
+}
+
+void ConfigMap::finish() const {
+  for (const auto& entry : node_) {
+    const std::string key = entry.first.as<std::string>();
+    if (read_.count(key) != 0) continue;
+    std::string allowed;
+    for (const auto& r : read_) allowed += (allowed.empty() ? "" : ", ") + r;
+    const std::string k = full_key(key);
+    throw ConfigError(source_->locate(k, entry.first) + ": " + k + ": unknown key; expected one of: " + allowed);
+  }
+}
+
+}  // namespace pma

@@ -1,0 +1,312 @@
+#include "controller/node/controller_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include "transport/health.hpp"
+#include "transport/messages.hpp"
+#include "scenario/scenario.hpp"
+#include "controller/core/pma.hpp"
+#include "idl/pmaPubSubTypes.h"
+
+namespace pma {
+namespace {
+
+struct PendingGains {
+  std::int64_t from_step;
+  std::vector<PmaGains> gains;
+  std::uint32_t request_id;
+};
+
+struct ControllerRun {
+  Scenario scenario;
+  std::unique_ptr<Controller> controller;
+  std::int64_t next_step = 0;
+  std::map<std::int64_t, std::vector<double>> references;
+  std::map<std::int64_t, std::vector<double>> states;
+  std::vector<PendingGains> pending;  // accepted, waiting for their step
+  std::vector<double> u;
+  msg::Command command;
+  bool local_reference = false;  // lockstep: xi*_k from the scenario, not from pma/reference
+  std::set<std::uint32_t> acked_requests;  // each ack is an instance of pma/gains_ack, unregistered at the end
+  [[nodiscard]] bool complete() const { return next_step > scenario.steps; }  // every state 0..N answered
+};
+
+}  // namespace
+
+struct ControllerNode::Impl {
+  ControllerNodeOptions options;
+  net::DdsNode node;
+  net::Writer<msg::Command>& command_writer;
+  net::Writer<msg::GainsAck>& ack_writer;
+  net::HealthReporter health;
+  std::mutex mutex;  // one lock for every run: callbacks of different readers may run concurrently
+  std::map<std::string, ControllerRun> runs;
+  // Samples of a served run whose START has not been processed yet: readers run on separate threads, so a state
+  // can overtake its START. Kept (bounded) and answered once START arrives.
+  struct EarlySamples {
+    std::map<std::int64_t, std::vector<double>> states, references;
+  };
+  std::map<std::string, EarlySamples> early;
+  net::FinishedRuns finished{kRememberedRuns};  // their START, states and summaries are ignored
+  std::deque<msg::GainsAck> stray_acks;          // acks for runs not live here, the oldest unregistered first
+  // Unregisters wait for acknowledgments that arrive on the middleware's receive threads, where the callbacks run:
+  // they run on a thread of their own. While a run's command instance waits to be unregistered, no command is
+  // written (the writer must be quiet for a moment, see net::Writer::unregister): states wait in their runs.
+  int commands_held = 0;
+  net::UnregisterQueue unregisters;
+  static constexpr std::size_t kMaxEarlyRuns = 64;
+  static constexpr std::size_t kMaxEarlySamples = 4096;
+  static constexpr std::size_t kRememberedRuns = 4096;
+  static constexpr std::size_t kMaxStrayAcks = 64;
+
+  explicit Impl(ControllerNodeOptions o)
+      : options(std::move(o)),
+        node(options.domain, "pma-controller", options.transport, options.partition),
+        command_writer(node.make_writer<msg::CommandPubSubType>(net::topic::kCommand, net::TopicKind::stream)),
+        ack_writer(node.make_writer<msg::GainsAckPubSubType>(net::topic::kGainsAck, net::TopicKind::latest)),
+        health(node, "controller") {
+    node.make_reader<msg::EpisodeControlPubSubType>(net::topic::kEpisode, net::TopicKind::latest,
+                                                    [this](const msg::EpisodeControl& e) { on_episode(e); });
+    node.make_reader<msg::ReferenceSamplePubSubType>(
+        net::topic::kReference, net::TopicKind::stream, [this](const msg::ReferenceSample& r) {
+          on_sample(r.run_id().to_string(), static_cast<std::int64_t>(r.step()), r.xi_ref(), true);
+        });
+    node.make_reader<msg::PlantStatePubSubType>(
+        net::topic::kState, net::TopicKind::stream, [this](const msg::PlantState& s) {
+          on_sample(s.run_id().to_string(), static_cast<std::int64_t>(s.step()), s.xi(), false);
+        });
+    node.make_reader<msg::GainsUpdatePubSubType>(net::topic::kGains, net::TopicKind::queue,
+                                                 [this](const msg::GainsUpdate& g) { on_gains(g); });
+    // The plant's summary ends a run it finished early (failed, stopped, diverged) or whose last state never came.
+    node.make_reader<msg::EpisodeSummaryPubSubType>(net::topic::kSummary, net::TopicKind::latest,
+                                                    [this](const msg::EpisodeSummary& s) {
+                                                      const std::string id = s.run_id().to_string();
+                                                      if (!serves(id)) return;
+                                                      std::lock_guard lock(mutex);
+                                                      end_run(id);
+                                                    });
+    health.report("ready", options.runs.size() == 1 ? *options.runs.begin() : "");
+  }
+
+  ~Impl() {
+    node.close_callbacks();  // none may run while the members below go away
+    unregisters.stop();      // the job in progress may still write commands: the writers are alive
+  }
+
+  bool serves(const std::string& id) const { return net::serves_run(options.runs, options.run_prefixes, id); }
+
+  /// Ends a run (under `mutex`): unregisters its instances, after everything it wrote (the plant got every
+  /// command), frees its state and remembers its id. Also for a run not live here (its summary came first), so
+  /// that a START delivered later does not start a run that nobody will step.
+  void end_run(const std::string& id) {
+    early.erase(id);
+    finished.insert(id);
+    const auto it = runs.find(id);
+    if (it == runs.end()) return;
+    ++commands_held;
+    unregisters.post([this, id, acked = std::move(it->second.acked_requests)] {
+      msg::Command command_key;
+      command_key.run_id(id);
+      command_writer.unregister(command_key);
+      for (const std::uint32_t request : acked) {  // rare, and written by a callback: never held off
+        msg::GainsAck ack_key;
+        ack_key.run_id(id);
+        ack_key.request_id(request);
+        ack_writer.unregister(ack_key);
+      }
+      std::lock_guard lock(mutex);
+      if (--commands_held == 0) answer_held();
+    });
+    runs.erase(it);
+    health.report("done", id);
+  }
+
+  /// Answers what arrived while commands were held (under `mutex`).
+  void answer_held() {
+    std::vector<std::string> complete;
+    for (auto& [id, run] : runs) {
+      answer_ready(id, run);
+      if (run.complete()) complete.push_back(id);
+    }
+    for (const std::string& id : complete) end_run(id);
+  }
+
+  void on_episode(const msg::EpisodeControl& e) {
+    const std::string id = e.run_id().to_string();
+    if (!serves(id)) return;
+    std::lock_guard lock(mutex);
+    if (e.command() == msg::EPISODE_STOP) {
+      if (runs.count(id) != 0) {
+        end_run(id);
+      } else {
+        early.erase(id);
+      }
+      return;
+    }
+    if (runs.count(id) != 0 || finished.contains(id)) return;  // being served, or a re-delivered START
+    try {
+      ControllerRun run;
+      run.scenario = load_scenario_text(e.scenario_json().to_string(), id);
+      run.controller = make_controller(run.scenario);
+      run.u.assign(run.scenario.dim(), 0.0);
+      run.local_reference = e.mode() == msg::LOOP_LOCKSTEP;
+      run.command.run_id(id);
+      spdlog::info("run {}: {} controller, d = {}", id, run.controller->name(), run.scenario.dim());
+      ControllerRun& started = runs.emplace(id, std::move(run)).first->second;
+      health.report("running", id);
+      if (const auto waiting = early.find(id); waiting != early.end()) {
+        EarlySamples buffered = std::move(waiting->second);
+        early.erase(waiting);
+        for (auto& [step, values] : buffered.references) accept(id, started, step, values, true);
+        for (auto& [step, values] : buffered.states) accept(id, started, step, values, false);
+        if (started.complete()) end_run(id);
+      }
+    } catch (const std::exception& ex) {
+      spdlog::error("run {}: cannot build the controller: {}", id, ex.what());
+      health.report("failed", id, ex.what());
+    }
+  }
+
+  void on_sample(const std::string& id, std::int64_t step, const std::vector<double>& values, bool is_reference) {
+    if (!serves(id)) return;
+    std::lock_guard lock(mutex);
+    const auto it = runs.find(id);
+    if (it == runs.end()) {
+      if (finished.contains(id)) return;
+      if (early.size() >= kMaxEarlyRuns && early.count(id) == 0) early.erase(early.begin());
+      auto& buffer = is_reference ? early[id].references : early[id].states;
+      if (buffer.size() < kMaxEarlySamples) buffer[step] = values;
+      return;
+    }
+    accept(id, it->second, step, values, is_reference);
+    // The last state answered: the plant needs nothing more from this run.
+    if (it->second.complete()) end_run(id);
+  }
+
+  void accept(const std::string& id, ControllerRun& run, std::int64_t step, const std::vector<double>& values,
+              bool is_reference) {
+    if (step < run.next_step) return;  // a duplicate (late-joiner history): already answered
+    const std::string bad = net::check_sample(values, run.scenario.dim(), is_reference ? "reference" : "state xi");
+    if (!bad.empty()) {
+      spdlog::warn("run {}: sample {} rejected: {}", id, step, bad);  // no command: the plant times out or holds
+      return;
+    }
+    (is_reference ? run.references : run.states)[step] = values;
+    if (!is_reference && run.local_reference && step <= run.scenario.steps) {
+      const auto col = run.scenario.reference_samples.col(step);
+      run.references.try_emplace(step, std::vector<double>(col.data(), col.data() + col.size()));
+    }
+    answer_ready(id, run);
+  }
+
+  // Answers every step whose state and reference both arrived, in order.
+  void answer_ready(const std::string& id, ControllerRun& run) {
+    while (commands_held == 0) {
+      const auto s = run.states.find(run.next_step);
+      const auto r = run.references.find(run.next_step);
+      if (s == run.states.end() || r == run.references.end()) return;
+      apply_due_gains(id, run);
+      const auto start = std::chrono::steady_clock::now();
+      const UpdateStatus status = run.controller->update(run.next_step, r->second, s->second, run.u);
+      const double exec_us =
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+      if (status == UpdateStatus::held_non_finite) {
+        spdlog::warn("run {}: non-finite command at step {}: holding the last finite value", id, run.next_step);
+      }
+      run.command.step(static_cast<std::uint64_t>(run.next_step));
+      run.command.u(run.u);
+      run.command.exec_time_us(exec_us);
+      run.command.held_non_finite(status == UpdateStatus::held_non_finite);
+      if (!command_writer.write(run.command)) spdlog::error("run {}: command {} not written", id, run.next_step);
+      run.states.erase(s);
+      run.references.erase(r);
+      ++run.next_step;
+    }
+  }
+
+  void apply_due_gains(const std::string& id, ControllerRun& run) {
+    auto* pma = dynamic_cast<PmaController*>(run.controller.get());
+    for (auto it = run.pending.begin(); it != run.pending.end();) {
+      if (it->from_step > run.next_step) {
+        ++it;
+        continue;
+      }
+      pma->set_gains(it->gains);  // validated when accepted
+      spdlog::info("run {}: gains of request {} applied at step {}", id, it->request_id, run.next_step);
+      it = run.pending.erase(it);
+    }
+  }
+
+  void on_gains(const msg::GainsUpdate& g) {
+    const std::string id = g.run_id().to_string();
+    if (!serves(id)) return;
+    std::lock_guard lock(mutex);
+    msg::GainsAck ack;
+    ack.run_id(g.run_id());
+    ack.request_id(g.request_id());
+    ack.applied_from_step(-1);
+    std::string reason;
+    const auto it = runs.find(id);
+    if (it == runs.end()) {
+      reason = finished.contains(id) ? "run '" + id + "' has ended" : "unknown run '" + id + "'";
+    } else if (dynamic_cast<PmaController*>(it->second.controller.get()) == nullptr) {
+      reason = "the run's controller is " + std::string(it->second.controller->name()) + ", not pma";
+    } else {
+      ControllerRun& run = it->second;
+      const std::int64_t from = g.apply_from_step() < 0 ? run.next_step : g.apply_from_step();
+      std::vector<PmaGains> gains;
+      for (const auto& set : g.gains()) gains.push_back(PmaGains{set.kp(), set.ki(), set.k_alpha(), set.k_beta()});
+      if (from < run.next_step) {
+        reason = "step " + std::to_string(from) + " has passed (the next step is " + std::to_string(run.next_step) + ")";
+      } else if (from > run.scenario.steps) {
+        reason = "step " + std::to_string(from) + " is after the run's last step " + std::to_string(run.scenario.steps);
+      } else {
+        try {
+          PmaController probe(run.scenario.dim(), run.scenario.controller.pma);
+          probe.set_gains(gains);  // the same validation as the live one, without touching it
+          run.pending.push_back(PendingGains{from, std::move(gains), g.request_id()});
+          ack.applied_from_step(from);
+        } catch (const std::invalid_argument& e) {
+          reason = e.what();
+        }
+      }
+    }
+    ack.accepted(reason.empty());
+    ack.reason(net::bounded(reason, 256));
+    if (reason.empty()) {
+      spdlog::info("run {}: gains request {} accepted, applies from step {}", id, g.request_id(),
+                   ack.applied_from_step());
+    } else {
+      spdlog::warn("run {}: gains request {} refused: {}", id, g.request_id(), reason);
+    }
+    if (!ack_writer.write(ack)) spdlog::error("run {}: ack of gains request {} not written", id, g.request_id());
+    if (it != runs.end()) {
+      it->second.acked_requests.insert(g.request_id());
+      return;
+    }
+    // Kept for a late-matching `pma gains`, but only so many: the oldest is unregistered.
+    stray_acks.push_back(ack);
+    if (stray_acks.size() > kMaxStrayAcks) {
+      unregisters.post([this, oldest = stray_acks.front()] { ack_writer.unregister(oldest); });
+      stray_acks.pop_front();
+    }
+  }
+};
+
+ControllerNode::ControllerNode(ControllerNodeOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
+ControllerNode::~ControllerNode() = default;
+
+void ControllerNode::serve() {
+  std::atomic<bool> never{false};
+  net::wait_for_shutdown(never);
+  spdlog::info("controller: shutting down (peak RSS {:.1f} MiB)", net::peak_rss_mib());
+}
+
+}  // namespace pma

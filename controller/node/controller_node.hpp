@@ -1,0 +1,54 @@
+#pragma once
+/// @file
+/// The controller participant: runs the scenario's controller (PMA or any baseline) for every run it serves.
+///
+/// Reads   pma/episode       EpisodeControl   latest  START builds the controller from the resolved scenario
+///         pma/plant_state   PlantState       stream  xi_k (validated: dimension, finite)
+///         pma/reference     ReferenceSample  stream  xi*_k in real time; in lockstep xi*_k is the scenario's
+///         pma/gains         GainsUpdate      queue   new PMA gains, validated, applied from a stated step
+///         pma/summary       EpisodeSummary   latest  the plant's end of a run (any status)
+/// Writes  pma/command       Command          stream  u_k, once both xi_k and xi*_k arrived, in step order
+///         pma/gains_ack     GainsAck         latest  accepted (with the step it applies from) or refused
+///         pma/health        ParticipantHealth latest
+///
+/// Lifecycle: a run ends here when its last state (step N) is answered, when the plant's summary of it arrives
+/// (a run the plant ended early: failed, stopped, diverged) or on STOP, whichever comes first. Its command and
+/// gains-ack instances are then unregistered (after the last command: the plant gets all of them; the writers then
+/// drop the run's samples and free the slots), its state is freed, and its id joins the last 4096 finished runs,
+/// whose START, states and summary are ignored. A long-lived controller thus serves any number of runs. The
+/// unregister waits for the plant's acknowledgments on a thread of its own; meanwhile (a few ms) no command of any
+/// run is written (see net::Writer::unregister), so a tuning worker's next run may start that much later.
+
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "transport/dds_node.hpp"
+
+namespace pma {
+
+struct ControllerNodeOptions {
+  int domain = 0;
+  net::Transport transport = net::Transport::shm;
+  std::string partition;  ///< DDS partition of every endpoint ("": the default partition)
+  std::set<std::string> runs;  ///< run ids to serve; with run_prefixes also empty: every run
+  std::vector<std::string> run_prefixes;  ///< also serve every run whose id starts with one of these
+};
+
+class ControllerNode {
+ public:
+  explicit ControllerNode(ControllerNodeOptions options);
+  ~ControllerNode();
+  ControllerNode(const ControllerNode&) = delete;
+  ControllerNode& operator=(const ControllerNode&) = delete;
+
+  /// Serves runs until SIGINT/SIGTERM.
+  void serve();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace pma

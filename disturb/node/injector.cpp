@@ -1,0 +1,143 @@
+#include "disturb/node/injector.hpp"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <condition_variable>
+#include <map>
+#include <mutex>
+#include <optional>
+
+#include "config/config_error.hpp"
+#include "config/config_reader.hpp"
+#include "transport/messages.hpp"
+#include "scenario/scenario.hpp"
+#include "idl/pmaPubSubTypes.h"
+
+namespace pma {
+
+std::vector<InjectionResult> inject_disturbances(const InjectorOptions& o, const YAML::Node& entries,
+                                                 const std::string& label) {
+  net::validate_run_id(o.run_id);
+  if (!entries.IsSequence() || entries.size() == 0) {
+    throw ConfigError(label + ": expected a non-empty list of disturbances");
+  }
+  net::DdsNode node(o.domain, "pma-disturb", o.transport);
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::optional<std::string> scenario_json;
+  std::int64_t current_step = -1;
+  std::map<std::uint32_t, msg::DisturbanceAck> acks;
+
+  auto& writer = node.make_writer<msg::DisturbanceInjectionPubSubType>(net::topic::kDisturbance,
+                                                                       net::TopicKind::queue);
+  auto& episode_reader = node.make_reader<msg::EpisodeControlPubSubType>(net::topic::kEpisode, net::TopicKind::latest,
+                                                  [&](const msg::EpisodeControl& e) {
+                                                    if (e.run_id().to_string() != o.run_id) return;
+                                                    std::lock_guard lock(mutex);
+                                                    if (e.command() == msg::EPISODE_START) {
+                                                      scenario_json = e.scenario_json().to_string();
+                                                    }
+                                                    changed.notify_all();
+                                                  });
+  auto& state_reader = node.make_reader<msg::PlantStatePubSubType>(net::topic::kState, net::TopicKind::stream,
+                                              [&](const msg::PlantState& s) {
+                                                if (s.run_id().to_string() != o.run_id) return;
+                                                std::lock_guard lock(mutex);
+                                                current_step = std::max(current_step, static_cast<std::int64_t>(s.step()));
+                                                changed.notify_all();
+                                              });
+  node.make_reader<msg::DisturbanceAckPubSubType>(net::topic::kDisturbanceAck, net::TopicKind::latest,
+                                                  [&](const msg::DisturbanceAck& a) {
+                                                    if (a.run_id().to_string() != o.run_id) return;
+                                                    std::lock_guard lock(mutex);
+                                                    acks[a.injection_id()] = a;
+                                                    changed.notify_all();
+                                                  });
+
+  std::unique_lock lock(mutex);
+  if (!changed.wait_for(lock, o.timeout, [&] { return scenario_json.has_value(); })) {
+    throw std::runtime_error("run '" + o.run_id + "' was not found on domain " + std::to_string(o.domain) +
+                             " within " + std::to_string(o.timeout.count()) + " ms (" +
+                             std::to_string(episode_reader.matches().count()) + " episode publishers matched)");
+  }
+  const Scenario s = load_scenario_text(*scenario_json, o.run_id);
+  lock.unlock();
+  // Judge "in the past" against the run's latest state: wait for the plant to hear us, then for its state history
+  // (TRANSIENT_LOCAL delivers it right after the match; a run that has not stepped yet has none).
+  writer.matches().wait_for(1, o.timeout);
+  state_reader.matches().wait_for(1, o.timeout);
+  lock.lock();
+  if (changed.wait_for(lock, std::min<std::chrono::milliseconds>(o.timeout, std::chrono::milliseconds(3000)),
+                       [&] { return current_step >= 0; })) {
+    changed.wait_for(lock, std::chrono::milliseconds(100), [] { return false; });  // the rest of the history burst
+  }
+  lock.unlock();
+
+  // Validate every entry before injecting any.
+  ConfigSource source;
+  source.file = label;
+  auto shared = std::make_shared<const ConfigSource>(source);
+  std::vector<DisturbanceSpec> specs;
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    ConfigMap m(entries[i], "disturbances." + std::to_string(i), shared);
+    specs.push_back(read_disturbance(m, s.dim(), s.h));
+  }
+
+  std::vector<InjectionResult> results;
+  const auto base_id = static_cast<std::uint32_t>((::getpid() & 0xffff) << 16);
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    const DisturbanceEvent event = to_event(specs[i], s.h);
+    InjectionResult r;
+    r.injection_id = base_id + static_cast<std::uint32_t>(i);
+    r.profile = std::string(profile_name(specs[i].profile));
+    r.first_step = event.window.first;
+    r.last_step = event.window.last;
+    lock.lock();
+    const std::int64_t now = current_step;
+    lock.unlock();
+    if (event.window.first <= now) {
+      throw ConfigError(label + ": disturbances." + std::to_string(i) + ".window: expected a window in the future: it starts at step " +
+                        std::to_string(event.window.first) + " (t = " + std::to_string(specs[i].t_alpha) +
+                        ") but the run is already at step " + std::to_string(now));
+    }
+    if (event.window.first > s.steps) {
+      throw ConfigError(label + ": disturbances." + std::to_string(i) + ".window: expected a window before the run's end at step " +
+                        std::to_string(s.steps) + ", it starts at step " + std::to_string(event.window.first));
+    }
+    DisturbanceSchedule one(s.dim(), s.h);
+    one.add(event);
+    msg::DisturbanceInjection inj;
+    inj.run_id(o.run_id);
+    inj.injection_id(r.injection_id);
+    inj.profile(net::bounded(r.profile, 32));
+    inj.t_alpha(specs[i].t_alpha);
+    inj.t_beta(specs[i].t_beta);
+    inj.first_step(event.window.first);
+    inj.last_step(event.window.last);
+    inj.dim(static_cast<std::uint32_t>(s.dim()));
+    const auto values = static_cast<std::size_t>(event.window.size()) * s.dim();
+    if (values > msg::MAX_DISTURBANCE_VALUES) {
+      throw ConfigError(label + ": disturbances." + std::to_string(i) + ".window: expected at most " +
+                        std::to_string(msg::MAX_DISTURBANCE_VALUES / s.dim()) + " steps, got " +
+                        std::to_string(event.window.size()));
+    }
+    inj.values().resize(values);
+    for (std::int64_t k = event.window.first; k <= event.window.last; ++k) {
+      one.value(k, {inj.values().data() + static_cast<std::size_t>(k - event.window.first) * s.dim(), s.dim()});
+    }
+    if (!writer.write(inj)) throw std::runtime_error("the injection could not be written");
+    lock.lock();
+    if (!changed.wait_for(lock, o.timeout, [&] { return acks.count(r.injection_id) != 0; })) {
+      throw std::runtime_error("the plant of run '" + o.run_id + "' did not acknowledge injection " +
+                               std::to_string(r.injection_id) + " within " + std::to_string(o.timeout.count()) + " ms");
+    }
+    r.accepted = acks[r.injection_id].accepted();
+    r.reason = acks[r.injection_id].reason().to_string();
+    lock.unlock();
+    results.push_back(r);
+  }
+  return results;
+}
+
+}  // namespace pma

@@ -1,0 +1,2 @@
+# Participant: the monitor over DDS; records every run it observes into the same files as `pma simulate`.
+pma_add_library(monitor_node SOURCES monitor_node.cpp DEPS pma::transport pma::scenario pma::output spdlog::spdlog)

@@ -1,0 +1,441 @@
+#include "optimizer/node/worker_node.hpp"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include "process/child_process.hpp"
+#include "transport/health.hpp"
+#include "transport/messages.hpp"
+#include "scenario/scenario.hpp"
+#include "idl/pmaPubSubTypes.h"
+#include "optimizer/tuning/pma_objective.hpp"
+
+namespace pma::optimizer {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+Clock::duration seconds(double s) {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+}
+
+/// What a study evaluates, as received; the objective is built on first use (by the evaluation thread).
+struct Spec {
+  std::string backend;
+  std::vector<std::string> parameters;
+  std::string scenario_json;
+  std::shared_ptr<const PmaTuningObjective> objective;
+  std::string error;  // building the objective failed
+};
+
+/// The dds backend: a private plant and controller (child processes) and lockstep runs through them.
+class DdsEpisodes {
+ public:
+  /// The worker's own participant for its episodes, in the partition of its private plant and controller: their
+  /// traffic never reaches the other workers' participants (nor theirs this one).
+  explicit DdsEpisodes(const WorkerOptions& o)
+      : options_(o), node_(o.domain, "pma-worker-episodes-" + o.name, o.transport, partition(o)) {
+    net::DdsNode& node = node_;
+    control_ = &node.make_writer<msg::EpisodeControlPubSubType>(net::topic::kEpisode, net::TopicKind::latest);
+    const std::string prefix = o.name + "-";
+    summary_reader_ = &node.make_reader<msg::EpisodeSummaryPubSubType>(
+        net::topic::kSummary, net::TopicKind::latest, [this, prefix](const msg::EpisodeSummary& s) {
+          const std::string id = s.run_id().to_string();
+          if (id.rfind(prefix, 0) != 0) return;
+          std::lock_guard lock(mutex_);
+          summaries_[id] = s;
+          changed_.notify_all();
+        });
+    node.make_reader<msg::ParticipantHealthPubSubType>(net::topic::kHealth, net::TopicKind::latest,
+                                                       [this](const msg::ParticipantHealth& h) {
+                                                         std::lock_guard lock(mutex_);
+                                                         health_[h.pid()] = h.state().to_string();
+                                                         changed_.notify_all();
+                                                       });
+  }
+
+  ~DdsEpisodes() {
+    for (auto* child : {plant_.get(), controller_.get()}) {
+      if (child != nullptr) child->stop(3s);
+    }
+  }
+
+  /// The plant's summary of one lockstep episode of `scenario`. Throws std::runtime_error when the episode could
+  /// not be run (a participant died or did not answer in time).
+  msg::EpisodeSummary run(const Scenario& scenario) {
+    ensure_children();
+    const std::string run_id = options_.name + "-" + std::to_string(++runs_);
+    const msg::EpisodeControl start = net::episode_start(run_id, scenario_to_json(scenario).dump());
+    if (!control_->write(start)) throw std::runtime_error("cannot publish START of " + run_id);
+    const auto deadline = Clock::now() + seconds(options_.episode_timeout_s);
+    std::optional<msg::EpisodeSummary> summary;
+    {
+      std::unique_lock lock(mutex_);
+      while (summaries_.count(run_id) == 0) {
+        if (Clock::now() >= deadline) break;
+        if (!plant_->running() || !controller_->running()) break;
+        if (net::shutdown_requested() && Clock::now() >= shutdown_deadline()) break;
+        changed_.wait_for(lock, 20ms);
+      }
+      if (const auto it = summaries_.find(run_id); it != summaries_.end()) {
+        summary = it->second;
+        summaries_.erase(it);
+      }
+    }
+    msg::EpisodeControl stop = start;
+    stop.command(msg::EPISODE_STOP);
+    stop.scenario_json("");
+    control_->write(stop);
+    control_->unregister(stop);  // the run is over: no late joiner replays it, and the instance is freed
+    if (!summary) {
+      const std::string who = !plant_->running()        ? "the plant exited"
+                              : !controller_->running() ? "the controller exited"
+                              : net::shutdown_requested() ? "the worker is leaving"
+                                                          : "no summary in time";
+      throw std::runtime_error("run " + run_id + ": " + who);
+    }
+    return *summary;
+  }
+
+ private:
+  void ensure_children() {
+    if (plant_ && plant_->running() && controller_ && controller_->running()) return;
+    for (auto* child : {plant_.get(), controller_.get()}) {
+      if (child != nullptr) child->stop(3s);
+    }
+    const std::filesystem::path logs = options_.log_dir / options_.name;
+    const std::vector<std::string> common{"--domain", std::to_string(options_.domain), "--transport",
+                                          std::string(net::transport_name(options_.transport)), "--run-prefix",
+                                          options_.name + "-", "--partition", partition(options_)};
+    auto args = [&](const char* role) {
+      std::vector<std::string> a{role};
+      a.insert(a.end(), common.begin(), common.end());
+      return a;
+    };
+    plant_ = std::make_unique<ChildProcess>(self_executable(), args("plant"), logs / "plant.log");
+    controller_ = std::make_unique<ChildProcess>(self_executable(), args("controller"), logs / "controller.log");
+    spdlog::info("dds backend: plant pid {}, controller pid {} (logs in {})", plant_->pid(), controller_->pid(),
+                 logs.string());
+    std::unique_lock lock(mutex_);
+    const auto deadline = Clock::now() + 30s;
+    auto ready = [&](pid_t pid) {
+      const auto it = health_.find(pid);
+      return it != health_.end() && it->second == "ready";
+    };
+    // The summary reader too: the summary then arrives as it is written, not from the plant's history.
+    while (!(ready(plant_->pid()) && ready(controller_->pid()) && summary_reader_->matches().count() > 0)) {
+      for (ChildProcess* child : {plant_.get(), controller_.get()}) {
+        if (!child->running()) {
+          throw std::runtime_error("the dds backend's " + std::string(child == plant_.get() ? "plant" : "controller") +
+                                   " exited at start: " + child->log_tail(3));
+        }
+      }
+      if (Clock::now() >= deadline) {
+        throw std::runtime_error("the dds backend's plant and controller did not get ready within 30 s (logs in " +
+                                 logs.string() + ")");
+      }
+      changed_.wait_for(lock, 20ms);
+    }
+  }
+
+  /// After SIGTERM an episode gets 7 s more (the worker leaves within 8 s).
+  Clock::time_point shutdown_deadline() {
+    if (shutdown_seen_ == Clock::time_point{}) shutdown_seen_ = Clock::now() + 7s;
+    return shutdown_seen_;
+  }
+
+  static std::string partition(const WorkerOptions& o) { return "pma-worker-" + o.name; }
+
+  const WorkerOptions& options_;
+  Clock::time_point shutdown_seen_{};
+  net::Writer<msg::EpisodeControl>* control_ = nullptr;
+  net::Reader<msg::EpisodeSummary>* summary_reader_ = nullptr;
+  std::unique_ptr<ChildProcess> plant_;
+  std::unique_ptr<ChildProcess> controller_;
+  std::uint64_t runs_ = 0;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::map<std::string, msg::EpisodeSummary> summaries_;
+  std::map<std::int32_t, std::string> health_;
+  net::DdsNode node_;  // last: destroyed first, so no callback runs into the members above
+};
+
+}  // namespace
+
+std::string default_worker_name() {
+  char host[256] = {0};
+  if (::gethostname(host, sizeof host - 1) != 0) host[0] = '\0';
+  std::string name;
+  for (const char* c = host; *c != '\0' && name.size() < 28; ++c) {
+    const bool ok = std::isalnum(static_cast<unsigned char>(*c)) != 0 || *c == '_' || *c == '.' || *c == '-';
+    name += ok ? *c : '_';
+  }
+  if (name.empty()) name = "worker";
+  return name + "-" + std::to_string(::getpid());
+}
+
+void validate(const WorkerOptions& o) {
+  if (o.name.empty() || o.name.size() > 40 ||
+      o.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.-") !=
+          std::string::npos) {
+    throw std::invalid_argument("--name: expected 1 to 40 characters of letters, digits, '_', '.' and '-', got '" +
+                                o.name + "'");
+  }
+  if (o.capacity < 1 || o.capacity > 16) throw std::invalid_argument("--capacity: expected an integer in 1..16");
+  if (!o.inproc && !o.dds) throw std::invalid_argument("--backends: expected at least one of inproc, dds");
+  if (!(o.episode_timeout_s > 0.0)) throw std::invalid_argument("--episode-timeout: expected seconds > 0");
+}
+
+struct WorkerNode::Impl {
+  WorkerOptions options;
+  net::DdsNode node;
+  net::Writer<msg::WorkerStatus>& status_writer;
+  net::Writer<msg::EvaluationResult>& result_writer;
+  std::unique_ptr<DdsEpisodes> dds;
+
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::map<std::pair<std::string, std::string>, Spec> specs;  // (session, study)
+  std::deque<msg::EvaluationRequest> queue;
+  bool busy = false;
+  bool leaving = false;
+  bool stop = false;
+  std::uint64_t evaluated = 0;
+  std::uint64_t heartbeat = 0;
+  std::thread beat;
+  std::thread evaluation;
+
+  explicit Impl(WorkerOptions o)
+      : options(std::move(o)),
+        node(options.domain, "pma-worker-" + options.name, options.transport),
+        status_writer(node.make_writer<msg::WorkerStatusPubSubType>(net::topic::kWorkerStatus, net::TopicKind::latest)),
+        result_writer(
+            node.make_writer<msg::EvaluationResultPubSubType>(net::topic::kEvaluationResult, net::TopicKind::queue)) {
+    if (options.dds) dds = std::make_unique<DdsEpisodes>(options);
+    node.make_reader<msg::StudySpecPubSubType>(net::topic::kStudy, net::TopicKind::latest,
+                                               [this](const msg::StudySpec& s) { on_spec(s); });
+    node.make_reader<msg::EvaluationRequestPubSubType>(net::topic::kEvaluationRequest, net::TopicKind::queue,
+                                                       [this](const msg::EvaluationRequest& r) { on_request(r); });
+    publish_status();
+    beat = std::thread([this] {
+      std::unique_lock lock(mutex);
+      auto next = Clock::now() + options.heartbeat;
+      while (!stop) {
+        if (!changed.wait_until(lock, next, [this] { return stop; })) {
+          lock.unlock();
+          publish_status();
+          lock.lock();
+          next += options.heartbeat;
+        }
+      }
+    });
+    evaluation = std::thread([this] { evaluate_loop(); });
+    spdlog::info("worker {}: domain {}, transport {}, capacity {}, backends {}", options.name, options.domain,
+                 net::transport_name(options.transport), options.capacity, backends());
+  }
+
+  ~Impl() {
+    {
+      std::lock_guard lock(mutex);
+      stop = true;
+    }
+    changed.notify_all();
+    if (beat.joinable()) beat.join();
+    if (evaluation.joinable()) evaluation.join();
+    dds.reset();
+  }
+
+  std::string backends() const {
+    std::string b;
+    if (options.inproc) b = "inproc";
+    if (options.dds) b += b.empty() ? "dds" : ",dds";
+    return b;
+  }
+
+  void publish_status() {
+    msg::WorkerStatus s;
+    {
+      std::lock_guard lock(mutex);
+      s.worker(options.name);
+      s.state(leaving ? "leaving" : "ready");
+      s.queued(static_cast<std::uint32_t>(queue.size() + (busy ? 1 : 0)));
+      s.evaluated(evaluated);
+      s.heartbeat(++heartbeat);
+    }
+    char host[65] = {0};
+    if (::gethostname(host, sizeof host - 1) != 0) host[0] = '\0';
+    s.host(net::bounded(host, 64));
+    s.pid(static_cast<std::int32_t>(::getpid()));
+    s.capacity(static_cast<std::uint32_t>(options.capacity));
+    s.backends(backends());
+    status_writer.write(s);
+  }
+
+  void on_spec(const msg::StudySpec& s) {
+    Spec spec;
+    spec.backend = s.backend().to_string();
+    for (const auto& p : s.parameters()) spec.parameters.push_back(p.to_string());
+    spec.scenario_json = s.scenario_json().to_string();
+    std::lock_guard lock(mutex);
+    auto key = std::make_pair(s.campaign().to_string(), s.study().to_string());
+    if (specs.size() >= 256 && specs.count(key) == 0) specs.erase(specs.begin());
+    specs[key] = std::move(spec);
+    changed.notify_all();
+  }
+
+  void on_request(const msg::EvaluationRequest& r) {
+    if (r.worker().to_string() != options.name) return;
+    {
+      std::lock_guard lock(mutex);
+      queue.push_back(r);
+    }
+    changed.notify_all();
+  }
+
+  /// The spec of the request's study, waiting up to 10 s for it to arrive (it is published before the first
+  /// request, but on another topic: the two may arrive in either order).
+  std::optional<Spec> spec_for(const msg::EvaluationRequest& r) {
+    const auto key = std::make_pair(r.campaign().to_string(), r.study().to_string());
+    std::unique_lock lock(mutex);
+    const auto deadline = Clock::now() + 10s;
+    while (specs.count(key) == 0) {
+      if (stop || Clock::now() >= deadline) return std::nullopt;
+      changed.wait_for(lock, 20ms);
+    }
+    Spec& spec = specs[key];
+    if (!spec.objective && spec.error.empty()) {
+      try {
+        std::vector<PmaGain> tuned;
+        for (const auto& p : spec.parameters) {
+          const auto g = parse_pma_gain(p);
+          if (!g) throw std::invalid_argument("unknown parameter " + p);
+          tuned.push_back(*g);
+        }
+        spec.objective = std::make_shared<const PmaTuningObjective>(
+            load_scenario_text(spec.scenario_json, key.second), std::move(tuned));
+      } catch (const std::exception& e) {
+        spec.error = std::string("invalid study: ") + e.what();
+      }
+    }
+    return spec;
+  }
+
+  msg::EvaluationResult evaluate(const msg::EvaluationRequest& r) {
+    msg::EvaluationResult out;
+    out.worker(options.name);
+    out.campaign(r.campaign());
+    out.study(r.study());
+    out.evaluation(r.evaluation());
+    out.attempt(r.attempt());
+    out.x(r.x());
+    const auto started = Clock::now();
+    auto fail = [&](const std::string& why) {
+      out.status("error");
+      out.message(net::bounded(why, 256));
+      return out;
+    };
+    const auto spec = spec_for(r);
+    if (!spec) return fail("unknown study " + r.study().to_string() + " (no spec received within 10 s)");
+    if (!spec->error.empty()) return fail(spec->error);
+    if (r.x().size() != spec->parameters.size()) {
+      return fail("expected " + std::to_string(spec->parameters.size()) + " values, got " +
+                  std::to_string(r.x().size()));
+    }
+    for (const double v : r.x()) {
+      if (!std::isfinite(v)) return fail("a non-finite gain was requested");
+    }
+    try {
+      if (spec->backend == "inproc" && options.inproc) {
+        const double ise = spec->objective->ise(r.x());
+        out.status(std::isfinite(ise) ? "ok" : "diverged");
+        out.ise(ise);
+      } else if (spec->backend == "dds" && dds) {
+        const msg::EpisodeSummary s = dds->run(spec->objective->with_gains(r.x()));
+        const std::string status = s.status().to_string();
+        if (status == "ok") {
+          out.status("ok");
+          out.ise(s.ise());
+        } else if (status == "diverged") {
+          out.status("diverged");
+          out.ise(std::numeric_limits<double>::infinity());
+        } else {
+          return fail("episode " + status + ": " + s.message().to_string());
+        }
+      } else {
+        return fail("this worker does not offer the " + spec->backend + " backend");
+      }
+    } catch (const std::exception& e) {
+      return fail(e.what());
+    }
+    out.seconds(std::chrono::duration<double>(Clock::now() - started).count());
+    return out;
+  }
+
+  void evaluate_loop() {
+    while (true) {
+      msg::EvaluationRequest r;
+      {
+        std::unique_lock lock(mutex);
+        changed.wait(lock, [&] { return stop || !queue.empty(); });
+        if (stop) return;
+        r = queue.front();
+        queue.pop_front();
+        busy = true;
+      }
+      const msg::EvaluationResult result = evaluate(r);
+      if (!result_writer.write(result)) {
+        spdlog::error("cannot publish the result of {} #{}", r.study().to_string(), r.evaluation());
+      }
+      {
+        std::lock_guard lock(mutex);
+        busy = false;
+        ++evaluated;
+      }
+      changed.notify_all();
+      publish_status();
+    }
+  }
+
+  void leave() {
+    {
+      std::lock_guard lock(mutex);
+      leaving = true;
+    }
+    publish_status();
+    std::unique_lock lock(mutex);
+    // Bounded: an orchestrator gives its workers 10 s after SIGTERM; what is left unanswered is re-sent elsewhere.
+    const auto deadline = Clock::now() + 8s;
+    while ((!queue.empty() || busy) && Clock::now() < deadline) changed.wait_for(lock, 20ms);
+    queue.clear();
+    stop = true;  // the evaluation thread ends after its current episode; nothing more is answered
+    spdlog::info("worker {}: leaving after {} evaluations (peak RSS {:.1f} MiB)", options.name, evaluated,
+                 net::peak_rss_mib());
+  }
+};
+
+WorkerNode::WorkerNode(WorkerOptions options) {
+  validate(options);
+  impl_ = std::make_unique<Impl>(std::move(options));
+}
+
+WorkerNode::~WorkerNode() = default;
+
+void WorkerNode::serve() {
+  const std::atomic<bool> never{false};
+  net::wait_for_shutdown(never);
+  impl_->leave();
+}
+
+}  // namespace pma::optimizer

@@ -1,0 +1,175 @@
+#pragma once
+/// @file
+/// The optimizer's side of the distributed evaluations: one DDS participant that publishes each study's StudySpec,
+/// spreads evaluation requests over the live `pma worker` processes, and hands every accepted result back exactly
+/// once. The protocol (topics in common/dds/dds_node.hpp, types in idl/pma.idl):
+///
+///   pma/worker_status       worker -> all    latest, keyed by worker: a heartbeat every 0.2 s (state ready or
+///                                            leaving, capacity, queue length, backends). A worker silent for
+///                                            worker_timeout is gone; one that says `leaving` gets no new work.
+///   pma/study               optimizer -> all latest, keyed by (session, study), TRANSIENT_LOCAL: what a study
+///                                            evaluates (scenario JSON, tuned gains, backend); a late worker still
+///                                            gets it; unregistered when the study ends.
+///   pma/evaluation_request  optimizer -> one queue, keyed by the worker it is addressed to: (session, study,
+///                                            evaluation) is the request id, `attempt` counts re-sends.
+///   pma/evaluation_result   worker -> all    queue, keyed by the worker: the answer, x echoed.
+///
+/// Rules: at most `capacity` requests in flight per worker (one running, the rest queued there); a request
+/// unanswered for request_timeout is re-sent to another worker (the first one keeps it counted against its capacity
+/// until it answers or is gone); a gone worker's requests are re-sent at once; the first valid result of a request is
+/// accepted and every later one (a re-sent copy, a worker that came back) is ignored and counted as a duplicate. A
+/// worker that answers `error` (it could not run the episode) has the request re-sent; after max_attempts errors the
+/// request fails. Which worker answers never changes a value: the episode is deterministic.
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <exception>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "transport/dds_node.hpp"
+#include "idl/pmaPubSubTypes.h"
+
+namespace pma::optimizer {
+
+struct PoolOptions {
+  int domain = 0;
+  net::Transport transport = net::Transport::shm;
+  std::string session;             ///< unique on the domain (1..64 of [A-Za-z0-9_.-]): results of others are ignored
+  double request_timeout_s = 30.0;
+  double worker_timeout_s = 3.0;
+  int capacity = 2;                ///< requests in flight per worker, at most (also bounded by the worker's own)
+  int max_attempts = 5;            ///< worker errors after which a request fails
+};
+
+/// Throws std::invalid_argument naming the field.
+void validate(const PoolOptions& options);
+
+/// An accepted answer.
+struct EvaluationOutcome {
+  double ise = 0.0;           ///< +infinity when the episode diverged
+  bool failed = false;        ///< the episode diverged
+  std::string worker;
+  std::uint32_t attempt = 0;  ///< of the accepted answer
+  double seconds = 0.0;       ///< the worker's time for the episode
+};
+
+/// A request no worker could evaluate (max_attempts errors), or the pool shut down before it was answered.
+class EvaluationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct WorkerView {
+  std::string name;
+  std::string host;
+  long pid = 0;
+  std::string state;
+  int capacity = 0;
+  int in_flight = 0;      ///< our requests it holds
+  std::int64_t answered = 0;
+};
+
+struct PoolStats {
+  int workers = 0;               ///< live, ready
+  std::int64_t pending = 0;      ///< waiting for a worker
+  std::int64_t in_flight = 0;    ///< sent, not answered
+  std::int64_t accepted = 0;
+  std::int64_t resent = 0;       ///< re-sends after a timeout, a lost worker or a worker error
+  std::int64_t duplicates = 0;   ///< results ignored because the request was already answered
+  std::int64_t lost_workers = 0;
+};
+
+class WorkerPool {
+ public:
+  /// Called once per request, on the pool's thread: with the accepted outcome, or with an EvaluationError.
+  using Done = std::function<void(std::exception_ptr error, const EvaluationOutcome& outcome)>;
+
+  /// Throws std::invalid_argument for invalid options, net::DdsError when the participant cannot be created.
+  explicit WorkerPool(PoolOptions options);
+  /// Fails every unanswered request with EvaluationError, then leaves the domain.
+  ~WorkerPool();
+  WorkerPool(const WorkerPool&) = delete;
+  WorkerPool& operator=(const WorkerPool&) = delete;
+
+  /// Publishes what a study evaluates; must precede its requests. backend: "inproc" | "dds".
+  void publish_study(const std::string& study, const std::string& backend, const std::vector<std::string>& parameters,
+                     const std::string& scenario_json);
+  /// The study is over: its spec is unregistered (workers forget it).
+  void retire_study(const std::string& study);
+
+  /// Queues one evaluation (x: the gains in the study's parameter order). `done` runs exactly once.
+  void submit(const std::string& study, std::int64_t evaluation, std::vector<double> x, Done done);
+
+  /// Fails every unanswered request, and every later submit, with EvaluationError(reason) (e.g. on SIGINT).
+  void cancel(const std::string& reason);
+  [[nodiscard]] bool cancelled() const;
+
+  [[nodiscard]] PoolStats stats() const;
+  [[nodiscard]] std::vector<WorkerView> workers() const;
+  [[nodiscard]] const PoolOptions& options() const { return options_; }
+
+ private:
+  using Key = std::pair<std::string, std::int64_t>;  // (study, evaluation)
+  using Clock = std::chrono::steady_clock;
+  struct Assignment {
+    std::string worker;
+    std::uint32_t attempt = 0;
+    Clock::time_point sent;
+  };
+  struct Flight {
+    std::vector<double> x;
+    Done done;
+    std::vector<Assignment> assignments;  // live copies, oldest first
+    std::uint32_t next_attempt = 0;
+    int errors = 0;
+    bool queued = false;                  // in pending_
+    std::string last_error;
+  };
+  struct Worker {
+    msg::WorkerStatus status;
+    Clock::time_point seen;
+    std::set<Key> holding;                // our requests sent to it and not answered by it
+    std::int64_t answered = 0;
+  };
+
+  void on_status(const msg::WorkerStatus& s);
+  void on_result(const msg::EvaluationResult& r);
+  void run();
+  /// The steps of one pass of the pool's thread (under mutex_); finished callbacks are appended to `calls`.
+  void handle_result(const msg::EvaluationResult& r, std::vector<std::function<void()>>& calls);
+  void expire_workers(Clock::time_point now);
+  void resend_overdue(Clock::time_point now);
+  /// Picks a worker for each pending request it can place; the requests to write are appended to `out`.
+  void assign(Clock::time_point now, std::vector<msg::EvaluationRequest>& out);
+  void requeue(const Key& key, Flight& flight, bool front);
+  [[nodiscard]] bool usable(const Worker& w, const std::string& backend) const;
+
+  PoolOptions options_;
+  std::unique_ptr<net::DdsNode> node_;
+  net::Writer<msg::StudySpec>* spec_writer_ = nullptr;
+  net::Writer<msg::EvaluationRequest>* request_writer_ = nullptr;
+
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stopping_ = false;
+  std::string cancelled_;  ///< non-empty once cancel() was called: the reason
+  std::map<std::string, Worker> workers_;
+  std::map<std::string, std::string> study_backend_;
+  std::map<Key, Flight> flights_;
+  std::deque<Key> pending_;
+  std::deque<msg::EvaluationResult> results_;
+  PoolStats stats_;
+  std::thread thread_;
+};
+
+}  // namespace pma::optimizer

@@ -1,0 +1,4 @@
+# Composition: the PMA tuning objective over a scenario, the optimizer section of a YAML and its command-line form,
+# the campaign file.
+pma_add_library(tuning SOURCES pma_objective.cpp tuning_config.cpp campaign_config.cpp
+  DEPS pma::optimizer pma::scenario pma::episode pma::config nlohmann_json::nlohmann_json)

@@ -1,0 +1,81 @@
+#include "config/config_reader.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <functional>
+
+#include "config/config_error.hpp"
+#include "tests/support/test_files.hpp"
+
+namespace pma {
+namespace {
+
+using ::testing::HasSubstr;
+using testing_support::TempDir;
+
+ConfigMap root_of(const std::filesystem::path& f, const std::vector<std::string>& sets = {}) {
+  ConfigSource src;
+  YAML::Node n = load_yaml_with_overrides(f, sets, src);
+  return ConfigMap(n, "", std::make_shared<const ConfigSource>(src));
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(ConfigReader, TypedValuesWithLineNumbers) {
+  TempDir dir;
+  const auto f = dir.write("c.yaml", "a: 1.5\nb: text\nc: [1, 2]\nd:\n  e: 3\n");
+  ConfigMap m = root_of(f);
+  EXPECT_EQ(m.number("a"), 1.5);
+  EXPECT_EQ(m.string("b"), "text");
+  EXPECT_EQ(m.vector("c", 2), Eigen::Vector2d(1, 2));
+  ConfigMap d = m.map("d");
+  EXPECT_EQ(d.integer("e"), 3);
+  EXPECT_EQ(m.number("missing", 7.0), 7.0);
+  EXPECT_THAT(error_of([&] { m.number("b"); }), HasSubstr("c.yaml:2: b: expected a number, got 'text'"));
+  EXPECT_THAT(error_of([&] { d.boolean("e"); }), HasSubstr("c.yaml:5: d.e: expected true or false, got '3'"));
+  EXPECT_THAT(error_of([&] { m.vector("c", 3); }), HasSubstr("c: expected a list of 3 finite numbers"));
+  EXPECT_THAT(error_of([&] { m.number("nothing_here"); }), HasSubstr("nothing_here: expected a number (required)"));
+}
+
+TEST(ConfigReader, UnknownKeyListsTheAllowedOnes) {
+  TempDir dir;
+  ConfigMap m = root_of(dir.write("c.yaml", "kp: 1\nkpp: 2\n"));
+  m.number("kp");
+  m.allow("ki");
+  EXPECT_THAT(error_of([&] { m.finish(); }), HasSubstr("c.yaml:2: kpp: unknown key; expected one of: ki, kp"));
+}
+
+TEST(ConfigReader, OverridesReplaceCreateAndAreNamedInErrors) {
+  TempDir dir;
+  const auto f = dir.write("c.yaml", "a: 1\nlist: [{x: 1}, {x: 2}]\n");
+  ConfigMap m = root_of(f, {"a=2.5", "new.deep=abc", "list.1.x=9", "v=[1,2,3]"});
+  EXPECT_EQ(m.number("a"), 2.5);
+  EXPECT_EQ(m.map("new").string("deep"), "abc");
+  EXPECT_EQ(m.map_list("list")[1].number("x"), 9.0);
+  EXPECT_EQ(m.vector("v").size(), 3);
+  ConfigMap again = root_of(f, {"a=abc"});
+  EXPECT_THAT(error_of([&] { again.number("a"); }), HasSubstr("--set a=abc: a: expected a number, got 'abc'"));
+  EXPECT_THAT(error_of([&] { root_of(f, {"novalue"}); }), HasSubstr("--set novalue: expected key=value"));
+  EXPECT_THAT(error_of([&] { root_of(f, {"list.5.x=1"}); }), HasSubstr("expected a list index below 2"));
+  EXPECT_THAT(error_of([&] { root_of(f, {"a.b=1"}); }), HasSubstr("not a mapping"));
+}
+
+TEST(ConfigReader, FileErrors) {
+  TempDir dir;
+  EXPECT_THAT(error_of([&] { root_of(dir.path() / "none.yaml"); }), HasSubstr("none.yaml: expected a readable"));
+  EXPECT_THAT(error_of([&] { root_of(dir.write("bad.yaml", "a: [1, 2\nb: 3\n")); }),
+              HasSubstr("bad.yaml:"));
+  EXPECT_THAT(error_of([&] { root_of(dir.write("list.yaml", "- 1\n- 2\n")); }),
+              HasSubstr("list.yaml: expected a YAML mapping at the top level"));
+}
+
+}  // namespace
+}  // namespace pma

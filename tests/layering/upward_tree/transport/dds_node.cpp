@@ -1,0 +1,2 @@
+// An adapter that includes a core: allowed (downward).
+#include "plant/core/model.hpp"

@@ -1,0 +1,1 @@
+pma_add_test(process_test SOURCES cpu_affinity_test.cpp DEPS pma::process)

@@ -1,0 +1,2 @@
+pma_add_test(scenario_test SOURCES scenario_test.cpp DEPS pma::scenario)
+pma_add_test(demonstration_io_test SOURCES demonstration_io_test.cpp DEPS pma::scenario PkgConfig::MATIO)

@@ -1,0 +1,306 @@
+#include "transport/dds_node.hpp"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/log/Log.hpp>
+#include <fastdds/rtps/transport/ChainingTransport.h>
+#include <fastdds/rtps/transport/ChainingTransportDescriptor.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+
+#include <charconv>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <cstdlib>
+#include <iomanip>
+#include <sstream>
+#include <thread>
+
+namespace pma::net {
+
+namespace fdds = eprosima::fastdds::dds;
+
+Transport parse_transport(std::string_view name) {
+  if (name == "shm") return Transport::shm;
+  if (name == "loopback") return Transport::loopback;
+  if (name == "network") return Transport::network;
+  throw std::invalid_argument("transport: expected shm | loopback | network, got '" + std::string(name) + "'");
+}
+
+std::string_view transport_name(Transport transport) {
+  switch (transport) {
+    case Transport::shm: return "shm";
+    case Transport::loopback: return "loopback";
+    case Transport::network: return "network";
+  }
+  return "?";
+}
+
+std::chrono::microseconds emulated_latency() {
+  const char* text = std::getenv(kEmulatedLatencyEnv);
+  if (text == nullptr || *text == '\0') return std::chrono::microseconds(0);
+  const std::string_view value(text);
+  long us = -1;
+  const auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), us);
+  if (error != std::errc() || end != value.data() + value.size() || us < 0 || us > kMaxEmulatedLatencyUs) {
+    throw DdsError(std::string(kEmulatedLatencyEnv) + ": expected microseconds, an integer from 0 to " +
+                   std::to_string(kMaxEmulatedLatencyUs) + ", got '" + std::string(value) + "'");
+  }
+  return std::chrono::microseconds(us);
+}
+
+void set_emulated_latency(std::chrono::microseconds latency) {
+  ::setenv(kEmulatedLatencyEnv, std::to_string(latency.count()).c_str(), 1);
+}
+
+void MatchCounter::update(int current) {
+  {
+    std::lock_guard lock(mutex_);
+    count_.store(current);
+  }
+  changed_.notify_all();
+}
+
+bool MatchCounter::wait_for(int n, std::chrono::milliseconds timeout) const {
+  std::unique_lock lock(mutex_);
+  return changed_.wait_for(lock, timeout, [&] { return count_.load() >= n; });
+}
+
+namespace {
+
+namespace rtps = eprosima::fastdds::rtps;
+
+/// Wraps a transport and delays what it receives, as a link would (see emulated_latency): a received message is
+/// copied into a queue and handed on by the transport's own delivery thread once `latency` has passed since it
+/// arrived, in arrival order (so delays do not add up behind each other). Sends are untouched.
+class DelayedTransport final : public rtps::ChainingTransport {
+ public:
+  struct Descriptor final : rtps::ChainingTransportDescriptor {
+    Descriptor(std::shared_ptr<rtps::TransportDescriptorInterface> low, std::chrono::microseconds l)
+        : ChainingTransportDescriptor(std::move(low)), latency(l) {}
+    rtps::TransportInterface* create_transport() const override { return new DelayedTransport(*this); }
+    std::chrono::microseconds latency;
+  };
+
+  explicit DelayedTransport(const Descriptor& d) : ChainingTransport(d), descriptor_(d) {}
+  ~DelayedTransport() override {
+    {
+      std::lock_guard lock(mutex_);
+      stop_ = true;
+      queue_.clear();
+    }
+    changed_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+  DelayedTransport(const DelayedTransport&) = delete;
+  DelayedTransport& operator=(const DelayedTransport&) = delete;
+
+  rtps::TransportDescriptorInterface* get_configuration() override { return &descriptor_; }
+
+  bool send(eprosima::fastrtps::rtps::SenderResource* low, const eprosima::fastrtps::rtps::octet* buffer,
+            uint32_t size, eprosima::fastrtps::rtps::LocatorsIterator* begin,
+            eprosima::fastrtps::rtps::LocatorsIterator* end,
+            const std::chrono::steady_clock::time_point& timeout) override {
+    return low->send(buffer, size, begin, end, timeout);
+  }
+
+  void receive(rtps::TransportReceiverInterface* next, const eprosima::fastrtps::rtps::octet* buffer, uint32_t size,
+               const eprosima::fastrtps::rtps::Locator_t& local,
+               const eprosima::fastrtps::rtps::Locator_t& remote) override {
+    {
+      std::lock_guard lock(mutex_);
+      if (stop_) return;
+      if (!thread_.joinable()) thread_ = std::thread([this] { deliver(); });
+      queue_.push_back(Message{std::chrono::steady_clock::now() + descriptor_.latency, next, local, remote,
+                               std::vector<eprosima::fastrtps::rtps::octet>(buffer, buffer + size)});
+    }
+    changed_.notify_all();
+  }
+
+  /// The channel's receiver goes away with it: its queued messages are dropped, and one being handed on finishes
+  /// first.
+  bool CloseInputChannel(const eprosima::fastrtps::rtps::Locator_t& locator) override {
+    {
+      std::lock_guard lock(mutex_);
+      std::erase_if(queue_, [&](const Message& m) { return m.local == locator; });
+    }
+    { std::lock_guard wait_for_delivery(delivering_); }
+    return ChainingTransport::CloseInputChannel(locator);
+  }
+
+ private:
+  struct Message {
+    std::chrono::steady_clock::time_point due;
+    rtps::TransportReceiverInterface* next;
+    eprosima::fastrtps::rtps::Locator_t local;
+    eprosima::fastrtps::rtps::Locator_t remote;
+    std::vector<eprosima::fastrtps::rtps::octet> bytes;
+  };
+
+  void deliver() {
+    std::unique_lock lock(mutex_);
+    for (;;) {
+      changed_.wait(lock, [&] { return stop_ || !queue_.empty(); });
+      if (stop_) return;
+      const auto due = queue_.front().due;
+      if (std::chrono::steady_clock::now() < due) {
+        changed_.wait_until(lock, due, [&] { return stop_; });
+        continue;  // the queue may have changed meanwhile (a channel closed)
+      }
+      std::lock_guard delivering(delivering_);  // taken before the queue lock is released
+      Message m = std::move(queue_.front());
+      queue_.pop_front();
+      lock.unlock();
+      m.next->OnDataReceived(m.bytes.data(), static_cast<uint32_t>(m.bytes.size()), m.local, m.remote);
+      lock.lock();
+    }
+  }
+
+  Descriptor descriptor_;
+  std::mutex mutex_;
+  std::mutex delivering_;
+  std::condition_variable changed_;
+  std::deque<Message> queue_;
+  bool stop_ = false;
+  std::thread thread_;
+};
+
+fdds::DomainParticipantQos participant_qos(const std::string& name, Transport transport) {
+  fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
+  fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
+  qos.name(name);
+  const std::chrono::microseconds latency = emulated_latency();
+  if (std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE") != nullptr) {  // deployment: the XML decides
+    if (latency.count() > 0) {
+      throw DdsError(std::string(kEmulatedLatencyEnv) +
+                     " (--emulate-latency) cannot be combined with FASTRTPS_DEFAULT_PROFILES_FILE: the XML profile "
+                     "decides the transports");
+    }
+    return qos;
+  }
+  // Discovery that recovers fast when an announcement is lost (seen on loaded 2-core machines): more initial
+  // announcements, then one per second instead of every 3 s; a vanished participant is dropped after 10 s.
+  auto& discovery = qos.wire_protocol().builtin.discovery_config;
+  discovery.initial_announcements.count = 10;
+  discovery.initial_announcements.period = eprosima::fastrtps::Duration_t(0, 50'000'000);
+  discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(1, 0);
+  discovery.leaseDuration = eprosima::fastrtps::Duration_t(10, 0);
+  if (latency.count() > 0 && transport == Transport::shm) {
+    // Fast DDS 2.9.1 does not recognise a wrapped shared-memory transport as one (discovery finds no peer).
+    throw DdsError(std::string(kEmulatedLatencyEnv) +
+                   " (--emulate-latency) emulates a network link: use --transport loopback or network, not shm");
+  }
+  if (transport == Transport::network && latency.count() == 0) return qos;
+  qos.transport().use_builtin_transports = false;
+  if (transport == Transport::shm) {
+    auto shm = std::make_shared<rtps::SharedMemTransportDescriptor>();
+    shm->segment_size(2 * 1024 * 1024);
+    qos.transport().user_transports.push_back(shm);
+    return qos;
+  }
+  // loopback, or network with an emulated latency: UDP only (processes on one machine then talk over UDP too).
+  std::shared_ptr<rtps::TransportDescriptorInterface> udp = [&] {
+    auto d = std::make_shared<rtps::UDPv4TransportDescriptor>();
+    if (transport == Transport::loopback) d->interfaceWhiteList.emplace_back("127.0.0.1");
+    return d;
+  }();
+  if (latency.count() > 0) udp = std::make_shared<DelayedTransport::Descriptor>(udp, latency);
+  qos.transport().user_transports.push_back(udp);
+  return qos;
+}
+
+/// `latest` keeps one sample per instance in the writer (what a late joiner gets), but 4 in a reader: a sample and
+/// the unregister that ends its instance can reach the reader before its callback takes them (the middleware
+/// hands changes over in order, several at once after a repair), and with one the unregister would replace the
+/// sample unread (the likely cause of a summary an orchestrator missed once, on a loaded machine). The callback
+/// takes them in order.
+template <class Qos>
+void apply_history(Qos& qos, TopicKind kind, bool reader) {
+  qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  const int depth = kind == TopicKind::stream ? 4096 : kind == TopicKind::queue ? 32 : reader ? 4 : 1;
+  qos.history().depth = depth;
+  qos.resource_limits().max_instances = 256;
+  qos.resource_limits().max_samples_per_instance = depth;
+  qos.resource_limits().max_samples = 256 * depth;
+  qos.resource_limits().allocated_samples = 16;
+  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+}
+
+}  // namespace
+
+DdsNode::DdsNode(int domain, const std::string& name, Transport transport, const std::string& partition)
+    : domain_(domain) {
+  fdds::Log::SetVerbosity(fdds::Log::Error);
+  fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
+  // 2.9.1: a participant listener with data_on_readers swallows reader data; we install none.
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), participant_qos(name, transport));
+  if (participant_ == nullptr) {
+    throw DdsError("DDS: cannot create a participant on domain " + std::to_string(domain) + " with transport " +
+                   std::string(transport_name(transport)));
+  }
+  fdds::PublisherQos pqos = fdds::PUBLISHER_QOS_DEFAULT;
+  fdds::SubscriberQos sqos = fdds::SUBSCRIBER_QOS_DEFAULT;
+  if (!partition.empty()) {
+    pqos.partition().push_back(partition.c_str());
+    sqos.partition().push_back(partition.c_str());
+  }
+  publisher_ = participant_->create_publisher(pqos);
+  subscriber_ = participant_->create_subscriber(sqos);
+  if (publisher_ == nullptr || subscriber_ == nullptr) throw DdsError("DDS: cannot create publisher/subscriber");
+}
+
+DdsNode::~DdsNode() {
+  if (participant_ == nullptr) return;
+  // Stop callbacks first: listeners must outlive their entities.
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+std::string DdsNode::guid() const {
+  std::ostringstream s;
+  for (const auto b : participant_->guid().guidPrefix.value) s << std::hex << std::setw(2) << std::setfill('0') << int(b);
+  return s.str();
+}
+
+fdds::Topic* DdsNode::topic(const std::string& name, fdds::TopicDataType* type) {
+  fdds::TypeSupport support(type);
+  if (const auto it = topics_.find(name); it != topics_.end()) return it->second;
+  if (support.register_type(participant_) != ReturnCode_t::RETCODE_OK &&
+      participant_->find_type(support.get_type_name()).empty()) {
+    throw DdsError("DDS: cannot register type " + support.get_type_name());
+  }
+  fdds::Topic* t = participant_->create_topic(name, support.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  if (t == nullptr) throw DdsError("DDS: cannot create topic " + name);
+  topics_.emplace(name, t);
+  return t;
+}
+
+fdds::DataWriter* DdsNode::create_writer(fdds::Topic* t, TopicKind kind, fdds::DataWriterListener* listener) {
+  fdds::DataWriterQos qos = publisher_->get_default_datawriter_qos();
+  apply_history(qos, kind, false);
+  // Fast resend of lost fragments (FASTDDS_NOTES: the default heartbeat stalls reliable writers for seconds).
+  qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 5'000'000);
+  fdds::DataWriter* w = publisher_->create_datawriter(t, qos, listener);
+  if (w == nullptr) throw DdsError("DDS: cannot create a writer on " + t->get_name());
+  return w;
+}
+
+fdds::DataReader* DdsNode::create_reader(fdds::Topic* t, TopicKind kind, fdds::DataReaderListener* listener) {
+  fdds::DataReaderQos qos = subscriber_->get_default_datareader_qos();
+  apply_history(qos, kind, true);
+  // 2.9.1: a reader with a dynamic payload pool cannot store a change without payload, which is what an unregister
+  // (or dispose) is on the wire; it refuses it without acknowledging ("Problem copying CacheChange, received data
+  // is: 0 bytes"), the writer resends it forever and every later sample of that writer is stuck behind it. The
+  // preallocated-with-realloc pool stores it (measured: the reader then gets the NOT_ALIVE sample and goes on).
+  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  // Acknowledge a heartbeat at once (default: after 5 ms): an unregister waits for every reader's acknowledgment,
+  // and a finished run's unregisters are on the path to the next run (net::Writer::unregister).
+  qos.reliable_reader_qos().times.heartbeatResponseDelay = eprosima::fastrtps::Duration_t(0, 0);
+  fdds::DataReader* r = subscriber_->create_datareader(t, qos, listener);
+  if (r == nullptr) throw DdsError("DDS: cannot create a reader on " + t->get_name());
+  return r;
+}
+
+}  // namespace pma::net

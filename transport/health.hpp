@@ -1,0 +1,44 @@
+#pragma once
+
+#include <atomic>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "transport/dds_node.hpp"
+#include "idl/pmaPubSubTypes.h"
+
+namespace pma::net {
+
+/// Publishes this participant's ParticipantHealth on pma/health: once per state change and as a heartbeat every
+/// second, so an orchestrator can wait for `ready` and notice a participant that stopped beating.
+class HealthReporter {
+ public:
+  HealthReporter(DdsNode& node, std::string role);
+  ~HealthReporter();
+  HealthReporter(const HealthReporter&) = delete;
+  HealthReporter& operator=(const HealthReporter&) = delete;
+
+  /// Publishes now. state: ready | running | done | failed | stopping.
+  void report(const std::string& state, const std::string& run_id = "", const std::string& detail = "");
+  [[nodiscard]] const std::string& participant() const { return participant_; }
+
+ private:
+  void publish_locked();
+
+  Writer<msg::ParticipantHealth>& writer_;
+  std::string participant_;
+  std::mutex mutex_;
+  msg::ParticipantHealth sample_;
+  std::atomic<bool> stop_{false};
+  std::thread beat_;
+};
+
+/// Installs SIGINT/SIGTERM handlers and blocks until one arrives or `done` becomes true.
+void wait_for_shutdown(const std::atomic<bool>& done);
+/// True once SIGINT or SIGTERM was received.
+bool shutdown_requested();
+/// This process's peak resident set size (VmHWM) in MiB, 0 if unknown; participants log it when they stop.
+double peak_rss_mib();
+
+}  // namespace pma::net
