@@ -1,12 +1,16 @@
 # pma_add_test(<name> [SERIAL] SOURCES ... DEPS ...): one GoogleTest executable, each TEST registered with ctest.
 # Tests run from the repository root so that scenario paths resolve as in the README. SERIAL tests (those that
 # start processes and measure time) never run beside another test on the 2 cores.
+set(PMA_TESTS_INCLUDE_ROOT ${PROJECT_BINARY_DIR}/include/tests)
+file(MAKE_DIRECTORY ${PMA_TESTS_INCLUDE_ROOT})
+file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR} ${PMA_TESTS_INCLUDE_ROOT}/tests SYMBOLIC)
+
 function(pma_add_test name)
   cmake_parse_arguments(ARG "SERIAL" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main GTest::gmock pma_warnings)
-  # Tests include their own helpers as "tests/support/..." from the repository root.
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  # Tests include their own helpers as "tests/support/..."; project headers only through the libraries they link.
+  target_include_directories(${name} PRIVATE ${PMA_TESTS_INCLUDE_ROOT})
   target_compile_definitions(${name} PRIVATE PMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set(serial FALSE)
   if(ARG_SERIAL)

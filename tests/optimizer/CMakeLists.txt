@@ -4,12 +4,12 @@ pma_add_test(optimizer_test
 
 pma_add_test(pma_tuning_test SOURCES pma_tuning_test.cpp DEPS pma::tuning pma::optimizer_output)
 
-pma_add_test(tuning_config_test SOURCES tuning_config_test.cpp DEPS pma::tuning)
+pma_add_test(tuning_config_test SOURCES tuning_config_test.cpp DEPS pma::tuning pma::optimizer_output)
 
 # app/optimize_command.cpp compiled into the test (the `pma` program registers it in app/main.cpp).
 pma_add_test(optimize_command_test SOURCES optimize_command_test.cpp DEPS pma::app nlohmann_json::nlohmann_json)
 
-pma_add_test(campaign_config_test SOURCES campaign_config_test.cpp DEPS pma::tuning)
+pma_add_test(campaign_config_test SOURCES campaign_config_test.cpp DEPS pma::tuning pma::optimizer_output)
 
 pma_add_test(campaign_store_test SOURCES campaign_store_test.cpp DEPS pma::optimizer_output)
 
