@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// `pma campaign report DB_OR_DIR [--out DIR] [--no-plots]`: the report of a tuning campaign from its SQLite store,
-/// complete or still running (optimizer/campaign_report.hpp): the table on stdout, and studies.csv,
+/// complete or still running (optimizer/output/campaign_report.hpp): the table on stdout, and studies.csv,
 /// best_so_far.csv, report.txt and comparison.png in --out (default: the database's folder). A missing file or one
 /// that is not a campaign database is a ConfigError (exit code 2).
 

@@ -4,7 +4,7 @@
 
 namespace pma {
 
-/// Registers `pma worker`: evaluates tuning episodes for any campaign on the domain (optimizer/worker_node.hpp).
+/// Registers `pma worker`: evaluates tuning episodes for any campaign on the domain (optimizer/node/worker_node.hpp).
 void add_worker_command(CLI::App& app);
 
 }  // namespace pma

@@ -1,7 +1,7 @@
 /// @file
 /// dds_pingpong: a bare Fast DDS 2.9.1 round-trip baseline for the lockstep loop, written against the raw
 /// DomainParticipant / DataWriter / DataReader API (not pma::net::DdsNode), so it measures the middleware alone.
-/// By default it uses what the project uses (common/dds/dds_node.cpp): the PlantState sample type, RELIABLE +
+/// By default it uses what the project uses (transport/dds_node.cpp): the PlantState sample type, RELIABLE +
 /// TRANSIENT_LOCAL + KEEP_LAST 4096 with dynamic reusable history memory, a 5 ms heartbeat, a shared-memory-only
 /// transport with a 2 MiB segment, and listeners that take and write from on_data_available.
 ///
@@ -90,7 +90,7 @@ T* require(T* entity, const std::string& what) {
   return entity;
 }
 
-/// History and reliability of an endpoint. The defaults are those of a `stream` topic of common/dds/dds_node.cpp
+/// History and reliability of an endpoint. The defaults are those of a `stream` topic of transport/dds_node.cpp
 /// (TopicKind::stream), repeated here on purpose: this program is an independent baseline.
 struct EndpointQos {
   int depth = 4096;

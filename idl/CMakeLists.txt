@@ -9,7 +9,7 @@ foreach(idl ${PMA_IDL_FILES})
   add_custom_command(
     OUTPUT ${outs}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
-    # -replace: without it stale files survive and fastddsgen still exits 0 (FASTDDS_NOTES).
+    # -replace: without it stale files survive and fastddsgen still exits 0 (measured with Fast DDS 2.9.1; docs/dds.md).
     COMMAND fastddsgen -replace -cs -d ${gen_dir} ${CMAKE_CURRENT_SOURCE_DIR}/${idl}
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${idl}
     COMMENT "fastddsgen ${idl}"

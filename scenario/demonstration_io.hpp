@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Reading and writing demonstrations (docs/math.md §1): CSV files, and the MATLAB files of the LASA Handwriting data
-/// set. Part of pma::plant_io, the only plant library that touches files. The LASA data set may not be
+/// set. Part of pma::scenario: the plant core itself touches no files. The LASA data set may not be
 /// redistributed: the project never ships or downloads it, the user passes its path.
 
 #include <filesystem>

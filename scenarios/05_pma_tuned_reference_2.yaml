@@ -2,8 +2,8 @@
 # experiment 4), minimising the ISE as the paper does with BFO (docs/math.md §6).
 # The gains come from a multistart coordinate search in log space (200 starts, seed 7) over
 # K_p in [0.01, 100], K_i in [0.1, 2000], k_alpha in [1, 1e4], k_beta in [0.001, 10]. The landscape has a ridge:
-# u = S U is proportional to K_p K_i, so only their product (~85.6) is determined. `pma optimize` (the optimizer
-# participant) will re-derive these with NLopt and BFO-style search.
+# u = S U is proportional to K_p K_i, so only their product (~85.6) is determined. `pma optimize` on
+# 04_pma_reference_2.yaml re-derives them with NLopt and the BFO-style search.
 name: 05_pma_tuned_reference_2
 description: PMA with ISE-optimised gains on reference 2 (minimum jerk over 2 s)
 h: 0.01

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs exactly the Debian 12 packages this project needs; idempotent (a second run installs nothing).
-# Used by the README's two commands, by .ci/run and by docker/Dockerfile.
+# Used by the README's two commands, by .ci/run and by the container images.
 set -euo pipefail
 
 packages=(

@@ -280,7 +280,7 @@ fdds::Topic* DdsNode::topic(const std::string& name, fdds::TopicDataType* type) 
 fdds::DataWriter* DdsNode::create_writer(fdds::Topic* t, TopicKind kind, fdds::DataWriterListener* listener) {
   fdds::DataWriterQos qos = publisher_->get_default_datawriter_qos();
   apply_history(qos, kind, false);
-  // Fast resend of lost fragments (FASTDDS_NOTES: the default heartbeat stalls reliable writers for seconds).
+  // Fast resend of lost fragments (docs/dds.md: the default heartbeat stalls reliable writers for seconds).
   qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 5'000'000);
   fdds::DataWriter* w = publisher_->create_datawriter(t, qos, listener);
   if (w == nullptr) throw DdsError("DDS: cannot create a writer on " + t->get_name());

@@ -24,7 +24,7 @@ enum class UpdateStatus {
 
 /// The non-finite hold of one axis (docs/math.md §2: a non-finite u_k is never sent): a finite u becomes the axis's
 /// last finite value; a non-finite one is replaced by it. Returns true when u was replaced. Controller::update
-/// applies it to every axis; an episode runner that steps a law outside its object (sim/episode.cpp) calls it too.
+/// applies it to every axis; an episode runner that steps a law outside its object (episode/episode.cpp) calls it too.
 inline bool hold_non_finite(double& u, double& last_finite) {
   if (std::isfinite(u)) {
     last_finite = u;

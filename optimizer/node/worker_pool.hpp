@@ -2,7 +2,7 @@
 /// @file
 /// The optimizer's side of the distributed evaluations: one DDS participant that publishes each study's StudySpec,
 /// spreads evaluation requests over the live `pma worker` processes, and hands every accepted result back exactly
-/// once. The protocol (topics in common/dds/dds_node.hpp, types in idl/pma.idl):
+/// once. The protocol (topics in transport/dds_node.hpp, types in idl/pma.idl):
 ///
 ///   pma/worker_status       worker -> all    latest, keyed by worker: a heartbeat every 0.2 s (state ready or
 ///                                            leaving, capacity, queue length, backends). A worker silent for

@@ -58,7 +58,7 @@
 namespace pma::optimizer {
 
 enum class Backend {
-  inproc,  ///< the episode runs in the worker's process (pma::sim)
+  inproc,  ///< the episode runs in the worker's process (pma::episode)
   dds,     ///< the episode runs as plant and controller participants over DDS (lockstep)
 };
 

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Demonstrations of a reaching motion (docs/math.md §1): the samples the "gmr" model is learned from. Pure: no I/O
-/// (files are read by plant/demonstration_io.hpp).
+/// (files are read by scenario/demonstration_io.hpp).
 
 #include <Eigen/Core>
 #include <cstddef>

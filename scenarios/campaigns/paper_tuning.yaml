@@ -2,7 +2,7 @@
 # `pma optimize` on the paper's PMA experiment (03_pma_reference_1, hand gains (1, 20, 100, 0.1), ISE 3.1028e-4),
 # 300 episodes each, in the four gains' default log bounds (docs/math.md §6). The default strategy runs three seeds
 # (its exploration is random); the NLopt solvers one (LN_SBPLX, LN_NELDERMEAD and GN_DIRECT_L do not use it).
-# The schema is in optimizer/campaign_config.hpp.
+# The schema is in optimizer/tuning/campaign_config.hpp.
 campaign:
   name: paper_tuning
   workers: -1                # one local `pma worker` per hardware core

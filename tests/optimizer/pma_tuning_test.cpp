@@ -1,4 +1,4 @@
-// The PMA tuning objective and the default strategy on the shipped scenario (docs/math.md §6, issue 4).
+// The PMA tuning objective and the default strategy on the shipped scenario (docs/math.md §6).
 #include <gtest/gtest.h>
 
 #include <cmath>
