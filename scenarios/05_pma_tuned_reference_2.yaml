@@ -3,7 +3,7 @@
 # The gains come from a multistart coordinate search in log space (200 starts, seed 7) over
 # K_p in [0.01, 100], K_i in [0.1, 2000], k_alpha in [1, 1e4], k_beta in [0.001, 10]. The landscape has a ridge:
 # u = S U is proportional to K_p K_i, so only their product (~85.6) is determined. `pma optimize` on
-# 04_pma_reference_2.yaml re-derives them with NLopt and the BFO-style search.
+# 04_pma_reference_2.yaml searches for them again (NLopt or the BFO-style search).
 name: 05_pma_tuned_reference_2
 description: PMA with ISE-optimised gains on reference 2 (minimum jerk over 2 s)
 h: 0.01
