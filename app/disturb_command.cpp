@@ -120,9 +120,8 @@ int run_gains(const GainsOptions& o) {
   std::mutex mutex;
   std::condition_variable changed;
   std::optional<msg::GainsAck> ack;
-  auto& writer = node.make_writer<msg::GainsUpdatePubSubType>(net::topic::kGains, net::TopicKind::queue);
-  node.make_reader<msg::GainsAckPubSubType>(net::topic::kGainsAck, net::TopicKind::latest,
-                                            [&](const msg::GainsAck& a) {
+  auto& writer = node.make_writer(net::topics::kGains);
+  node.make_reader(net::topics::kGainsAck, [&](const msg::GainsAck& a) {
                                               if (a.run_id().to_string() != o.run ||
                                                   a.request_id() != update.request_id()) {
                                                 return;

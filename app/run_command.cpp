@@ -54,14 +54,12 @@ Scenario default_scenario() {
 class RunObserver {
  public:
   RunObserver(net::DdsNode& node, std::string run_id) : run_id_(std::move(run_id)) {
-    node.make_reader<msg::ParticipantHealthPubSubType>(net::topic::kHealth, net::TopicKind::latest,
-                                                       [this](const msg::ParticipantHealth& h) {
+    node.make_reader(net::topics::kHealth, [this](const msg::ParticipantHealth& h) {
                                                          std::lock_guard lock(mutex_);
                                                          health_[h.pid()] = h;
                                                          changed_.notify_all();
                                                        });
-    summary_reader_ = &node.make_reader<msg::EpisodeSummaryPubSubType>(
-        net::topic::kSummary, net::TopicKind::latest, [this](const msg::EpisodeSummary& s) {
+    summary_reader_ = &node.make_reader(net::topics::kSummary, [this](const msg::EpisodeSummary& s) {
           if (s.run_id().to_string() != run_id_) return;
           std::lock_guard lock(mutex_);
           summary_ = s;
@@ -126,7 +124,7 @@ int run_episode_over_dds(const RunOptions& o) {
   std::map<std::string, std::unique_ptr<ChildProcess>> children;
   net::DdsNode node(o.dds.domain, "pma-run", o.dds.parsed_transport());
   RunObserver observer(node, run_id);
-  auto& episode = node.make_writer<msg::EpisodeControlPubSubType>(net::topic::kEpisode, net::TopicKind::latest);
+  auto& episode = node.make_writer(net::topics::kEpisode);
 
   children["plant"] = std::make_unique<ChildProcess>(self, with("plant", {}), logs / "plant.log");
   children["controller"] = std::make_unique<ChildProcess>(self, with("controller", {}), logs / "controller.log");

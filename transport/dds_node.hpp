@@ -53,6 +53,8 @@
 #include <unordered_set>
 #include <vector>
 
+#include "transport/topics.hpp"
+
 namespace pma::net {
 
 /// How participants reach each other. `shm`: shared memory only (this machine, no network traffic at all);
@@ -76,25 +78,6 @@ std::chrono::microseconds emulated_latency();
 /// Sets kEmulatedLatencyEnv for this process and the ones it starts.
 void set_emulated_latency(std::chrono::microseconds latency);
 
-enum class TopicKind { stream, queue, latest };
-
-/// Topic names (one place, so every participant agrees).
-namespace topic {
-inline constexpr const char* kState = "pma/plant_state";
-inline constexpr const char* kReference = "pma/reference";
-inline constexpr const char* kCommand = "pma/command";
-inline constexpr const char* kDisturbance = "pma/disturbance";
-inline constexpr const char* kDisturbanceAck = "pma/disturbance_ack";
-inline constexpr const char* kGains = "pma/gains";
-inline constexpr const char* kGainsAck = "pma/gains_ack";
-inline constexpr const char* kEpisode = "pma/episode";
-inline constexpr const char* kSummary = "pma/summary";
-inline constexpr const char* kHealth = "pma/health";
-inline constexpr const char* kStudy = "pma/study";
-inline constexpr const char* kEvaluationRequest = "pma/evaluation_request";
-inline constexpr const char* kEvaluationResult = "pma/evaluation_result";
-inline constexpr const char* kWorkerStatus = "pma/worker_status";
-}  // namespace topic
 
 class DdsError : public std::runtime_error {
  public:
@@ -388,24 +371,26 @@ class DdsNode {
   DdsNode(const DdsNode&) = delete;
   DdsNode& operator=(const DdsNode&) = delete;
 
-  /// The writer lives as long as this node (the node deletes the DDS entity before its listener).
+  /// A writer of one topic of the table (topics.hpp). It lives as long as this node (the node deletes the DDS entity
+  /// before its listener).
   template <class PubSubType>
-  Writer<typename PubSubType::type>& make_writer(const std::string& topic_name, TopicKind kind) {
+  Writer<typename PubSubType::type>& make_writer(const Topic<PubSubType>& entry) {
     auto writer = std::make_shared<Writer<typename PubSubType::type>>();
-    eprosima::fastdds::dds::Topic* t = topic(topic_name, new PubSubType());
-    writer->writer_ = create_writer(t, kind, writer.get());
+    eprosima::fastdds::dds::Topic* t = topic(entry.name, new PubSubType());
+    writer->writer_ = create_writer(t, entry.kind, writer.get());
     listeners_.push_back(writer);
     return *writer;
   }
 
-  /// The callback runs on a middleware thread, one sample at a time per reader. Lives as long as this node.
+  /// A reader of one topic of the table (topics.hpp). The callback runs on a middleware thread, one sample at a time
+  /// per reader. Lives as long as this node.
   template <class PubSubType>
-  Reader<typename PubSubType::type>& make_reader(const std::string& topic_name, TopicKind kind,
+  Reader<typename PubSubType::type>& make_reader(const Topic<PubSubType>& entry,
                                                  typename Reader<typename PubSubType::type>::Callback callback) {
     auto reader = std::make_shared<Reader<typename PubSubType::type>>(std::move(callback));
     reader->gate_ = &gate_;
-    eprosima::fastdds::dds::Topic* t = topic(topic_name, new PubSubType());
-    create_reader(t, kind, reader.get());
+    eprosima::fastdds::dds::Topic* t = topic(entry.name, new PubSubType());
+    create_reader(t, entry.kind, reader.get());
     listeners_.push_back(reader);
     return *reader;
   }

@@ -18,7 +18,7 @@ void on_signal(int) { g_signalled.store(true); }
 }  // namespace
 
 HealthReporter::HealthReporter(DdsNode& node, std::string role)
-    : writer_(node.make_writer<msg::ParticipantHealthPubSubType>(topic::kHealth, TopicKind::latest)) {
+    : writer_(node.make_writer(topics::kHealth)) {
   participant_ = role + "-" + std::to_string(::getpid()) + "-" + node.guid().substr(0, 24);
   sample_.participant(bounded(participant_, 96));
   sample_.role(bounded(role, 16));

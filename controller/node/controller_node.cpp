@@ -69,24 +69,19 @@ struct ControllerNode::Impl {
   explicit Impl(ControllerNodeOptions o)
       : options(std::move(o)),
         node(options.domain, "pma-controller", options.transport, options.partition),
-        command_writer(node.make_writer<msg::CommandPubSubType>(net::topic::kCommand, net::TopicKind::stream)),
-        ack_writer(node.make_writer<msg::GainsAckPubSubType>(net::topic::kGainsAck, net::TopicKind::latest)),
+        command_writer(node.make_writer(net::topics::kCommand)),
+        ack_writer(node.make_writer(net::topics::kGainsAck)),
         health(node, "controller") {
-    node.make_reader<msg::EpisodeControlPubSubType>(net::topic::kEpisode, net::TopicKind::latest,
-                                                    [this](const msg::EpisodeControl& e) { on_episode(e); });
-    node.make_reader<msg::ReferenceSamplePubSubType>(
-        net::topic::kReference, net::TopicKind::stream, [this](const msg::ReferenceSample& r) {
+    node.make_reader(net::topics::kEpisode, [this](const msg::EpisodeControl& e) { on_episode(e); });
+    node.make_reader(net::topics::kReference, [this](const msg::ReferenceSample& r) {
           on_sample(r.run_id().to_string(), static_cast<std::int64_t>(r.step()), r.xi_ref(), true);
         });
-    node.make_reader<msg::PlantStatePubSubType>(
-        net::topic::kState, net::TopicKind::stream, [this](const msg::PlantState& s) {
+    node.make_reader(net::topics::kState, [this](const msg::PlantState& s) {
           on_sample(s.run_id().to_string(), static_cast<std::int64_t>(s.step()), s.xi(), false);
         });
-    node.make_reader<msg::GainsUpdatePubSubType>(net::topic::kGains, net::TopicKind::queue,
-                                                 [this](const msg::GainsUpdate& g) { on_gains(g); });
+    node.make_reader(net::topics::kGains, [this](const msg::GainsUpdate& g) { on_gains(g); });
     // The plant's summary ends a run it finished early (failed, stopped, diverged) or whose last state never came.
-    node.make_reader<msg::EpisodeSummaryPubSubType>(net::topic::kSummary, net::TopicKind::latest,
-                                                    [this](const msg::EpisodeSummary& s) {
+    node.make_reader(net::topics::kSummary, [this](const msg::EpisodeSummary& s) {
                                                       const std::string id = s.run_id().to_string();
                                                       if (!serves(id)) return;
                                                       std::lock_guard lock(mutex);

@@ -29,10 +29,8 @@ std::vector<InjectionResult> inject_disturbances(const InjectorOptions& o, const
   std::int64_t current_step = -1;
   std::map<std::uint32_t, msg::DisturbanceAck> acks;
 
-  auto& writer = node.make_writer<msg::DisturbanceInjectionPubSubType>(net::topic::kDisturbance,
-                                                                       net::TopicKind::queue);
-  auto& episode_reader = node.make_reader<msg::EpisodeControlPubSubType>(net::topic::kEpisode, net::TopicKind::latest,
-                                                  [&](const msg::EpisodeControl& e) {
+  auto& writer = node.make_writer(net::topics::kDisturbance);
+  auto& episode_reader = node.make_reader(net::topics::kEpisode, [&](const msg::EpisodeControl& e) {
                                                     if (e.run_id().to_string() != o.run_id) return;
                                                     std::lock_guard lock(mutex);
                                                     if (e.command() == msg::EPISODE_START) {
@@ -40,15 +38,13 @@ std::vector<InjectionResult> inject_disturbances(const InjectorOptions& o, const
                                                     }
                                                     changed.notify_all();
                                                   });
-  auto& state_reader = node.make_reader<msg::PlantStatePubSubType>(net::topic::kState, net::TopicKind::stream,
-                                              [&](const msg::PlantState& s) {
+  auto& state_reader = node.make_reader(net::topics::kState, [&](const msg::PlantState& s) {
                                                 if (s.run_id().to_string() != o.run_id) return;
                                                 std::lock_guard lock(mutex);
                                                 current_step = std::max(current_step, static_cast<std::int64_t>(s.step()));
                                                 changed.notify_all();
                                               });
-  node.make_reader<msg::DisturbanceAckPubSubType>(net::topic::kDisturbanceAck, net::TopicKind::latest,
-                                                  [&](const msg::DisturbanceAck& a) {
+  node.make_reader(net::topics::kDisturbanceAck, [&](const msg::DisturbanceAck& a) {
                                                     if (a.run_id().to_string() != o.run_id) return;
                                                     std::lock_guard lock(mutex);
                                                     acks[a.injection_id()] = a;

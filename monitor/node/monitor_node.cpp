@@ -189,18 +189,12 @@ struct MonitorNode::Impl {
     for (const std::string& id : options.runs) validate_run_folder(id);
     node = std::make_unique<net::DdsNode>(options.domain, "pma-monitor", options.transport);
     health = std::make_unique<net::HealthReporter>(*node, "monitor");
-    node->make_reader<msg::EpisodeControlPubSubType>(net::topic::kEpisode, net::TopicKind::latest,
-                                                     [this](const msg::EpisodeControl& e) { on_episode(e); });
-    auto& state_reader = node->make_reader<msg::PlantStatePubSubType>(
-        net::topic::kState, net::TopicKind::stream, [this](const msg::PlantState& s) { on_state(s); });
-    node->make_reader<msg::ReferenceSamplePubSubType>(net::topic::kReference, net::TopicKind::stream,
-                                                      [this](const msg::ReferenceSample& r) { on_reference(r); });
-    auto& summary_reader = node->make_reader<msg::EpisodeSummaryPubSubType>(
-        net::topic::kSummary, net::TopicKind::latest, [this](const msg::EpisodeSummary& s) { on_summary(s); });
-    node->make_reader<msg::GainsAckPubSubType>(net::topic::kGainsAck, net::TopicKind::latest,
-                                               [this](const msg::GainsAck& a) { on_gains_ack(a); });
-    node->make_reader<msg::DisturbanceAckPubSubType>(net::topic::kDisturbanceAck, net::TopicKind::latest,
-                                                     [this](const msg::DisturbanceAck& a) { on_disturbance_ack(a); });
+    node->make_reader(net::topics::kEpisode, [this](const msg::EpisodeControl& e) { on_episode(e); });
+    auto& state_reader = node->make_reader(net::topics::kState, [this](const msg::PlantState& s) { on_state(s); });
+    node->make_reader(net::topics::kReference, [this](const msg::ReferenceSample& r) { on_reference(r); });
+    auto& summary_reader = node->make_reader(net::topics::kSummary, [this](const msg::EpisodeSummary& s) { on_summary(s); });
+    node->make_reader(net::topics::kGainsAck, [this](const msg::GainsAck& a) { on_gains_ack(a); });
+    node->make_reader(net::topics::kDisturbanceAck, [this](const msg::DisturbanceAck& a) { on_disturbance_ack(a); });
     // Threads last: nothing below can throw, so a failed construction never leaves a joinable thread behind.
     housekeeper = std::thread([this] { housekeep(); });
     finisher = std::thread([this] { finish_loop(); });

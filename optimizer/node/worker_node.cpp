@@ -48,18 +48,16 @@ class DdsEpisodes {
   explicit DdsEpisodes(const WorkerOptions& o)
       : options_(o), node_(o.domain, "pma-worker-episodes-" + o.name, o.transport, partition(o)) {
     net::DdsNode& node = node_;
-    control_ = &node.make_writer<msg::EpisodeControlPubSubType>(net::topic::kEpisode, net::TopicKind::latest);
+    control_ = &node.make_writer(net::topics::kEpisode);
     const std::string prefix = o.name + "-";
-    summary_reader_ = &node.make_reader<msg::EpisodeSummaryPubSubType>(
-        net::topic::kSummary, net::TopicKind::latest, [this, prefix](const msg::EpisodeSummary& s) {
+    summary_reader_ = &node.make_reader(net::topics::kSummary, [this, prefix](const msg::EpisodeSummary& s) {
           const std::string id = s.run_id().to_string();
           if (id.rfind(prefix, 0) != 0) return;
           std::lock_guard lock(mutex_);
           summaries_[id] = s;
           changed_.notify_all();
         });
-    node.make_reader<msg::ParticipantHealthPubSubType>(net::topic::kHealth, net::TopicKind::latest,
-                                                       [this](const msg::ParticipantHealth& h) {
+    node.make_reader(net::topics::kHealth, [this](const msg::ParticipantHealth& h) {
                                                          std::lock_guard lock(mutex_);
                                                          health_[h.pid()] = h.state().to_string();
                                                          changed_.notify_all();
@@ -220,14 +218,12 @@ struct WorkerNode::Impl {
   explicit Impl(WorkerOptions o)
       : options(std::move(o)),
         node(options.domain, "pma-worker-" + options.name, options.transport),
-        status_writer(node.make_writer<msg::WorkerStatusPubSubType>(net::topic::kWorkerStatus, net::TopicKind::latest)),
+        status_writer(node.make_writer(net::topics::kWorkerStatus)),
         result_writer(
-            node.make_writer<msg::EvaluationResultPubSubType>(net::topic::kEvaluationResult, net::TopicKind::queue)) {
+            node.make_writer(net::topics::kEvaluationResult)) {
     if (options.dds) dds = std::make_unique<DdsEpisodes>(options);
-    node.make_reader<msg::StudySpecPubSubType>(net::topic::kStudy, net::TopicKind::latest,
-                                               [this](const msg::StudySpec& s) { on_spec(s); });
-    node.make_reader<msg::EvaluationRequestPubSubType>(net::topic::kEvaluationRequest, net::TopicKind::queue,
-                                                       [this](const msg::EvaluationRequest& r) { on_request(r); });
+    node.make_reader(net::topics::kStudy, [this](const msg::StudySpec& s) { on_spec(s); });
+    node.make_reader(net::topics::kEvaluationRequest, [this](const msg::EvaluationRequest& r) { on_request(r); });
     publish_status();
     beat = std::thread([this] {
       std::unique_lock lock(mutex);

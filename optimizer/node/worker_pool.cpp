@@ -31,13 +31,11 @@ void validate(const PoolOptions& o) {
 WorkerPool::WorkerPool(PoolOptions options) : options_(std::move(options)) {
   validate(options_);
   node_ = std::make_unique<net::DdsNode>(options_.domain, "pma-optimizer-" + options_.session, options_.transport);
-  spec_writer_ = &node_->make_writer<msg::StudySpecPubSubType>(net::topic::kStudy, net::TopicKind::latest);
+  spec_writer_ = &node_->make_writer(net::topics::kStudy);
   request_writer_ =
-      &node_->make_writer<msg::EvaluationRequestPubSubType>(net::topic::kEvaluationRequest, net::TopicKind::queue);
-  node_->make_reader<msg::WorkerStatusPubSubType>(net::topic::kWorkerStatus, net::TopicKind::latest,
-                                                  [this](const msg::WorkerStatus& s) { on_status(s); });
-  node_->make_reader<msg::EvaluationResultPubSubType>(net::topic::kEvaluationResult, net::TopicKind::queue,
-                                                      [this](const msg::EvaluationResult& r) { on_result(r); });
+      &node_->make_writer(net::topics::kEvaluationRequest);
+  node_->make_reader(net::topics::kWorkerStatus, [this](const msg::WorkerStatus& s) { on_status(s); });
+  node_->make_reader(net::topics::kEvaluationResult, [this](const msg::EvaluationResult& r) { on_result(r); });
   thread_ = std::thread([this] { run(); });
 }
 

@@ -112,20 +112,14 @@ struct PlantNode::Impl {
   explicit Impl(PlantNodeOptions o)
       : options(std::move(o)),
         node(options.domain, "pma-plant", options.transport, options.partition),
-        reference_writer(node.make_writer<msg::ReferenceSamplePubSubType>(net::topic::kReference,
-                                                                          net::TopicKind::stream)),
-        state_writer(node.make_writer<msg::PlantStatePubSubType>(net::topic::kState, net::TopicKind::stream)),
-        ack_writer(node.make_writer<msg::DisturbanceAckPubSubType>(net::topic::kDisturbanceAck,
-                                                                    net::TopicKind::latest)),
-        summary_writer(node.make_writer<msg::EpisodeSummaryPubSubType>(net::topic::kSummary, net::TopicKind::latest)),
+        reference_writer(node.make_writer(net::topics::kReference)),
+        state_writer(node.make_writer(net::topics::kState)),
+        ack_writer(node.make_writer(net::topics::kDisturbanceAck)),
+        summary_writer(node.make_writer(net::topics::kSummary)),
         health(node, "plant") {
-    command_reader = &node.make_reader<msg::CommandPubSubType>(net::topic::kCommand, net::TopicKind::stream,
-                                                               [this](const msg::Command& c) { on_command(c); });
-    node.make_reader<msg::DisturbanceInjectionPubSubType>(
-        net::topic::kDisturbance, net::TopicKind::queue,
-        [this](const msg::DisturbanceInjection& d) { on_disturbance(d); });
-    node.make_reader<msg::EpisodeControlPubSubType>(net::topic::kEpisode, net::TopicKind::latest,
-                                                    [this](const msg::EpisodeControl& e) { on_episode(e); });
+    command_reader = &node.make_reader(net::topics::kCommand, [this](const msg::Command& c) { on_command(c); });
+    node.make_reader(net::topics::kDisturbance, [this](const msg::DisturbanceInjection& d) { on_disturbance(d); });
+    node.make_reader(net::topics::kEpisode, [this](const msg::EpisodeControl& e) { on_episode(e); });
     health.report("ready", options.runs.size() == 1 ? *options.runs.begin() : "");
   }
 

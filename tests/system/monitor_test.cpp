@@ -49,17 +49,16 @@ TEST(Monitor, KilledMonitorLosesAtMostTheLastSecond) {
   std::condition_variable cv;
   std::int64_t latest = -1;
   std::optional<msg::EpisodeSummary> summary;
-  node.make_reader<msg::PlantStatePubSubType>(net::topic::kState, net::TopicKind::stream, [&](const msg::PlantState& s) {
+  node.make_reader(net::topics::kState, [&](const msg::PlantState& s) {
     std::lock_guard lock(m);
     latest = std::max<std::int64_t>(latest, static_cast<std::int64_t>(s.step()));
   });
-  node.make_reader<msg::EpisodeSummaryPubSubType>(net::topic::kSummary, net::TopicKind::latest,
-                                                  [&](const msg::EpisodeSummary& s) {
+  node.make_reader(net::topics::kSummary, [&](const msg::EpisodeSummary& s) {
                                                     std::lock_guard lock(m);
                                                     summary = s;
                                                     cv.notify_all();
                                                   });
-  auto& episode = node.make_writer<msg::EpisodeControlPubSubType>(net::topic::kEpisode, net::TopicKind::latest);
+  auto& episode = node.make_writer(net::topics::kEpisode);
   ASSERT_TRUE(episode.matches().wait_for(3, 20s));  // plant, controller, monitor
   const Scenario s = load_scenario(kPma1);
   ASSERT_TRUE(episode.write(start_message(id, s, 100.0)));  // 300 steps at 100 steps/s: 3 s
@@ -100,8 +99,7 @@ TEST(Monitor, ReadyAfterPlantWaitsForAPlantsWriters) {
   std::mutex m;
   std::condition_variable cv;
   std::map<int, std::string> states;
-  node.make_reader<msg::ParticipantHealthPubSubType>(net::topic::kHealth, net::TopicKind::latest,
-                                                     [&](const msg::ParticipantHealth& h) {
+  node.make_reader(net::topics::kHealth, [&](const msg::ParticipantHealth& h) {
                                                        std::lock_guard lock(m);
                                                        states[h.pid()] = h.state().to_string();
                                                        cv.notify_all();

@@ -26,13 +26,12 @@ namespace {
 class Orchestrator {
  public:
   explicit Orchestrator(int domain) : node_(domain, "test-orchestrator", net::Transport::shm) {
-    summary_reader_ = &node_.make_reader<msg::EpisodeSummaryPubSubType>(
-        net::topic::kSummary, net::TopicKind::latest, [this](const msg::EpisodeSummary& s) {
+    summary_reader_ = &node_.make_reader(net::topics::kSummary, [this](const msg::EpisodeSummary& s) {
           std::lock_guard lock(mutex_);
           summaries_[s.run_id().to_string()] = s;
           changed_.notify_all();
         });
-    episode_ = &node_.make_writer<msg::EpisodeControlPubSubType>(net::topic::kEpisode, net::TopicKind::latest);
+    episode_ = &node_.make_writer(net::topics::kEpisode);
   }
 
   /// True once `participants` episode readers and a summary writer matched.

@@ -125,25 +125,22 @@ TEST(Runtime, PlantRejectsBadSamplesWithAReasonAndACounter) {
   std::map<std::uint64_t, msg::PlantState> states;
   std::optional<msg::EpisodeSummary> summary;
   std::optional<msg::DisturbanceAck> ack;
-  auto& episode = node.make_writer<msg::EpisodeControlPubSubType>(net::topic::kEpisode, net::TopicKind::latest);
-  auto& command = node.make_writer<msg::CommandPubSubType>(net::topic::kCommand, net::TopicKind::stream);
-  auto& inject = node.make_writer<msg::DisturbanceInjectionPubSubType>(net::topic::kDisturbance, net::TopicKind::queue);
-  node.make_reader<msg::PlantStatePubSubType>(net::topic::kState, net::TopicKind::stream, [&](const msg::PlantState& s) {
+  auto& episode = node.make_writer(net::topics::kEpisode);
+  auto& command = node.make_writer(net::topics::kCommand);
+  auto& inject = node.make_writer(net::topics::kDisturbance);
+  node.make_reader(net::topics::kState, [&](const msg::PlantState& s) {
     std::lock_guard lock(m);
     states[s.step()] = s;
     cv.notify_all();
   });
   // A controller reads the reference too; the plant waits for that match before step 0.
-  node.make_reader<msg::ReferenceSamplePubSubType>(net::topic::kReference, net::TopicKind::stream,
-                                                   [](const msg::ReferenceSample&) {});
-  node.make_reader<msg::EpisodeSummaryPubSubType>(net::topic::kSummary, net::TopicKind::latest,
-                                                  [&](const msg::EpisodeSummary& s) {
+  node.make_reader(net::topics::kReference, [](const msg::ReferenceSample&) {});
+  node.make_reader(net::topics::kSummary, [&](const msg::EpisodeSummary& s) {
                                                     std::lock_guard lock(m);
                                                     summary = s;
                                                     cv.notify_all();
                                                   });
-  node.make_reader<msg::DisturbanceAckPubSubType>(net::topic::kDisturbanceAck, net::TopicKind::latest,
-                                                  [&](const msg::DisturbanceAck& a) {
+  node.make_reader(net::topics::kDisturbanceAck, [&](const msg::DisturbanceAck& a) {
                                                     std::lock_guard lock(m);
                                                     ack = a;
                                                     cv.notify_all();
@@ -216,15 +213,14 @@ TEST(Runtime, LockstepRunFailsWhenTheControllerFallsSilent) {
   std::map<std::uint64_t, std::chrono::steady_clock::time_point> states;
   std::optional<msg::EpisodeSummary> summary;
   std::chrono::steady_clock::time_point summary_time;
-  auto& episode = node.make_writer<msg::EpisodeControlPubSubType>(net::topic::kEpisode, net::TopicKind::latest);
-  auto& command = node.make_writer<msg::CommandPubSubType>(net::topic::kCommand, net::TopicKind::stream);
-  node.make_reader<msg::PlantStatePubSubType>(net::topic::kState, net::TopicKind::stream, [&](const msg::PlantState& s) {
+  auto& episode = node.make_writer(net::topics::kEpisode);
+  auto& command = node.make_writer(net::topics::kCommand);
+  node.make_reader(net::topics::kState, [&](const msg::PlantState& s) {
     std::lock_guard lock(m);
     states[s.step()] = std::chrono::steady_clock::now();
     cv.notify_all();
   });
-  node.make_reader<msg::EpisodeSummaryPubSubType>(net::topic::kSummary, net::TopicKind::latest,
-                                                  [&](const msg::EpisodeSummary& s) {
+  node.make_reader(net::topics::kSummary, [&](const msg::EpisodeSummary& s) {
                                                     std::lock_guard lock(m);
                                                     summary = s;
                                                     summary_time = std::chrono::steady_clock::now();

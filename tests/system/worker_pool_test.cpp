@@ -27,10 +27,9 @@ using optimizer::WorkerPool;
 class FakeWorker {
  public:
   FakeWorker(int domain, std::string name) : name_(std::move(name)), node_(domain, "fake-" + name_, net::Transport::shm) {
-    status_ = &node_.make_writer<msg::WorkerStatusPubSubType>(net::topic::kWorkerStatus, net::TopicKind::latest);
-    result_ = &node_.make_writer<msg::EvaluationResultPubSubType>(net::topic::kEvaluationResult, net::TopicKind::queue);
-    node_.make_reader<msg::EvaluationRequestPubSubType>(
-        net::topic::kEvaluationRequest, net::TopicKind::queue, [this](const msg::EvaluationRequest& r) {
+    status_ = &node_.make_writer(net::topics::kWorkerStatus);
+    result_ = &node_.make_writer(net::topics::kEvaluationResult);
+    node_.make_reader(net::topics::kEvaluationRequest, [this](const msg::EvaluationRequest& r) {
           if (r.worker().to_string() != name_) return;
           std::lock_guard lock(mutex_);
           received_.push_back(r);
