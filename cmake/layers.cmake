@@ -3,8 +3,10 @@
 # (ctest: layering). A folder may use a folder of a lower layer, or one of its own layer that its row lists.
 #
 #   layer 0  ground        config/ process/                              strict YAML and CSV reading, child processes
-#   layer 1  core          metrics/ plant/core/ reference/ controller/core/ disturb/core/ episode/ optimizer/core/
-#                          the laws, the plant, the metrics, the loops: standard library, Eigen and NLopt only
+#   layer 1  core          metrics/ plant/core/ reference/ controller/core/ disturb/core/ episode/ runtime/
+#                          optimizer/core/
+#                          the laws, the plant, the metrics, the in-process episode, the run cores the participants
+#                          wire to DDS (runtime/): standard library, Eigen and NLopt only
 #   layer 2  composition   scenario/ optimizer/tuning/                   scenario files into cores, tuning objective
 #   layer 3  adapters      idl/ transport/ output/ optimizer/output/     DDS, run files and plots, campaign store
 #   layer 4  participants  plant/node/ controller/node/ disturb/node/ monitor/node/ optimizer/node/
@@ -22,6 +24,7 @@ set(PMA_LAYER_TABLE
   "controller/core  1  plant/core"
   "disturb/core     1"
   "episode          1  metrics plant/core controller/core disturb/core"
+  "runtime          1  metrics plant/core controller/core disturb/core episode"
   "optimizer/core   1"
   "scenario         2"
   "optimizer/tuning 2  scenario"

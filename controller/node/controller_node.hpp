@@ -24,7 +24,7 @@
 #include <string>
 #include <vector>
 
-#include "transport/dds_node.hpp"
+#include "transport/transport_options.hpp"
 
 namespace pma {
 

@@ -10,6 +10,7 @@
 
 #include "config/config_error.hpp"
 #include "config/config_reader.hpp"
+#include "transport/dds_node.hpp"
 #include "transport/messages.hpp"
 #include "scenario/scenario.hpp"
 #include "idl/pmaPubSubTypes.h"

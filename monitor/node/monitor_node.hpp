@@ -32,7 +32,7 @@
 #include <set>
 #include <string>
 
-#include "transport/dds_node.hpp"
+#include "transport/transport_options.hpp"
 
 namespace pma {
 

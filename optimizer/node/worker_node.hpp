@@ -22,7 +22,7 @@
 #include <memory>
 #include <string>
 
-#include "transport/dds_node.hpp"
+#include "transport/transport_options.hpp"
 
 namespace pma::optimizer {
 

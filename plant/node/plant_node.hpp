@@ -35,7 +35,7 @@
 #include <string>
 #include <vector>
 
-#include "transport/dds_node.hpp"
+#include "transport/transport_options.hpp"
 
 namespace pma {
 

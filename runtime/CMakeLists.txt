@@ -1,0 +1,2 @@
+# Core: the run cores that the participants wire to DDS (the plant's stepping loop, the monitor's run recorder, the
+# per-run table, the orchestrator's protocol), each with injected clock and publish calls, tested without DDS.
