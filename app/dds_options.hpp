@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "transport/dds_node.hpp"
+#include "transport/transport_options.hpp"
 #include "transport/messages.hpp"
 
 namespace pma {

@@ -10,6 +10,7 @@
 
 #include "app/dds_options.hpp"
 #include "config/config_error.hpp"
+#include "transport/dds_node.hpp"
 #include "transport/messages.hpp"
 #include "scenario/scenario.hpp"
 #include "disturb/node/injector.hpp"
