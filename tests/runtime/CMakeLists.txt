@@ -1,1 +1,2 @@
 # Unit tests of the run cores (runtime/), without DDS.
+pma_add_test(run_recorder_test SOURCES run_recorder_test.cpp DEPS pma::runtime pma::metrics)
