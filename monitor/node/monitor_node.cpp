@@ -7,10 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
-#include <cstdio>
 #include <deque>
-#include <fstream>
-#include <iostream>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -19,12 +16,13 @@
 #include <thread>
 #include <vector>
 
+#include "idl/pmaPubSubTypes.h"
+#include "monitor/node/run_files.hpp"
+#include "monitor/node/status_line.hpp"
+#include "runtime/run_recorder.hpp"
+#include "scenario/scenario.hpp"
 #include "transport/health.hpp"
 #include "transport/messages.hpp"
-#include "scenario/scenario.hpp"
-#include "idl/pmaPubSubTypes.h"
-#include "metrics/metrics.hpp"
-#include "output/report.hpp"
 
 namespace pma {
 namespace {
@@ -36,57 +34,33 @@ constexpr auto kFlushPeriod = std::chrono::milliseconds(500);
 /// Samples of a run whose START never arrives (e.g. a START that a STOP replaced) are dropped after this.
 constexpr auto kPendingLifetime = std::chrono::seconds(30);
 constexpr auto kPlantMatchWait = std::chrono::milliseconds(30000);  // MonitorNodeOptions::ready_after_plant
-/// A run without START keeps at most this many samples per topic (a stream's history depth is 4096).
-constexpr std::size_t kMaxPendingSamples = 16384;
 /// Rejected samples of one run logged individually; later ones are only counted.
 constexpr std::uint64_t kLoggedRejections = 10;
-
-struct ObservedState {
-  std::vector<double> xi, u, d;  // u, d: applied over [t_{k-1}, t_k); empty at k = 0
-};
 
 enum class Phase {
   pending,    // samples seen, no START yet
   starting,   // START being parsed (outside the lock)
-  recording,  // CSV open, rows being written
+  recording,  // the recorder and the CSV exist
   closed,     // finished, or skipped: every further sample is ignored
 };
 
+/// The monitor's bookkeeping of one run id it has seen: the samples that came before START, then the run's
+/// recorder and trajectory file. (The plant's and controller's per-run tables are runtime/'s; this one stays here
+/// until they share one.)
 struct MonitorRun {
-  /// Lockstep: xi*_k is not published per step; it is the resolved scenario's, like the plant's and controller's.
-  bool local_reference = false;
   std::string id;
   Phase phase = Phase::pending;
   Clock::time_point first_seen;
-  // Samples by step until their row is written; for a pending run unvalidated until START gives the dimension.
-  std::map<std::int64_t, ObservedState> states;
-  std::map<std::int64_t, std::vector<double>> references;
+  EarlySamples early;  // until START
+  bool overflow_logged = false;
   std::optional<msg::EpisodeSummary> summary;
-  Clock::time_point summary_arrival;
   std::uint64_t gains_acks = 0;
   std::uint64_t disturbance_acks = 0;
-  std::uint64_t rejected_samples = 0;
-  bool overflow_logged = false;
   // Recording.
   std::shared_ptr<const Scenario> scenario;
-  std::filesystem::path dir;
-  std::ofstream csv;
-  std::optional<MetricsAccumulator> metrics;
-  std::int64_t next_row = 0;  // rows 0..next_row-1 are written
+  std::unique_ptr<TrajectoryFile> csv;
   bool csv_failed = false;
-};
-
-/// Everything the output writer needs once a run's CSV is closed.
-struct FinishedRun {
-  std::string id;
-  std::shared_ptr<const Scenario> scenario;
-  std::filesystem::path dir;
-  msg::EpisodeSummary plant;
-  Metrics metrics;
-  std::int64_t rows = 0;
-  std::uint64_t gains_acks = 0;
-  std::uint64_t disturbance_acks = 0;
-  std::uint64_t rejected_samples = 0;
+  std::unique_ptr<RunRecorder> recorder;
 };
 
 /// The run id names the run's output folder: net::validate_run_id, and no leading '.' (".." would leave OUT, and
@@ -104,67 +78,27 @@ std::int64_t as_step(std::uint64_t step) {
              : static_cast<std::int64_t>(step);
 }
 
-/// Why an observed state must be rejected ("" when it is fine).
-std::string check_state(std::int64_t k, const ObservedState& s, const Scenario& scenario) {
-  if (k > scenario.steps) return "step " + std::to_string(k) + " is past the run's last step " + std::to_string(scenario.steps);
-  const std::size_t dim = scenario.dim();
-  std::string bad = net::check_sample(s.xi, dim, "state xi");
-  if (bad.empty() && k > 0) bad = net::check_sample(s.u, dim, "u_applied");
-  if (bad.empty() && k > 0) bad = net::check_sample(s.d, dim, "d_applied");
-  return bad;
-}
-
-std::string check_reference(std::int64_t k, const std::vector<double>& ref, const Scenario& scenario) {
-  if (k > scenario.steps) return "step " + std::to_string(k) + " is past the run's last step " + std::to_string(scenario.steps);
-  return net::check_sample(ref, scenario.dim(), "reference");
-}
-
-/// A CSV field, quoted when it holds a separator, a quote or a line break (RFC 4180).
-std::string csv_field(const std::string& text) {
-  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (const char c : text) {
-    if (c == '"') quoted += '"';
-    quoted += c;
+/// "2, 5..7" for the steps {2, 5, 6, 7}: ascending steps as ranges, the first few only.
+std::string describe_steps(const std::vector<std::int64_t>& steps) {
+  constexpr int kShownRanges = 5;
+  std::string text;
+  int ranges = 0;
+  for (std::size_t i = 0; i < steps.size();) {
+    std::size_t j = i;
+    while (j + 1 < steps.size() && steps[j + 1] == steps[j] + 1) ++j;
+    if (ranges++ == kShownRanges) return text + ", ...";
+    text += (text.empty() ? "" : ", ") +
+            (i == j ? std::to_string(steps[i]) : std::to_string(steps[i]) + ".." + std::to_string(steps[j]));
+    i = j + 1;
   }
-  return quoted + '"';
-}
-
-nlohmann::json plant_summary_to_json(const msg::EpisodeSummary& p) {
-  const msg::LoopStatistics& l = p.loop();
-  return {{"status", p.status().to_string()},
-          {"message", p.message().to_string()},
-          {"steps", p.steps()},
-          {"ise", p.ise()},
-          {"ise_axis", p.ise_axis()},
-          {"iae", p.iae()},
-          {"itae", p.itae()},
-          {"final_error", p.final_error()},
-          {"max_error", p.max_error()},
-          {"loop",
-           {{"period_mean_us", l.period_mean_us()},
-            {"period_p50_us", l.period_p50_us()},
-            {"period_p99_us", l.period_p99_us()},
-            {"period_max_us", l.period_max_us()},
-            {"jitter_mean_us", l.jitter_mean_us()},
-            {"jitter_p99_us", l.jitter_p99_us()},
-            {"jitter_max_us", l.jitter_max_us()},
-            {"exec_mean_us", l.exec_mean_us()},
-            {"exec_p99_us", l.exec_p99_us()},
-            {"exec_max_us", l.exec_max_us()},
-            {"late_commands", l.late_commands()},
-            {"missing_commands", l.missing_commands()}}},
-          {"rejected_samples", p.rejected_samples()},
-          {"rejected_injections", p.rejected_injections()},
-          {"controller_faults", p.controller_faults()},
-          {"wall_time_s", p.wall_time_s()}};
+  return text;
 }
 
 }  // namespace
 
 struct MonitorNode::Impl {
   MonitorNodeOptions options;
-  const bool live_status;
+  StatusLine status;
 
   std::mutex mutex;  // every run, the stop flag and the finish queue: callbacks of different readers may overlap
   std::map<std::string, std::unique_ptr<MonitorRun>> runs;
@@ -172,10 +106,7 @@ struct MonitorNode::Impl {
   std::condition_variable housekeeper_wake;
   std::deque<FinishedRun> finish_queue;
   std::condition_variable finish_ready;
-
-  std::mutex output_mutex;  // stderr status line and stdout table; never taken before `mutex`
-  bool status_shown = false;
-  bool table_header_printed = false;
+  ResultsTable results;  // the finisher's (and, once it is joined, the destructor's)
 
   std::thread housekeeper;  // flushes CSVs, refreshes the status line, closes runs whose grace expired
   std::thread finisher;     // writes summary.json, plots, runs.csv (slow: gnuplot), outside the lock
@@ -185,7 +116,7 @@ struct MonitorNode::Impl {
   std::unique_ptr<net::HealthReporter> health;
 
   explicit Impl(MonitorNodeOptions o)
-      : options(std::move(o)), live_status(options.status_line && ::isatty(STDERR_FILENO) == 1) {
+      : options(std::move(o)), status(options.status_line && ::isatty(STDERR_FILENO) == 1) {
     for (const std::string& id : options.runs) validate_run_folder(id);
     node = std::make_unique<net::DdsNode>(options.domain, "pma-monitor", options.transport);
     health = std::make_unique<net::HealthReporter>(*node, "monitor");
@@ -218,7 +149,7 @@ struct MonitorNode::Impl {
       // A run whose summary arrived but whose last samples are still missing is written with what arrived.
       std::lock_guard lock(mutex);
       for (auto& [id, run] : runs) {
-        if (run->phase == Phase::recording && run->summary) finish_locked(*run);
+        if (run->phase == Phase::recording && run->recorder->summary_arrived()) run->recorder->close_now();
       }
     }
     finish_ready.notify_all();
@@ -229,56 +160,17 @@ struct MonitorNode::Impl {
     health->report("stopping");
     health.reset();
     node.reset();
-    for (auto& [id, run] : runs) {
-      if (run->phase != Phase::recording) continue;
-      run->csv.close();
-      say(spdlog::level::warn,
-          fmt::format("run {}: no summary arrived before shutdown: {} keeps rows 0..{}, no summary.json", id,
-                      (run->dir / "trajectory.csv").string(), run->next_row - 1));
+    {
+      // What is left has no summary: its CSV keeps the rows so far.
+      std::lock_guard lock(mutex);
+      for (auto& [id, run] : runs) {
+        if (run->phase == Phase::recording) run->recorder->close_now();
+      }
     }
-    clear_status();
+    status.clear();
   }
 
   bool serves(const std::string& id) const { return options.runs.empty() || options.runs.count(id) != 0; }
-
-  // ---- output (stderr status line, logs, stdout table) ----
-
-  void clear_status_locked() {
-    if (!status_shown) return;
-    std::fputs("\r\033[K", stderr);
-    status_shown = false;
-  }
-  void clear_status() {
-    std::lock_guard lock(output_mutex);
-    clear_status_locked();
-  }
-  /// A log line that does not land in the middle of the status line.
-  void say(spdlog::level::level_enum level, const std::string& text) {
-    std::lock_guard lock(output_mutex);
-    clear_status_locked();
-    spdlog::log(level, "{}", text);
-  }
-  void show_status(const std::string& text) {
-    if (!live_status) return;
-    std::lock_guard lock(output_mutex);
-    if (text.empty()) {
-      clear_status_locked();
-    } else {
-      std::fprintf(stderr, "\r\033[K%s", text.c_str());
-      status_shown = true;
-    }
-    std::fflush(stderr);
-  }
-
-  void reject(MonitorRun& run, const std::string& what, std::int64_t k, const std::string& why) {
-    ++run.rejected_samples;
-    if (run.rejected_samples <= kLoggedRejections) {
-      say(spdlog::level::warn, fmt::format("run {}: {} {} rejected: {}{}", run.id, what, k, why,
-                                           run.rejected_samples == kLoggedRejections
-                                               ? " (further rejections are only counted)"
-                                               : ""));
-    }
-  }
 
   // ---- reader callbacks (middleware threads) ----
 
@@ -300,7 +192,7 @@ struct MonitorNode::Impl {
       std::lock_guard lock(mutex);
       const auto it = runs.find(id);
       if (!stopping && it != runs.end() && it->second->phase == Phase::recording) {
-        say(spdlog::level::info, fmt::format("run {}: STOP requested, waiting for the plant's summary", id));
+        status.log(spdlog::level::info, fmt::format("run {}: STOP requested, waiting for the plant's summary", id));
       }
       return;
     }
@@ -309,7 +201,7 @@ struct MonitorNode::Impl {
       if (stopping) return;
       MonitorRun& run = run_for_locked(id);
       if (run.phase != Phase::pending) {
-        say(spdlog::level::warn, fmt::format("run {}: a second START ignored (the run is already recorded)", id));
+        status.log(spdlog::level::warn, fmt::format("run {}: a second START ignored (the run is already recorded)", id));
         return;
       }
       run.phase = Phase::starting;  // samples keep being buffered while the scenario is built
@@ -336,8 +228,7 @@ struct MonitorNode::Impl {
       skip_locked(run, error);
       return;
     }
-    run.local_reference = e.mode() == msg::LOOP_LOCKSTEP;
-    start_recording_locked(run, std::move(scenario));
+    start_recording_locked(run, std::move(scenario), e.mode() == msg::LOOP_LOCKSTEP);
   }
 
   void on_state(const msg::PlantState& s) {
@@ -346,17 +237,13 @@ struct MonitorNode::Impl {
     std::lock_guard lock(mutex);
     if (stopping) return;
     MonitorRun& run = run_for_locked(id);
-    const std::int64_t k = as_step(s.step());
-    if (run.phase == Phase::closed || k < run.next_row || run.states.count(k) != 0) return;  // over, or a duplicate
-    ObservedState observed{s.xi(), s.u_applied(), s.d_applied()};
-    if (run.phase != Phase::recording) {
-      buffer_pending(run, run.states, k, std::move(observed));
-      return;
+    if (run.phase == Phase::closed) return;
+    ObservedState observed{as_step(s.step()), s.xi(), s.u_applied(), s.d_applied()};
+    if (run.phase == Phase::recording) {
+      run.recorder->add_state(std::move(observed));
+    } else {
+      keep_early_locked(run, run.early.add_state(std::move(observed)));
     }
-    const std::string bad = check_state(k, observed, *run.scenario);
-    if (!bad.empty()) return reject(run, "state", k, bad);
-    run.states.emplace(k, std::move(observed));
-    advance_locked(run);
   }
 
   void on_reference(const msg::ReferenceSample& r) {
@@ -365,16 +252,13 @@ struct MonitorNode::Impl {
     std::lock_guard lock(mutex);
     if (stopping) return;
     MonitorRun& run = run_for_locked(id);
-    const std::int64_t k = as_step(r.step());
-    if (run.phase == Phase::closed || k < run.next_row || run.references.count(k) != 0) return;
-    if (run.phase != Phase::recording) {
-      buffer_pending(run, run.references, k, r.xi_ref());
-      return;
+    if (run.phase == Phase::closed) return;
+    ObservedReference observed{as_step(r.step()), r.xi_ref()};
+    if (run.phase == Phase::recording) {
+      run.recorder->add_reference(std::move(observed));
+    } else {
+      keep_early_locked(run, run.early.add_reference(std::move(observed)));
     }
-    const std::string bad = check_reference(k, r.xi_ref(), *run.scenario);
-    if (!bad.empty()) return reject(run, "reference", k, bad);
-    run.references.emplace(k, r.xi_ref());
-    advance_locked(run);
   }
 
   void on_summary(const msg::EpisodeSummary& s) {
@@ -385,19 +269,18 @@ struct MonitorNode::Impl {
     MonitorRun& run = run_for_locked(id);
     if (run.phase == Phase::closed || run.summary) return;
     run.summary = s;
-    run.summary_arrival = Clock::now();
-    advance_locked(run);
+    if (run.phase == Phase::recording) run.recorder->add_summary(as_step(s.steps()));
   }
 
   void on_gains_ack(const msg::GainsAck& a) {
     const std::string id = a.run_id().to_string();
     if (!serves(id)) return;
     if (a.accepted()) {
-      say(spdlog::level::info, fmt::format("run {}: gains request {} accepted, applies from step {}", id,
-                                           a.request_id(), a.applied_from_step()));
+      status.log(spdlog::level::info, fmt::format("run {}: gains request {} accepted, applies from step {}", id,
+                                                  a.request_id(), a.applied_from_step()));
     } else {
-      say(spdlog::level::warn,
-          fmt::format("run {}: gains request {} refused: {}", id, a.request_id(), a.reason().to_string()));
+      status.log(spdlog::level::warn,
+                 fmt::format("run {}: gains request {} refused: {}", id, a.request_id(), a.reason().to_string()));
     }
     std::lock_guard lock(mutex);
     if (stopping) return;
@@ -409,10 +292,10 @@ struct MonitorNode::Impl {
     const std::string id = a.run_id().to_string();
     if (!serves(id)) return;
     if (a.accepted()) {
-      say(spdlog::level::info, fmt::format("run {}: disturbance {} accepted", id, a.injection_id()));
+      status.log(spdlog::level::info, fmt::format("run {}: disturbance {} accepted", id, a.injection_id()));
     } else {
-      say(spdlog::level::warn,
-          fmt::format("run {}: disturbance {} rejected: {}", id, a.injection_id(), a.reason().to_string()));
+      status.log(spdlog::level::warn,
+                 fmt::format("run {}: disturbance {} rejected: {}", id, a.injection_id(), a.reason().to_string()));
     }
     std::lock_guard lock(mutex);
     if (stopping) return;
@@ -422,158 +305,123 @@ struct MonitorNode::Impl {
 
   // ---- run life cycle (all with the lock held) ----
 
-  template <class Value>
-  void buffer_pending(MonitorRun& run, std::map<std::int64_t, Value>& buffer, std::int64_t k, Value value) {
-    if (buffer.size() >= kMaxPendingSamples) {
-      if (!run.overflow_logged) {
-        say(spdlog::level::warn, fmt::format("run {}: no START yet and {} samples buffered: dropping more", run.id,
-                                             kMaxPendingSamples));
-        run.overflow_logged = true;
-      }
-      return;
-    }
-    buffer.emplace(k, std::move(value));
+  void keep_early_locked(MonitorRun& run, bool kept) {
+    if (kept || run.overflow_logged) return;
+    status.log(spdlog::level::warn, fmt::format("run {}: no START yet and {} samples buffered: dropping more", run.id,
+                                                EarlySamples::kMaxPerTopic));
+    run.overflow_logged = true;
   }
 
   void skip_locked(MonitorRun& run, const std::string& why) {
-    say(spdlog::level::err, fmt::format("run {}: skipped: {}", run.id, why));
+    status.log(spdlog::level::err, fmt::format("run {}: skipped: {}", run.id, why));
     run.phase = Phase::closed;
-    run.states.clear();
-    run.references.clear();
+    run.early = {};
     health->report("failed", run.id, net::bounded("monitor: " + why, 256));
   }
 
-  void start_recording_locked(MonitorRun& run, std::shared_ptr<const Scenario> scenario) {
+  /// The recorder's events for `run`, which owns the recorder (and outlives it: runs are only erased while
+  /// pending). They are called with the lock held.
+  RunRecorderEvents events_for(MonitorRun& run) {
+    MonitorRun* r = &run;
+    RunRecorderEvents events;
+    events.on_row = [r](const RecordedRow& row) { r->csv->write(row); };
+    events.on_rejected = [this, r](const RejectedSample& s) {
+      const std::uint64_t count = r->recorder->rejected_samples();
+      if (count > kLoggedRejections) return;
+      status.log(spdlog::level::warn,
+                 fmt::format("run {}: {} {} rejected: {}{}", r->id, to_string(s.kind), s.k, s.reason,
+                             count == kLoggedRejections ? " (further rejections are only counted)" : ""));
+    };
+    events.on_closed = [this, r](const RunClosed& closed) { finish_locked(*r, closed); };
+    return events;
+  }
+
+  void start_recording_locked(MonitorRun& run, std::shared_ptr<const Scenario> scenario, bool lockstep) {
     const Scenario& s = *scenario;
-    run.dir = options.out / run.id;
-    const std::filesystem::path csv = run.dir / "trajectory.csv";
-    std::error_code ec;
-    std::filesystem::create_directories(run.dir, ec);
-    if (ec) return skip_locked(run, "cannot create " + run.dir.string() + ": " + ec.message());
-    // Files of an earlier run of the same id would describe another trajectory than the new CSV.
-    for (const char* stale : {"summary.json", "time.png", "phase.png"}) std::filesystem::remove(run.dir / stale, ec);
-    run.csv.open(csv, std::ios::out | std::ios::trunc);
-    if (!run.csv) return skip_locked(run, "cannot open " + csv.string() + " for writing");
-    write_trajectory_header(run.csv, s.dim());
+    const std::filesystem::path dir = options.out / run.id;
     try {
-      run.metrics.emplace(s.h, s.target);
+      run.csv = std::make_unique<TrajectoryFile>(dir, s.dim(), s.h);
     } catch (const std::exception& ex) {
-      run.csv.close();
+      return skip_locked(run, ex.what());
+    }
+    RunRecorderSetup setup;
+    setup.dim = s.dim();
+    setup.h = s.h;
+    setup.steps = s.steps;
+    setup.target = s.target;
+    // Lockstep: xi*_k is not published per step; it is the resolved scenario's, like the plant's and controller's.
+    if (lockstep) setup.reference = s.reference_samples;
+    setup.summary_grace = options.summary_grace;
+    try {
+      run.recorder = std::make_unique<RunRecorder>(std::move(setup), events_for(run));
+    } catch (const std::exception& ex) {
+      (void)run.csv->close();
+      run.csv.reset();
       return skip_locked(run, ex.what());
     }
     run.scenario = std::move(scenario);
     run.phase = Phase::recording;
-    // A summary that overtook START: its grace for the missing samples starts now.
-    if (run.summary) run.summary_arrival = Clock::now();
-
-    // What arrived before START is validated now that the dimension is known.
-    for (auto it = run.states.begin(); it != run.states.end();) {
-      const std::string bad = check_state(it->first, it->second, s);
-      if (bad.empty()) {
-        ++it;
-        continue;
-      }
-      reject(run, "state", it->first, bad);
-      it = run.states.erase(it);
-    }
-    for (auto it = run.references.begin(); it != run.references.end();) {
-      const std::string bad = check_reference(it->first, it->second, s);
-      if (bad.empty()) {
-        ++it;
-        continue;
-      }
-      reject(run, "reference", it->first, bad);
-      it = run.references.erase(it);
-    }
-
     health->report("running", run.id);
-    if (!live_status) {
-      say(spdlog::level::info, fmt::format("run {}: recording scenario {} ({} controller, {} steps, d = {}) into {}",
-                                           run.id, s.name, s.controller.type, s.steps, s.dim(), run.dir.string()));
+    if (!status.live()) {
+      status.log(spdlog::level::info,
+                 fmt::format("run {}: recording scenario {} ({} controller, {} steps, d = {}) into {}", run.id, s.name,
+                             s.controller.type, s.steps, s.dim(), dir.string()));
     }
-    advance_locked(run);
+    // What arrived before START is validated now that the dimension is known; a summary that overtook START has
+    // its grace start now. Either may close the run.
+    run.early.replay_into(*run.recorder);
+    if (run.summary) run.recorder->add_summary(as_step(run.summary->steps()));
   }
 
-  /// In lockstep the reference of step k comes from the scenario (the plant publishes none).
-  static void local_reference_locked(MonitorRun& run, std::int64_t k) {
-    const Scenario& s = *run.scenario;
-    if (!run.local_reference || k < 0 || k > s.steps || run.references.count(k) != 0) return;
-    const auto col = s.reference_samples.col(k);
-    run.references.emplace(k, std::vector<double>(col.data(), col.data() + col.size()));
-  }
-
-  /// Writes every complete row in step order, then closes the run if its summary says it is over.
-  void advance_locked(MonitorRun& run) {
-    if (run.phase != Phase::recording) return;
-    const Scenario& s = *run.scenario;
-    // Row N has no successor state: it is the last row, written only once the summary says the run is over.
-    while (run.next_row < s.steps) {
-      const std::int64_t k = run.next_row;
-      local_reference_locked(run, k);
-      const auto state = run.states.find(k);
-      const auto next = run.states.find(k + 1);
-      const auto ref = run.references.find(k);
-      if (state == run.states.end() || next == run.states.end() || ref == run.references.end()) break;
-      write_trajectory_row(run.csv, k, s.h, state->second.xi, ref->second, next->second.u, next->second.d);
-      run.metrics->add(k, state->second.xi, ref->second);
-      run.states.erase(state);
-      run.references.erase(ref);
-      ++run.next_row;
+  /// The recorder closed the run: closes its CSV and, if its summary arrived, hands it to the finisher thread.
+  void finish_locked(MonitorRun& run, const RunClosed& closed) {
+    const std::filesystem::path csv_path = run.csv->path();
+    if (!run.csv->close() && !run.csv_failed) {
+      status.log(spdlog::level::err, fmt::format("run {}: writing {} failed", run.id, csv_path.string()));
     }
-    if (!run.summary) return;
-    const std::int64_t last = std::min(as_step(run.summary->steps()), s.steps);
-    local_reference_locked(run, last);
-    if (run.next_row == last && run.states.count(last) != 0 && run.references.count(last) != 0) finish_locked(run);
-  }
-
-  /// Writes the last row (what arrived of it), closes the CSV and hands the run to the finisher thread.
-  void finish_locked(MonitorRun& run) {
-    const Scenario& s = *run.scenario;
-    const std::int64_t k = run.next_row;
-    local_reference_locked(run, k);
-    const auto state = run.states.find(k);
-    const auto ref = run.references.find(k);
-    if (state != run.states.end() && ref != run.references.end()) {
-      const std::vector<double> zero(s.dim(), 0.0);  // u_N and d_N are never applied: 0, as in `pma simulate`
-      write_trajectory_row(run.csv, k, s.h, state->second.xi, ref->second, zero, zero);
-      run.metrics->add(k, state->second.xi, ref->second);
-      ++run.next_row;
+    run.csv.reset();
+    run.phase = Phase::closed;
+    if (!run.summary) {
+      status.log(spdlog::level::warn,
+                 fmt::format("run {}: no summary arrived before shutdown: {} keeps rows 0..{}, no summary.json",
+                             run.id, csv_path.string(), closed.rows - 1));
+      run.scenario.reset();
+      return;
     }
     const std::int64_t reported = as_step(run.summary->steps());
-    if (run.next_row - 1 != reported) {
-      say(spdlog::level::warn,
-          fmt::format("run {}: trajectory.csv ends at step {} but the plant reported {} steps ({}): samples were lost "
-                      "or never published",
-                      run.id, run.next_row - 1, reported, run.summary->status().to_string()));
-    }
-    run.csv.close();
-    if (!run.csv && !run.csv_failed) {
-      say(spdlog::level::err, fmt::format("run {}: writing {} failed", run.id, (run.dir / "trajectory.csv").string()));
+    if (closed.rows - 1 != reported) {
+      std::string missing;
+      if (!closed.missing_states.empty()) missing += "states " + describe_steps(closed.missing_states);
+      if (!closed.missing_references.empty()) {
+        missing += (missing.empty() ? "" : "; ") + std::string("references ") +
+                   describe_steps(closed.missing_references);
+      }
+      status.log(spdlog::level::warn,
+                 fmt::format("run {}: trajectory.csv ends at step {} but the plant reported {} steps ({}): samples "
+                             "were lost or never published{}",
+                             run.id, closed.rows - 1, reported, run.summary->status().to_string(),
+                             missing.empty() ? "" : " (" + std::string(to_string(closed.end)) + "; missing " +
+                                                        missing + ")"));
     }
     FinishedRun job;
     job.id = run.id;
-    job.scenario = run.scenario;
-    job.dir = run.dir;
+    job.scenario = std::move(run.scenario);
+    job.dir = csv_path.parent_path();
     job.plant = *run.summary;
-    job.metrics = run.metrics->result();
-    job.rows = run.next_row;
+    job.metrics = closed.metrics;
+    job.rows = closed.rows;
     job.gains_acks = run.gains_acks;
     job.disturbance_acks = run.disturbance_acks;
-    job.rejected_samples = run.rejected_samples;
+    job.rejected_samples = closed.rejected_samples;
     finish_queue.push_back(std::move(job));
     finish_ready.notify_one();
-    run.phase = Phase::closed;
-    run.states.clear();
-    run.references.clear();
-    run.metrics.reset();
-    run.scenario.reset();
   }
 
   void flush_locked(MonitorRun& run) {
-    if (run.csv.flush() || run.csv_failed) return;
+    if (run.csv->flush() || run.csv_failed) return;
     run.csv_failed = true;
-    say(spdlog::level::err, fmt::format("run {}: writing {} failed (disk full?)", run.id,
-                                        (run.dir / "trajectory.csv").string()));
+    status.log(spdlog::level::err,
+               fmt::format("run {}: writing {} failed (disk full?)", run.id, run.csv->path().string()));
   }
 
   // ---- threads ----
@@ -584,7 +432,7 @@ struct MonitorNode::Impl {
       housekeeper_wake.wait_for(lock, kFlushPeriod, [this] { return stopping; });
       if (stopping) break;
       const auto now = Clock::now();
-      std::string status;
+      std::vector<RunProgress> progress;
       for (auto it = runs.begin(); it != runs.end();) {
         MonitorRun& run = *it->second;
         if (run.phase == Phase::pending && now - run.first_seen > kPendingLifetime) {
@@ -594,17 +442,15 @@ struct MonitorNode::Impl {
         }
         if (run.phase == Phase::recording) {
           flush_locked(run);
-          if (run.summary && now - run.summary_arrival >= options.summary_grace) {
-            finish_locked(run);
-          } else if (live_status) {
-            status += fmt::format("{}{}: step {}/{}  ISE so far {:.4e}", status.empty() ? "" : "   ", run.id,
-                                  run.next_row, run.scenario->steps, run.metrics->result().ise);
+          run.recorder->check_grace();
+          if (run.phase == Phase::recording && status.live()) {
+            progress.push_back({run.id, run.recorder->rows(), run.recorder->steps(), run.recorder->metrics().ise});
           }
         }
         ++it;
       }
       lock.unlock();
-      show_status(status);
+      status.show(progress);
       lock.lock();
     }
   }
@@ -627,120 +473,40 @@ struct MonitorNode::Impl {
     try {
       write_outputs(job);
     } catch (const std::exception& ex) {
-      say(spdlog::level::err, fmt::format("run {}: output not written: {}", job.id, ex.what()));
+      status.log(spdlog::level::err, fmt::format("run {}: output not written: {}", job.id, ex.what()));
       health->report("failed", job.id, net::bounded(ex.what(), 256));
     }
   }
 
-  /// summary.json (the keys of `pma simulate` plus plant_summary and monitor), the plots, the runs.csv line and the
-  /// table row; then health "done".
+  /// summary.json, the plots, the runs.csv line and the table row; then health "done".
   void write_outputs(const FinishedRun& job) {
-    const Scenario& s = *job.scenario;
-    const msg::EpisodeSummary& plant = job.plant;
-    const std::string status = plant.status().to_string();
-    const bool ise_matches = job.metrics.ise == plant.ise();  // same accumulator, same order: exact
-    if (!ise_matches) {
-      say(spdlog::level::err,
-          fmt::format("run {}: the ISE computed from the observed samples ({:.17g}, {} samples) differs from the "
-                      "plant's ({:.17g})",
-                      job.id, job.metrics.ise, job.metrics.samples, plant.ise()));
+    const std::string plant_status = job.plant.status().to_string();
+    if (!job.ise_matches_plant()) {
+      status.log(spdlog::level::err,
+                 fmt::format("run {}: the ISE computed from the observed samples ({:.17g}, {} samples) differs from "
+                             "the plant's ({:.17g})",
+                             job.id, job.metrics.ise, job.metrics.samples, job.plant.ise()));
     }
-    const nlohmann::json summary = {
-        {"scenario", s.name},
-        {"status", status},
-        {"controller", s.controller.type},
-        {"steps", s.steps},
-        {"h", s.h},
-        {"metrics", metrics_to_json(job.metrics)},
-        {"controller_faults", plant.controller_faults()},
-        {"config", scenario_to_json(s)},
-        {"plant_summary", plant_summary_to_json(plant)},
-        {"monitor",
-         {{"rejected_samples", job.rejected_samples},
-          {"gains_acks", job.gains_acks},
-          {"disturbance_acks", job.disturbance_acks},
-          {"ise_matches_plant", ise_matches},
-          {"rows", job.rows}}},
-    };
-    {
-      StagedOutput staged(job.dir);  // summary.json appears whole or not at all
-      std::ofstream out(staged.dir() / "summary.json");
-      // replace: the plant's message is text from the wire; never let a bad byte lose the summary.
-      out << summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
-      if (!out.flush()) throw std::runtime_error("summary.json: write failed");
-      out.close();
-      staged.commit();
-    }
+    write_run_summary(job);
     if (options.plots && job.rows > 0) {
       try {
-        StagedOutput staged(job.dir);
-        PlotRequest request{job.dir / "trajectory.csv",
-                            staged.dir(),
-                            job.id == s.name ? s.name : job.id + " (" + s.name + ")",
-                            s.dim(),
-                            s.xi0,
-                            s.target,
-                            {}};
-        for (const auto& e : s.schedule->events()) {
-          request.shaded_windows.emplace_back(static_cast<double>(e.window.first) * s.h,
-                                              static_cast<double>(e.window.last) * s.h);
-        }
-        render_plots(request);
-        staged.commit();
+        write_run_plots(job);
       } catch (const std::exception& ex) {
-        say(spdlog::level::err, fmt::format("run {}: plots not written: {}", job.id, ex.what()));
+        status.log(spdlog::level::err, fmt::format("run {}: plots not written: {}", job.id, ex.what()));
       }
     }
-    append_runs_csv(job, status);
-    print_result(job, status);
-    health->report("done", job.id, status);
-  }
-
-  void append_runs_csv(const FinishedRun& job, const std::string& status) {
-    const std::filesystem::path path = options.out / "runs.csv";
-    std::error_code ec;
-    const bool fresh = !std::filesystem::exists(path, ec) || std::filesystem::file_size(path, ec) == 0;
-    const Metrics& m = job.metrics;
-    const msg::LoopStatistics& l = job.plant.loop();
-    std::string text = fresh ? "run_id,status,controller,steps,ise,iae,itae,final_error,max_error,late_commands,"
-                               "missing_commands,rejected_samples\n"
-                             : "";
-    // Shortest round-trip numbers, like trajectory.csv.
-    text += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_field(job.id), csv_field(status),
-                        csv_field(job.scenario->controller.type), job.plant.steps(), m.ise, m.iae, m.itae,
-                        m.final_error, m.max_error, l.late_commands(), l.missing_commands(),
-                        job.plant.rejected_samples());
-    std::ofstream out(path, std::ios::app);
-    out << text;  // one write: lines of concurrent monitors do not interleave
-    if (!out.flush()) say(spdlog::level::err, fmt::format("run {}: appending to {} failed", job.id, path.string()));
-  }
-
-  void print_result(const FinishedRun& job, const std::string& status) {
-    const Metrics& m = job.metrics;
-    const msg::LoopStatistics& l = job.plant.loop();
-    std::lock_guard lock(output_mutex);
-    clear_status_locked();
-    if (live_status) {
-      std::fprintf(stderr, "%s: step %lld/%lld  ISE %.4e  %s -> %s\n", job.id.c_str(),
-                   static_cast<long long>(std::max<std::int64_t>(job.rows - 1, 0)), static_cast<long long>(job.scenario->steps), m.ise,
-                   status.c_str(), job.dir.string().c_str());
-      std::fflush(stderr);
-    } else {
-      spdlog::info("run {}: {} after {} steps, ISE {:.6e}; wrote {}", job.id, status, job.plant.steps(), m.ise,
-                   job.dir.string());
+    const std::filesystem::path runs_csv = options.out / "runs.csv";
+    if (!append_runs_csv(runs_csv, job)) {
+      status.log(spdlog::level::err, fmt::format("run {}: appending to {} failed", job.id, runs_csv.string()));
     }
-    if (!table_header_printed) {
-      std::cout << fmt::format("{:<28} {:<9} {:<10} {:>7} {:>12} {:>12} {:>12} {:>12} {:>12} {:>6} {:>7} {:>8}\n",
-                               "run", "status", "controller", "steps", "ISE", "IAE", "ITAE", "final error",
-                               "max error", "late", "missing", "rejected");
-      table_header_printed = true;
-    }
-    std::cout << fmt::format("{:<28} {:<9} {:<10} {:>7} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>6} "
-                             "{:>7} {:>8}\n",
-                             job.id, status, job.scenario->controller.type, job.plant.steps(), m.ise, m.iae, m.itae,
-                             m.final_error, m.max_error, l.late_commands(), l.missing_commands(),
-                             job.plant.rejected_samples())
-              << std::flush;
+    const Metrics& m = job.metrics;
+    status.print_finished(
+        fmt::format("{}: step {}/{}  ISE {:.4e}  {} -> {}", job.id, std::max<std::int64_t>(job.rows - 1, 0),
+                    job.scenario->steps, m.ise, plant_status, job.dir.string()),
+        fmt::format("run {}: {} after {} steps, ISE {:.6e}; wrote {}", job.id, plant_status, job.plant.steps(), m.ise,
+                    job.dir.string()),
+        results.next(job));
+    health->report("done", job.id, plant_status);
   }
 };
 

@@ -25,6 +25,10 @@
 /// The metrics are recomputed from the observed (xi_k, xi*_k) with the plant's own MetricsAccumulator, in step
 /// order, so when nothing was lost the monitor's ISE equals EpisodeSummary.ise bit for bit; summary.json records
 /// both and `monitor.ise_matches_plant`.
+///
+/// The recording itself (validation, rows in step order, the grace, the metrics) is runtime/run_recorder.hpp's
+/// RunRecorder, one per run; this node wires the topics to it, its rows to the run's files (run_files.hpp) and its
+/// progress to the terminal (status_line.hpp).
 
 #include <chrono>
 #include <filesystem>
