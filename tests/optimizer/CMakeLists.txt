@@ -1,5 +1,5 @@
 pma_add_test(optimizer_test
-  SOURCES search_space_test.cpp random_test.cpp solvers_test.cpp
+  SOURCES search_space_test.cpp random_test.cpp solvers_test.cpp scheduler_test.cpp
   DEPS pma::optimizer)
 
 pma_add_test(pma_tuning_test SOURCES pma_tuning_test.cpp DEPS pma::tuning pma::optimizer_output)
