@@ -126,7 +126,8 @@ SchedulerStats Scheduler::stats() const {
     return w.second.beat.state == WorkerState::ready;
   }));
   s.pending = static_cast<std::int64_t>(pending_.size());
-  s.in_flight = std::count_if(requests_.begin(), requests_.end(), [](const auto& q) { return !q.second.copies.empty(); });
+  s.in_flight =
+      std::count_if(requests_.begin(), requests_.end(), [](const auto& q) { return !q.second.copies.empty(); });
   return s;
 }
 
