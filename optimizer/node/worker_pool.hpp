@@ -2,7 +2,7 @@
 /// @file
 /// The optimizer's side of the distributed evaluations: one DDS participant that publishes each study's StudySpec,
 /// spreads evaluation requests over the live `pma worker` processes, and hands every accepted result back exactly
-/// once. The protocol (topics in transport/dds_node.hpp, types in idl/pma.idl):
+/// once. The protocol (topics in transport/topics.hpp, types in idl/pma.idl):
 ///
 ///   pma/worker_status       worker -> all    latest, keyed by worker: a heartbeat every 0.2 s (state ready or
 ///                                            leaving, capacity, queue length, backends). A worker silent for
@@ -20,24 +20,21 @@
 /// accepted and every later one (a re-sent copy, a worker that came back) is ignored and counted as a duplicate. A
 /// worker that answers `error` (it could not run the episode) has the request re-sent; after max_attempts errors the
 /// request fails. Which worker answers never changes a value: the episode is deterministic.
+///
+/// The rules are decided by the pure Scheduler (optimizer/core/scheduler.hpp); this participant turns samples into
+/// its calls and its actions into writes. One mutex guards the scheduler; one thread applies results, ticks it, and
+/// makes every write and callback outside the lock.
 
-#include <chrono>
-#include <condition_variable>
 #include <cstdint>
-#include <deque>
 #include <exception>
 #include <functional>
-#include <map>
 #include <memory>
-#include <mutex>
-#include <set>
 #include <stdexcept>
 #include <string>
-#include <thread>
 #include <vector>
 
-#include "transport/dds_node.hpp"
-#include "idl/pmaPubSubTypes.h"
+#include "optimizer/core/scheduler.hpp"
+#include "transport/transport_options.hpp"
 
 namespace pma::optimizer {
 
@@ -53,15 +50,6 @@ struct PoolOptions {
 
 /// Throws std::invalid_argument naming the field.
 void validate(const PoolOptions& options);
-
-/// An accepted answer.
-struct EvaluationOutcome {
-  double ise = 0.0;           ///< +infinity when the episode diverged
-  bool failed = false;        ///< the episode diverged
-  std::string worker;
-  std::uint32_t attempt = 0;  ///< of the accepted answer
-  double seconds = 0.0;       ///< the worker's time for the episode
-};
 
 /// A request no worker could evaluate (max_attempts errors), or the pool shut down before it was answered.
 class EvaluationError : public std::runtime_error {
@@ -79,15 +67,8 @@ struct WorkerView {
   std::int64_t answered = 0;
 };
 
-struct PoolStats {
-  int workers = 0;               ///< live, ready
-  std::int64_t pending = 0;      ///< waiting for a worker
-  std::int64_t in_flight = 0;    ///< sent, not answered
-  std::int64_t accepted = 0;
-  std::int64_t resent = 0;       ///< re-sends after a timeout, a lost worker or a worker error
-  std::int64_t duplicates = 0;   ///< results ignored because the request was already answered
-  std::int64_t lost_workers = 0;
-};
+/// The pool's counters (SchedulerStats: workers ready, pending, in flight, accepted, re-sent, duplicates, lost).
+using PoolStats = SchedulerStats;
 
 class WorkerPool {
  public:
@@ -119,57 +100,9 @@ class WorkerPool {
   [[nodiscard]] const PoolOptions& options() const { return options_; }
 
  private:
-  using Key = std::pair<std::string, std::int64_t>;  // (study, evaluation)
-  using Clock = std::chrono::steady_clock;
-  struct Assignment {
-    std::string worker;
-    std::uint32_t attempt = 0;
-    Clock::time_point sent;
-  };
-  struct Flight {
-    std::vector<double> x;
-    Done done;
-    std::vector<Assignment> assignments;  // live copies, oldest first
-    std::uint32_t next_attempt = 0;
-    int errors = 0;
-    bool queued = false;                  // in pending_
-    std::string last_error;
-  };
-  struct Worker {
-    msg::WorkerStatus status;
-    Clock::time_point seen;
-    std::set<Key> holding;                // our requests sent to it and not answered by it
-    std::int64_t answered = 0;
-  };
-
-  void on_status(const msg::WorkerStatus& s);
-  void on_result(const msg::EvaluationResult& r);
-  void run();
-  /// The steps of one pass of the pool's thread (under mutex_); finished callbacks are appended to `calls`.
-  void handle_result(const msg::EvaluationResult& r, std::vector<std::function<void()>>& calls);
-  void expire_workers(Clock::time_point now);
-  void resend_overdue(Clock::time_point now);
-  /// Picks a worker for each pending request it can place; the requests to write are appended to `out`.
-  void assign(Clock::time_point now, std::vector<msg::EvaluationRequest>& out);
-  void requeue(const Key& key, Flight& flight, bool front);
-  [[nodiscard]] bool usable(const Worker& w, const std::string& backend) const;
-
+  struct Impl;
   PoolOptions options_;
-  std::unique_ptr<net::DdsNode> node_;
-  net::Writer<msg::StudySpec>* spec_writer_ = nullptr;
-  net::Writer<msg::EvaluationRequest>* request_writer_ = nullptr;
-
-  mutable std::mutex mutex_;
-  std::condition_variable wake_;
-  bool stopping_ = false;
-  std::string cancelled_;  ///< non-empty once cancel() was called: the reason
-  std::map<std::string, Worker> workers_;
-  std::map<std::string, std::string> study_backend_;
-  std::map<Key, Flight> flights_;
-  std::deque<Key> pending_;
-  std::deque<msg::EvaluationResult> results_;
-  PoolStats stats_;
-  std::thread thread_;
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace pma::optimizer
