@@ -1,1 +1,2 @@
 # Unit tests of the run cores (runtime/), without DDS.
+pma_add_test(orchestrator_test SOURCES orchestrator_test.cpp DEPS pma::runtime)
