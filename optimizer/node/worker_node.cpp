@@ -15,8 +15,10 @@
 #include <vector>
 
 #include "process/child_process.hpp"
+#include "runtime/orchestrator.hpp"
 #include "transport/health.hpp"
 #include "transport/messages.hpp"
+#include "transport/run_session.hpp"
 #include "scenario/scenario.hpp"
 #include "idl/pmaPubSubTypes.h"
 #include "optimizer/tuning/pma_objective.hpp"
@@ -40,80 +42,63 @@ struct Spec {
   std::string error;  // building the objective failed
 };
 
-/// The dds backend: a private plant and controller (child processes) and lockstep runs through them.
+/// The dds backend: a private plant and controller (child processes) and lockstep runs through them, each one the
+/// run protocol of runtime/orchestrator.hpp (its DDS side: transport/run_session.hpp).
 class DdsEpisodes {
  public:
   /// The worker's own participant for its episodes, in the partition of its private plant and controller: their
   /// traffic never reaches the other workers' participants (nor theirs this one).
-  explicit DdsEpisodes(const WorkerOptions& o)
-      : options_(o), node_(o.domain, "pma-worker-episodes-" + o.name, o.transport, partition(o)) {
-    net::DdsNode& node = node_;
-    control_ = &node.make_writer(net::topics::kEpisode);
-    const std::string prefix = o.name + "-";
-    summary_reader_ = &node.make_reader(net::topics::kSummary, [this, prefix](const msg::EpisodeSummary& s) {
-          const std::string id = s.run_id().to_string();
-          if (id.rfind(prefix, 0) != 0) return;
-          std::lock_guard lock(mutex_);
-          summaries_[id] = s;
-          changed_.notify_all();
-        });
-    node.make_reader(net::topics::kHealth, [this](const msg::ParticipantHealth& h) {
-                                                         std::lock_guard lock(mutex_);
-                                                         health_[h.pid()] = h.state().to_string();
-                                                         changed_.notify_all();
-                                                       });
-  }
+  explicit DdsEpisodes(const WorkerOptions& o) : options_(o), session_(session_options(o), participants()) {}
 
-  ~DdsEpisodes() {
-    for (auto* child : {plant_.get(), controller_.get()}) {
-      if (child != nullptr) child->stop(3s);
-    }
-  }
+  ~DdsEpisodes() { stop_children(); }
 
   /// The plant's summary of one lockstep episode of `scenario`. Throws std::runtime_error when the episode could
   /// not be run (a participant died or did not answer in time).
-  msg::EpisodeSummary run(const Scenario& scenario) {
-    ensure_children();
+  runtime::Orchestrator::Summary run(const Scenario& scenario) {
+    using Outcome = runtime::Orchestrator::Outcome;
     const std::string run_id = options_.name + "-" + std::to_string(++runs_);
-    const msg::EpisodeControl start = net::episode_start(run_id, scenario_to_json(scenario).dump());
-    if (!control_->write(start)) throw std::runtime_error("cannot publish START of " + run_id);
-    const auto deadline = Clock::now() + seconds(options_.episode_timeout_s);
-    std::optional<msg::EpisodeSummary> summary;
-    {
-      std::unique_lock lock(mutex_);
-      while (summaries_.count(run_id) == 0) {
-        if (Clock::now() >= deadline) break;
-        if (!plant_->running() || !controller_->running()) break;
-        if (net::shutdown_requested() && Clock::now() >= shutdown_deadline()) break;
-        changed_.wait_for(lock, 20ms);
+    const runtime::Orchestrator::Result r =
+        session_.run(net::episode_start(run_id, scenario_to_json(scenario).dump()), seconds(options_.episode_timeout_s));
+    if (r.outcome == Outcome::completed) return *r.summary;
+    if (!r.started) {  // the plant and controller did not come up
+      if (r.outcome == Outcome::exited) {
+        const ChildProcess& child = r.participant == "plant" ? *plant_ : *controller_;
+        throw std::runtime_error("the dds backend's " + r.participant + " exited at start: " + child.log_tail(3));
       }
-      if (const auto it = summaries_.find(run_id); it != summaries_.end()) {
-        summary = it->second;
-        summaries_.erase(it);
-      }
+      throw std::runtime_error("the dds backend: " + r.reason + " (logs in " + logs().string() + ")");
     }
-    msg::EpisodeControl stop = start;
-    stop.command(msg::EPISODE_STOP);
-    stop.scenario_json("");
-    control_->write(stop);
-    control_->unregister(stop);  // the run is over: no late joiner replays it, and the instance is freed
-    if (!summary) {
-      const std::string who = !plant_->running()        ? "the plant exited"
-                              : !controller_->running() ? "the controller exited"
-                              : net::shutdown_requested() ? "the worker is leaving"
-                                                          : "no summary in time";
-      throw std::runtime_error("run " + run_id + ": " + who);
-    }
-    return *summary;
+    if (r.outcome == Outcome::start_refused) throw std::runtime_error("cannot publish START of " + run_id);
+    throw std::runtime_error("run " + run_id + ": " +
+                             (r.outcome == Outcome::interrupted ? std::string("the worker is leaving") : r.reason));
   }
 
  private:
-  void ensure_children() {
-    if (plant_ && plant_->running() && controller_ && controller_->running()) return;
-    for (auto* child : {plant_.get(), controller_.get()}) {
-      if (child != nullptr) child->stop(3s);
-    }
-    const std::filesystem::path logs = options_.log_dir / options_.name;
+  static net::RunSessionOptions session_options(const WorkerOptions& o) {
+    net::RunSessionOptions s;
+    s.domain = o.domain;
+    s.transport = o.transport;
+    s.name = "pma-worker-episodes-" + o.name;
+    s.partition = partition(o);
+    // After SIGTERM an episode gets 7 s more (the worker leaves within 8 s).
+    s.protocol.interrupt_grace = 7s;
+    s.unregister_finished_runs = true;  // no late joiner replays a run, and the instance is freed
+    return s;
+  }
+
+  net::RunParticipants participants() {
+    net::RunParticipants p;
+    p.start = [this] { return start_children(); };
+    p.exited = [this]() -> std::optional<std::string> {
+      if (plant_ && !plant_->running()) return "plant";
+      if (controller_ && !controller_->running()) return "controller";
+      return std::nullopt;
+    };
+    return p;
+  }
+
+  /// Replaces the plant and controller (on first use, and after one of them exited or did not get ready).
+  std::vector<runtime::Orchestrator::Participant> start_children() {
+    stop_children();
     const std::vector<std::string> common{"--domain", std::to_string(options_.domain), "--transport",
                                           std::string(net::transport_name(options_.transport)), "--run-prefix",
                                           options_.name + "-", "--partition", partition(options_)};
@@ -122,52 +107,27 @@ class DdsEpisodes {
       a.insert(a.end(), common.begin(), common.end());
       return a;
     };
-    plant_ = std::make_unique<ChildProcess>(self_executable(), args("plant"), logs / "plant.log");
-    controller_ = std::make_unique<ChildProcess>(self_executable(), args("controller"), logs / "controller.log");
+    plant_ = std::make_unique<ChildProcess>(self_executable(), args("plant"), logs() / "plant.log");
+    controller_ = std::make_unique<ChildProcess>(self_executable(), args("controller"), logs() / "controller.log");
     spdlog::info("dds backend: plant pid {}, controller pid {} (logs in {})", plant_->pid(), controller_->pid(),
-                 logs.string());
-    std::unique_lock lock(mutex_);
-    const auto deadline = Clock::now() + 30s;
-    auto ready = [&](pid_t pid) {
-      const auto it = health_.find(pid);
-      return it != health_.end() && it->second == "ready";
-    };
-    // The summary reader too: the summary then arrives as it is written, not from the plant's history.
-    while (!(ready(plant_->pid()) && ready(controller_->pid()) && summary_reader_->matches().count() > 0)) {
-      for (ChildProcess* child : {plant_.get(), controller_.get()}) {
-        if (!child->running()) {
-          throw std::runtime_error("the dds backend's " + std::string(child == plant_.get() ? "plant" : "controller") +
-                                   " exited at start: " + child->log_tail(3));
-        }
-      }
-      if (Clock::now() >= deadline) {
-        throw std::runtime_error("the dds backend's plant and controller did not get ready within 30 s (logs in " +
-                                 logs.string() + ")");
-      }
-      changed_.wait_for(lock, 20ms);
+                 logs().string());
+    return {{"plant", plant_->pid()}, {"controller", controller_->pid()}};
+  }
+
+  void stop_children() {
+    for (auto* child : {plant_.get(), controller_.get()}) {
+      if (child != nullptr) child->stop(3s);
     }
   }
 
-  /// After SIGTERM an episode gets 7 s more (the worker leaves within 8 s).
-  Clock::time_point shutdown_deadline() {
-    if (shutdown_seen_ == Clock::time_point{}) shutdown_seen_ = Clock::now() + 7s;
-    return shutdown_seen_;
-  }
-
+  std::filesystem::path logs() const { return options_.log_dir / options_.name; }
   static std::string partition(const WorkerOptions& o) { return "pma-worker-" + o.name; }
 
   const WorkerOptions& options_;
-  Clock::time_point shutdown_seen_{};
-  net::Writer<msg::EpisodeControl>* control_ = nullptr;
-  net::Reader<msg::EpisodeSummary>* summary_reader_ = nullptr;
   std::unique_ptr<ChildProcess> plant_;
   std::unique_ptr<ChildProcess> controller_;
   std::uint64_t runs_ = 0;
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  std::map<std::string, msg::EpisodeSummary> summaries_;
-  std::map<std::int32_t, std::string> health_;
-  net::DdsNode node_;  // last: destroyed first, so no callback runs into the members above
+  net::RunSession session_;  // last: destroyed first, so no callback runs into the members above
 };
 
 }  // namespace
@@ -358,16 +318,15 @@ struct WorkerNode::Impl {
         out.status(std::isfinite(ise) ? "ok" : "diverged");
         out.ise(ise);
       } else if (spec->backend == "dds" && dds) {
-        const msg::EpisodeSummary s = dds->run(spec->objective->with_gains(r.x()));
-        const std::string status = s.status().to_string();
-        if (status == "ok") {
+        const runtime::Orchestrator::Summary s = dds->run(spec->objective->with_gains(r.x()));
+        if (s.status == "ok") {
           out.status("ok");
-          out.ise(s.ise());
-        } else if (status == "diverged") {
+          out.ise(s.ise);
+        } else if (s.status == "diverged") {
           out.status("diverged");
           out.ise(std::numeric_limits<double>::infinity());
         } else {
-          return fail("episode " + status + ": " + s.message().to_string());
+          return fail("episode " + s.status + ": " + s.message);
         }
       } else {
         return fail("this worker does not offer the " + spec->backend + " backend");

@@ -1,0 +1,142 @@
+#include "transport/run_session.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <stdexcept>
+#include <utility>
+
+#include "transport/dds_node.hpp"
+#include "transport/health.hpp"
+
+namespace pma::net {
+namespace {
+
+using Orchestrator = runtime::Orchestrator;
+
+/// How often a wait looks at what no event reports: a child that exited, the summary reader's matches, a signal.
+constexpr std::chrono::milliseconds kPoll{20};
+
+Orchestrator::Summary to_core(const msg::EpisodeSummary& s) {
+  Orchestrator::Summary out;
+  out.run_id = s.run_id().to_string();
+  out.status = s.status().to_string();
+  out.message = s.message().to_string();
+  out.steps = s.steps();
+  out.ise = s.ise();
+  out.ise_axis = s.ise_axis();
+  out.iae = s.iae();
+  out.itae = s.itae();
+  out.final_error = s.final_error();
+  out.max_error = s.max_error();
+  const msg::LoopStatistics& l = s.loop();
+  out.loop.period_mean_us = l.period_mean_us();
+  out.loop.period_p50_us = l.period_p50_us();
+  out.loop.period_p99_us = l.period_p99_us();
+  out.loop.period_max_us = l.period_max_us();
+  out.loop.jitter_mean_us = l.jitter_mean_us();
+  out.loop.jitter_p99_us = l.jitter_p99_us();
+  out.loop.jitter_max_us = l.jitter_max_us();
+  out.loop.exec_mean_us = l.exec_mean_us();
+  out.loop.exec_p99_us = l.exec_p99_us();
+  out.loop.exec_max_us = l.exec_max_us();
+  out.loop.late_commands = l.late_commands();
+  out.loop.missing_commands = l.missing_commands();
+  out.rejected_samples = s.rejected_samples();
+  out.rejected_injections = s.rejected_injections();
+  out.controller_faults = s.controller_faults();
+  out.wall_time_s = s.wall_time_s();
+  return out;
+}
+
+}  // namespace
+
+/// The orchestrator's Waiter: a wait ends when a reader fed an event, or after kPoll to look at the rest.
+struct RunSession::Impl final : Orchestrator::Waiter {
+  Impl(RunSessionOptions o, RunParticipants p)
+      : options(std::move(o)),
+        participants(std::move(p)),
+        orchestrator(options.protocol, hooks(), *this),
+        node(options.domain, options.name, options.transport, options.partition) {
+    if (!participants.start) throw std::invalid_argument("RunSession: expected a function that starts the participants");
+    episode = &node.make_writer(topics::kEpisode);
+    summary_reader = &node.make_reader(topics::kSummary, [this](const msg::EpisodeSummary& s) {
+      orchestrator.on_summary(to_core(s));
+      wake();
+    });
+    node.make_reader(topics::kHealth, [this](const msg::ParticipantHealth& h) {
+      orchestrator.on_health(h.pid(), h.state().to_string(), h.run_id().to_string());
+      wake();
+    });
+  }
+
+  ~Impl() override { node.close_callbacks(); }
+
+  Orchestrator::Hooks hooks() {
+    Orchestrator::Hooks h;
+    h.start_participants = [this] { return participants.start(); };
+    h.publish_start = [this](const std::string&) { return episode->write(start); };
+    h.publish_stop = [this](const std::string&) {
+      msg::EpisodeControl stop = start;
+      stop.command(msg::EPISODE_STOP);
+      stop.scenario_json("");
+      episode->write(stop);
+      if (options.unregister_finished_runs) episode->unregister(stop);
+    };
+    return h;
+  }
+
+  Orchestrator::Clock::time_point now() override { return Orchestrator::Clock::now(); }
+
+  void wait_until(Orchestrator::Clock::time_point deadline) override {
+    {
+      std::unique_lock lock(mutex);
+      woken.wait_until(lock, std::min(deadline, Orchestrator::Clock::now() + kPoll), [this] { return fed; });
+      fed = false;
+    }
+    poll();
+  }
+
+  void wake() {
+    {
+      std::lock_guard lock(mutex);
+      fed = true;
+    }
+    woken.notify_all();
+  }
+
+  /// Feeds what no reader reports.
+  void poll() {
+    if (participants.exited) {
+      if (const std::optional<std::string> role = participants.exited()) orchestrator.on_exited(*role);
+    }
+    orchestrator.on_summary_writer_matched(summary_reader->matches().count() > 0);
+    if (shutdown_requested()) orchestrator.on_interrupted();
+  }
+
+  RunSessionOptions options;
+  RunParticipants participants;
+  std::mutex mutex;
+  std::condition_variable woken;
+  bool fed = false;  // an event arrived since the last wait
+  Orchestrator orchestrator;
+  msg::EpisodeControl start;  // the run in progress; read by the hooks, on the thread that calls run()
+  Writer<msg::EpisodeControl>* episode = nullptr;
+  Reader<msg::EpisodeSummary>* summary_reader = nullptr;
+  DdsNode node;  // last: destroyed first, so no callback runs into the members above
+};
+
+RunSession::RunSession(RunSessionOptions options, RunParticipants participants)
+    : impl_(std::make_unique<Impl>(std::move(options), std::move(participants))) {}
+
+RunSession::~RunSession() = default;
+
+Orchestrator::Result RunSession::run(const msg::EpisodeControl& start, Orchestrator::Duration summary_timeout,
+                                     std::vector<std::string> await_done) {
+  impl_->start = start;
+  impl_->poll();  // a participant that exited since the last run is replaced before this one
+  return impl_->orchestrator.run(Orchestrator::Run{start.run_id().to_string(), summary_timeout, std::move(await_done)});
+}
+
+}  // namespace pma::net
