@@ -7,7 +7,8 @@ namespace pma {
 /// `pma run`: the orchestrator. Starts plant, controller and monitor as child processes (each bound to this run id,
 /// its output in OUT/<run>/logs/), waits (bounded) for each to report ready, publishes START with the resolved
 /// scenario, waits for the plant's summary and the monitor's files, publishes STOP and stops the children by PID
-/// (SIGTERM, then SIGKILL after 5 s).
+/// (SIGTERM, then SIGKILL after 5 s). The protocol is runtime/orchestrator.hpp, driven over DDS by
+/// transport/run_session.hpp; this command owns the command line, the children, the output and the exit code.
 ///
 /// Reads   pma/health    ParticipantHealth  latest  readiness of its children, matched by PID
 ///         pma/summary   EpisodeSummary     latest  the run's result

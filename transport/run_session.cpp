@@ -59,7 +59,9 @@ struct RunSession::Impl final : Orchestrator::Waiter {
         participants(std::move(p)),
         orchestrator(options.protocol, hooks(), *this),
         node(options.domain, options.name, options.transport, options.partition) {
-    if (!participants.start) throw std::invalid_argument("RunSession: expected a function that starts the participants");
+    if (!participants.start) {
+      throw std::invalid_argument("RunSession: expected a function that starts the participants");
+    }
     episode = &node.make_writer(topics::kEpisode);
     summary_reader = &node.make_reader(topics::kSummary, [this](const msg::EpisodeSummary& s) {
       orchestrator.on_summary(to_core(s));

@@ -8,7 +8,8 @@
 ///   dds     the episode is a real lockstep run through a plant and a controller participant: the worker starts its
 ///           own `pma plant` and `pma controller` (child processes, `--run-prefix <worker>-`, in the DDS partition
 ///           `pma-worker-<worker>` so that W workers make W separate loops, not W^2 cross traffic; logs in its log
-///           folder) on first use, publishes START for run `<worker>-<n>` and takes the ISE from the plant's summary. The
+///           folder) on first use, publishes START for run `<worker>-<n>` and takes the ISE from the plant's
+///           summary (the run protocol of runtime/orchestrator.hpp, over DDS by transport/run_session.hpp). The
 ///           same gains give the same ISE to the last bit as inproc (lockstep is bit-identical to the in-process
 ///           episode; the scenario travels as JSON with round-trip doubles).
 ///

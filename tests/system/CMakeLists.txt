@@ -7,3 +7,5 @@ pma_add_test(system_test SERIAL
        nlohmann_json::nlohmann_json)
 target_compile_definitions(system_test PRIVATE PMA_BINARY="$<TARGET_FILE:pma>")
 add_dependencies(system_test pma)
+# The DDS side of the run protocol (transport/run_session) in one process, against a fake plant: no child processes.
+pma_add_test(run_session_test SOURCES run_session_test.cpp DEPS pma::transport)
