@@ -1,2 +1,3 @@
 # Unit tests of the run cores (runtime/), without DDS.
 pma_add_test(run_recorder_test SOURCES run_recorder_test.cpp DEPS pma::runtime pma::metrics)
+pma_add_test(orchestrator_test SOURCES orchestrator_test.cpp DEPS pma::runtime)
