@@ -7,11 +7,13 @@
 
 #include <cstddef>
 #include <deque>
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <unordered_set>
 #include <utility>
 #include <vector>
@@ -67,6 +69,8 @@ struct NoEarlySamples {};
 template <class Run, class Sample = NoEarlySamples>
 class RunTable {
  public:
+  using Live = std::map<std::string, Run, std::less<>>;  // looked up by a sample's run id without a copy of it
+
   /// Throws std::invalid_argument unless every limit is >= 1.
   explicit RunTable(RunFilter filter, RunTableLimits limits = {})
       : filter_(std::move(filter)), limits_(limits), finished_(limits.finished) {
@@ -86,7 +90,7 @@ class RunTable {
   }
 
   /// The live run `id`, or nullptr.
-  [[nodiscard]] Run* find(const std::string& id) {
+  [[nodiscard]] Run* find(std::string_view id) {
     const auto it = live_.find(id);
     return it == live_.end() ? nullptr : &it->second;
   }
@@ -144,8 +148,8 @@ class RunTable {
     return it == early_.end() ? 0 : it->second.size();
   }
 
-  [[nodiscard]] std::map<std::string, Run>& live() { return live_; }
-  [[nodiscard]] const std::map<std::string, Run>& live() const { return live_; }
+  [[nodiscard]] Live& live() { return live_; }
+  [[nodiscard]] const Live& live() const { return live_; }
   [[nodiscard]] const FinishedRuns& finished() const { return finished_; }
 
  private:
@@ -165,7 +169,7 @@ class RunTable {
 
   RunFilter filter_;
   RunTableLimits limits_;
-  std::map<std::string, Run> live_;
+  Live live_;
   FinishedRuns finished_;
   std::map<std::string, std::vector<Sample>> early_;
   std::deque<std::string> early_order_;  // ids of early_, the first to wait first

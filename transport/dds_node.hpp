@@ -50,39 +50,12 @@
 #include <string>
 #include <string_view>
 #include <thread>
-#include <unordered_set>
 #include <vector>
 
 #include "transport/topics.hpp"
 #include "transport/transport_options.hpp"
 
 namespace pma::net {
-
-
-
-
-/// The ids of the last `capacity` runs a participant finished, oldest forgotten first: enough to ignore a
-/// re-delivered START (a late-joiner replay of an orchestrator's history) of a run already served, in bounded memory
-/// however many runs a long-lived participant serves.
-class FinishedRuns {
- public:
-  explicit FinishedRuns(std::size_t capacity) : capacity_(capacity) {}
-  void insert(const std::string& id) {
-    if (!ids_.insert(id).second) return;
-    order_.push_back(id);
-    if (order_.size() > capacity_) {
-      ids_.erase(order_.front());
-      order_.pop_front();
-    }
-  }
-  [[nodiscard]] bool contains(const std::string& id) const { return ids_.count(id) != 0; }
-  [[nodiscard]] std::size_t size() const { return order_.size(); }
-
- private:
-  std::size_t capacity_;
-  std::deque<std::string> order_;
-  std::unordered_set<std::string> ids_;
-};
 
 /// Runs jobs (unregisters) in order on a thread of its own. Writer::unregister waits for the readers'
 /// acknowledgments, which arrive on the participant's listener thread: a reader callback that waited for them itself

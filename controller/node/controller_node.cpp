@@ -4,9 +4,9 @@
 
 #include <chrono>
 #include <cmath>
-#include <deque>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 
 #include "transport/health.hpp"
@@ -14,6 +14,7 @@
 #include "scenario/scenario.hpp"
 #include "controller/core/pma.hpp"
 #include "idl/pmaPubSubTypes.h"
+#include "runtime/run_table.hpp"
 
 namespace pma {
 namespace {
@@ -38,6 +39,14 @@ struct ControllerRun {
   [[nodiscard]] bool complete() const { return next_step > scenario.steps; }  // every state 0..N answered
 };
 
+/// A state or reference of a served run whose START has not been processed yet: readers run on separate threads,
+/// so a state can overtake its START. Held (bounded) and answered once START arrives.
+struct EarlySample {
+  std::int64_t step;
+  std::vector<double> values;
+  bool is_reference;
+};
+
 }  // namespace
 
 struct ControllerNode::Impl {
@@ -47,22 +56,17 @@ struct ControllerNode::Impl {
   net::Writer<msg::GainsAck>& ack_writer;
   net::HealthReporter health;
   std::mutex mutex;  // one lock for every run: callbacks of different readers may run concurrently
-  std::map<std::string, ControllerRun> runs;
-  // Samples of a served run whose START has not been processed yet: readers run on separate threads, so a state
-  // can overtake its START. Kept (bounded) and answered once START arrives.
-  struct EarlySamples {
-    std::map<std::int64_t, std::vector<double>> states, references;
-  };
-  std::map<std::string, EarlySamples> early;
-  net::FinishedRuns finished{kRememberedRuns};  // their START, states and summaries are ignored
-  std::deque<msg::GainsAck> stray_acks;          // acks for runs not live here, the oldest unregistered first
+  // Live runs, the samples of runs not started yet, the finished ones (their START, states and summaries are
+  // ignored).
+  RunTable<ControllerRun, EarlySample> runs;
+  StrayAcks<msg::GainsAck> stray_acks{kMaxStrayAcks};  // acks for runs not live here, the oldest unregistered first
   // Unregisters wait for acknowledgments that arrive on the middleware's receive threads, where the callbacks run:
   // they run on a thread of their own. While a run's command instance waits to be unregistered, no command is
   // written (the writer must be quiet for a moment, see net::Writer::unregister): states wait in their runs.
   int commands_held = 0;
   net::UnregisterQueue unregisters;
   static constexpr std::size_t kMaxEarlyRuns = 64;
-  static constexpr std::size_t kMaxEarlySamples = 4096;
+  static constexpr std::size_t kMaxEarlySamples = 2 * 4096;  // a run's states and references (stream depth each)
   static constexpr std::size_t kRememberedRuns = 4096;
   static constexpr std::size_t kMaxStrayAcks = 64;
 
@@ -71,7 +75,10 @@ struct ControllerNode::Impl {
         node(options.domain, "pma-controller", options.transport, options.partition),
         command_writer(node.make_writer(net::topics::kCommand)),
         ack_writer(node.make_writer(net::topics::kGainsAck)),
-        health(node, "controller") {
+        health(node, "controller"),
+        runs(RunFilter{options.runs, options.run_prefixes},
+             RunTableLimits{.finished = kRememberedRuns, .early_runs = kMaxEarlyRuns,
+                            .early_samples = kMaxEarlySamples}) {
     node.make_reader(net::topics::kEpisode, [this](const msg::EpisodeControl& e) { on_episode(e); });
     node.make_reader(net::topics::kReference, [this](const msg::ReferenceSample& r) {
           on_sample(r.run_id().to_string(), static_cast<std::int64_t>(r.step()), r.xi_ref(), true);
@@ -95,18 +102,16 @@ struct ControllerNode::Impl {
     unregisters.stop();      // the job in progress may still write commands: the writers are alive
   }
 
-  bool serves(const std::string& id) const { return net::serves_run(options.runs, options.run_prefixes, id); }
+  bool serves(const std::string& id) const { return runs.serves(id); }  // the filter never changes: no lock
 
   /// Ends a run (under `mutex`): unregisters its instances, after everything it wrote (the plant got every
   /// command), frees its state and remembers its id. Also for a run not live here (its summary came first), so
   /// that a START delivered later does not start a run that nobody will step.
   void end_run(const std::string& id) {
-    early.erase(id);
-    finished.insert(id);
-    const auto it = runs.find(id);
-    if (it == runs.end()) return;
+    std::optional<ControllerRun> ended = runs.finish(id);
+    if (!ended) return;
     ++commands_held;
-    unregisters.post([this, id, acked = std::move(it->second.acked_requests)] {
+    unregisters.post([this, id, acked = std::move(ended->acked_requests)] {
       msg::Command command_key;
       command_key.run_id(id);
       command_writer.unregister(command_key);
@@ -119,14 +124,13 @@ struct ControllerNode::Impl {
       std::lock_guard lock(mutex);
       if (--commands_held == 0) answer_held();
     });
-    runs.erase(it);
     health.report("done", id);
   }
 
   /// Answers what arrived while commands were held (under `mutex`).
   void answer_held() {
     std::vector<std::string> complete;
-    for (auto& [id, run] : runs) {
+    for (auto& [id, run] : runs.live()) {
       answer_ready(id, run);
       if (run.complete()) complete.push_back(id);
     }
@@ -138,14 +142,14 @@ struct ControllerNode::Impl {
     if (!serves(id)) return;
     std::lock_guard lock(mutex);
     if (e.command() == msg::EPISODE_STOP) {
-      if (runs.count(id) != 0) {
+      if (runs.standing(id) == RunStanding::live) {
         end_run(id);
       } else {
-        early.erase(id);
+        runs.drop_early(id);
       }
       return;
     }
-    if (runs.count(id) != 0 || finished.contains(id)) return;  // being served, or a re-delivered START
+    if (runs.standing(id) != RunStanding::unknown) return;  // being served, or a re-delivered START
     try {
       ControllerRun run;
       run.scenario = load_scenario_text(e.scenario_json().to_string(), id);
@@ -154,15 +158,12 @@ struct ControllerNode::Impl {
       run.local_reference = e.mode() == msg::LOOP_LOCKSTEP;
       run.command.run_id(id);
       spdlog::info("run {}: {} controller, d = {}", id, run.controller->name(), run.scenario.dim());
-      ControllerRun& started = runs.emplace(id, std::move(run)).first->second;
+      auto started = runs.start(id, std::move(run));
       health.report("running", id);
-      if (const auto waiting = early.find(id); waiting != early.end()) {
-        EarlySamples buffered = std::move(waiting->second);
-        early.erase(waiting);
-        for (auto& [step, values] : buffered.references) accept(id, started, step, values, true);
-        for (auto& [step, values] : buffered.states) accept(id, started, step, values, false);
-        if (started.complete()) end_run(id);
+      for (const EarlySample& sample : started.early) {
+        accept(id, started.run, sample.step, sample.values, sample.is_reference);
       }
+      if (started.run.complete()) end_run(id);
     } catch (const std::exception& ex) {
       spdlog::error("run {}: cannot build the controller: {}", id, ex.what());
       health.report("failed", id, ex.what());
@@ -172,17 +173,15 @@ struct ControllerNode::Impl {
   void on_sample(const std::string& id, std::int64_t step, const std::vector<double>& values, bool is_reference) {
     if (!serves(id)) return;
     std::lock_guard lock(mutex);
-    const auto it = runs.find(id);
-    if (it == runs.end()) {
-      if (finished.contains(id)) return;
-      if (early.size() >= kMaxEarlyRuns && early.count(id) == 0) early.erase(early.begin());
-      auto& buffer = is_reference ? early[id].references : early[id].states;
-      if (buffer.size() < kMaxEarlySamples) buffer[step] = values;
+    ControllerRun* run = runs.find(id);
+    if (run == nullptr) {
+      // Held unless the run has finished here (a late sample), or beyond the table's bounds.
+      if (runs.standing(id) == RunStanding::unknown) runs.hold_early(id, EarlySample{step, values, is_reference});
       return;
     }
-    accept(id, it->second, step, values, is_reference);
+    accept(id, *run, step, values, is_reference);
     // The last state answered: the plant needs nothing more from this run.
-    if (it->second.complete()) end_run(id);
+    if (run->complete()) end_run(id);
   }
 
   void accept(const std::string& id, ControllerRun& run, std::int64_t step, const std::vector<double>& values,
@@ -248,13 +247,13 @@ struct ControllerNode::Impl {
     ack.request_id(g.request_id());
     ack.applied_from_step(-1);
     std::string reason;
-    const auto it = runs.find(id);
-    if (it == runs.end()) {
-      reason = finished.contains(id) ? "run '" + id + "' has ended" : "unknown run '" + id + "'";
-    } else if (dynamic_cast<PmaController*>(it->second.controller.get()) == nullptr) {
-      reason = "the run's controller is " + std::string(it->second.controller->name()) + ", not pma";
+    ControllerRun* live = runs.find(id);
+    if (live == nullptr) {
+      reason = runs.standing(id) == RunStanding::finished ? "run '" + id + "' has ended" : "unknown run '" + id + "'";
+    } else if (dynamic_cast<PmaController*>(live->controller.get()) == nullptr) {
+      reason = "the run's controller is " + std::string(live->controller->name()) + ", not pma";
     } else {
-      ControllerRun& run = it->second;
+      ControllerRun& run = *live;
       const std::int64_t from = g.apply_from_step() < 0 ? run.next_step : g.apply_from_step();
       std::vector<PmaGains> gains;
       for (const auto& set : g.gains()) gains.push_back(PmaGains{set.kp(), set.ki(), set.k_alpha(), set.k_beta()});
@@ -282,16 +281,12 @@ struct ControllerNode::Impl {
       spdlog::warn("run {}: gains request {} refused: {}", id, g.request_id(), reason);
     }
     if (!ack_writer.write(ack)) spdlog::error("run {}: ack of gains request {} not written", id, g.request_id());
-    if (it != runs.end()) {
-      it->second.acked_requests.insert(g.request_id());
+    if (live != nullptr) {
+      live->acked_requests.insert(g.request_id());
       return;
     }
     // Kept for a late-matching `pma gains`, but only so many: the oldest is unregistered.
-    stray_acks.push_back(ack);
-    if (stray_acks.size() > kMaxStrayAcks) {
-      unregisters.post([this, oldest = stray_acks.front()] { ack_writer.unregister(oldest); });
-      stray_acks.pop_front();
-    }
+    if (auto oldest = stray_acks.push(ack)) unregisters.post([this, key = *oldest] { ack_writer.unregister(key); });
   }
 };
 

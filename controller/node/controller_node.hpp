@@ -15,7 +15,8 @@
 /// (a run the plant ended early: failed, stopped, diverged) or on STOP, whichever comes first. Its command and
 /// gains-ack instances are then unregistered (after the last command: the plant gets all of them; the writers then
 /// drop the run's samples and free the slots), its state is freed, and its id joins the last 4096 finished runs,
-/// whose START, states and summary are ignored. A long-lived controller thus serves any number of runs. The
+/// whose START, states and summary are ignored (a RunTable, runtime/run_table.hpp, which also holds the states of a
+/// run that overtook its START until the START arrives). A long-lived controller thus serves any number of runs. The
 /// unregister waits for the plant's acknowledgments on a thread of its own; meanwhile (a few ms) no command of any
 /// run is written (see net::Writer::unregister), so a tuning worker's next run may start that much later.
 

@@ -1,2 +1,3 @@
 # Participant: the plant over DDS.
-pma_add_library(plant_node SOURCES plant_node.cpp DEPS pma::transport pma::scenario pma::metrics spdlog::spdlog)
+pma_add_library(plant_node SOURCES plant_node.cpp
+  DEPS pma::transport pma::scenario pma::runtime spdlog::spdlog)

@@ -1,32 +1,34 @@
 #pragma once
 /// @file
-/// The plant participant: simulates the DS robot for every run it is asked to, in lockstep or in real time.
+/// The plant participant: simulates the DS robot for every run it is asked to, in lockstep or in real time. Each
+/// run's stepping is a PlantLoop (runtime/plant_loop.hpp); this participant only wires DDS to it.
 ///
-/// Reads   pma/episode          EpisodeControl        control  START builds the run from its resolved scenario
-///         pma/command          Command               stream   u_k, validated (dimension, finite)
-///         pma/disturbance      DisturbanceInjection  control  runtime disturbances, re-validated
-/// Writes  pma/reference        ReferenceSample       stream   xi*_k, before the state of step k
-///         pma/plant_state      PlantState            stream   xi_k with the u_{k-1}, d_{k-1} applied to reach it
-///         pma/disturbance_ack  DisturbanceAck        control
-///         pma/summary          EpisodeSummary        control  metrics, loop statistics, fault counts
-///         pma/health           ParticipantHealth     health
+/// Reads   pma/episode          EpisodeControl        latest  START builds the run from its resolved scenario; STOP
+///         pma/command          Command               stream  u_k, validated (dimension, finite)
+///         pma/disturbance      DisturbanceInjection  queue   runtime disturbances, re-validated
+/// Writes  pma/reference        ReferenceSample       stream  xi*_k, before the state of step k (real time only)
+///         pma/plant_state      PlantState            stream  xi_k with the u_{k-1}, d_{k-1} applied to reach it
+///         pma/disturbance_ack  DisturbanceAck        latest  every injection, accepted or refused with the reason
+///         pma/summary          EpisodeSummary        latest  metrics, loop statistics, fault counts, status
+///         pma/health           ParticipantHealth     latest
 ///
 /// Lockstep: publish xi_k, wait (bounded: command_timeout since the last step) for u_k, apply d_k, step; the
 /// arithmetic is the in-process episode's, so a lockstep run is bit-identical to `pma simulate`. Unpaced, the
 /// command callback itself takes the step and publishes xi_{k+1} (the run's thread only waits for the end): a step
 /// costs one bare DDS round trip, no wake-up of another thread. Paced (`pace_steps_per_s`), the run's thread takes
-/// each command and sleeps to the pace. Real time: step every h * time_scale seconds, zero-order-hold the last
+/// each command once its pace comes. Real time: step every h * time_scale seconds, zero-order-hold the last
 /// command, count late and missing commands against the deadline.
 ///
-/// Lifecycle: every run has its own thread. When a run ends (summary written, whatever its status), the instances of
-/// the run that ended before it on every writer above but health are unregistered: the writers drop its samples and
-/// free the slots. So a reader that matches late (a monitor whose discovery lagged) still gets the last finished run
-/// whole, and a late joiner no longer gets older ones. An unregister waits for every reader to acknowledge (a few
-/// ms; see net::Writer::unregister) and holds off other runs' writes meanwhile; the command callback then leaves
-/// its step to the run's thread.
-/// The thread is joined at the next START or at shutdown and the run's state freed; the ids of the last 4096
-/// finished runs are kept, so a re-delivered START of one is ignored. A long-lived plant thus serves any number of
-/// consecutive runs in bounded memory.
+/// Lifecycle: every run is a session (its loop and what the callbacks share with it, under one lock) with a thread
+/// of its own. When a run ends (summary written, whatever its status), the instances of the run that ended before
+/// it on every writer above but health are unregistered: the writers drop its samples and free the slots. So a
+/// reader that matches late (a monitor whose discovery lagged) still gets the last finished run whole, and a late
+/// joiner no longer gets older ones. An unregister waits for every reader to acknowledge (a few ms; see
+/// net::Writer::unregister) and holds off other runs' writes meanwhile; the command callback then leaves its step
+/// to the run's thread, and that thread waits for the hold to pass before it takes its lock to step.
+/// The thread is joined at the next START or at shutdown and the session freed; the ids of the last 4096 finished
+/// runs are kept (a RunTable, runtime/run_table.hpp), so a re-delivered START of one is ignored. A long-lived plant
+/// thus serves any number of consecutive runs in bounded memory.
 
 #include <atomic>
 #include <chrono>
