@@ -103,8 +103,9 @@ struct InjectionAck {
   std::string reason;  ///< why it was refused; empty when accepted
 };
 
-/// Where a run publishes. Calls come from the caller's own calls into PlantLoop (state: from begin, on_command and
-/// poll; the summary: from poll only).
+/// Where a run publishes. Every call comes from within a call into PlantLoop, on the caller's thread: the state from
+/// begin, on_command and poll; the reference from begin and poll; the ack from inject; a rejected command from
+/// on_command and poll; the summary from poll only.
 class PlantLoopOutput {
  public:
   virtual ~PlantLoopOutput() = default;

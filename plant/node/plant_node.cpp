@@ -119,7 +119,8 @@ class PlantNode::Impl::Session final : public PlantLoopOutput {
   void on_command(const msg::Command& c);
   void on_disturbance(const msg::DisturbanceInjection& d);
   void request_stop();
-  /// No ack is written for this run from now on; returns the injections acknowledged so far.
+  /// From now on this run's acks are stray ones (Impl::write_stray_ack); returns the injections acknowledged so far,
+  /// whose instances are unregistered with the run's.
   std::set<std::uint32_t> close();
 
   std::thread thread;  // under node.runs_mutex: handed over to be joined when the run ends
