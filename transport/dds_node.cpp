@@ -6,8 +6,11 @@
 #include <fastdds/rtps/transport/ChainingTransportDescriptor.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
+#include <tinyxml2.h>
 
 #include <charconv>
+#include <cstring>
 #include <condition_variable>
 #include <deque>
 #include <mutex>
@@ -15,6 +18,8 @@
 #include <iomanip>
 #include <sstream>
 #include <thread>
+
+#include "transport/qos_profiles.hpp"
 
 namespace pma::net {
 
@@ -209,23 +214,80 @@ fdds::DomainParticipantQos participant_qos(const std::string& name, Transport tr
   return qos;
 }
 
-/// `latest` keeps one sample per instance in the writer (what a late joiner gets), but 4 in a reader: a sample and
-/// the unregister that ends its instance can reach the reader before its callback takes them (the middleware
-/// hands changes over in order, several at once after a repair), and with one the unregister would replace the
-/// sample unread (the likely cause of a summary an orchestrator missed once, on a loaded machine). The callback
-/// takes them in order.
-template <class Qos>
-void apply_history(Qos& qos, TopicKind kind, bool reader) {
-  qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-  qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-  const int depth = kind == TopicKind::stream ? 4096 : kind == TopicKind::queue ? 32 : reader ? 4 : 1;
-  qos.history().depth = depth;
-  qos.resource_limits().max_instances = 256;
-  qos.resource_limits().max_samples_per_instance = depth;
-  qos.resource_limits().max_samples = 256 * depth;
-  qos.resource_limits().allocated_samples = 16;
-  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+/// Whether Fast DDS holds a data_writer (writer) or data_reader profile of this name, from whichever XML.
+bool profile_defined(const char* name, bool writer) {
+  namespace xml = eprosima::fastrtps::xmlparser;
+  if (writer) {
+    eprosima::fastrtps::PublisherAttributes attributes;
+    return xml::XMLProfileManager::fillPublisherAttributes(name, attributes, false) == xml::XMLP_ret::XML_OK;
+  }
+  eprosima::fastrtps::SubscriberAttributes attributes;
+  return xml::XMLProfileManager::fillSubscriberAttributes(name, attributes, false) == xml::XMLP_ret::XML_OK;
+}
+
+/// Loads the shipped profiles (qos_profiles.hpp) after the user's XML files: Fast DDS 2.9.1 keeps the first
+/// definition of a profile name, so a deployment's own pma_<kind>_writer / _reader wins, and the shipped ones it
+/// redefines are left out (loading them would only log an error). Fails loudly where 2.9.1 would only log: a text
+/// that does not parse, a missing profile, a profile Fast DDS did not take.
+void load_shipped_profiles() {
+  fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
+  factory->load_profiles();  // FASTRTPS_DEFAULT_PROFILES_FILE, then DEFAULT_FASTRTPS_PROFILES.xml; loaded once
+  const std::string source = "transport/qos_profiles.xml (built into the program)";
+  const std::string_view text = shipped_qos_profiles();
+  tinyxml2::XMLDocument document;
+  if (document.Parse(text.data(), text.size()) != tinyxml2::XML_SUCCESS) {
+    throw DdsError(source + ": " + document.ErrorStr());
+  }
+  tinyxml2::XMLElement* profiles =
+      document.RootElement() == nullptr ? nullptr : document.RootElement()->FirstChildElement("profiles");
+  if (profiles == nullptr) throw DdsError(source + ": no <dds><profiles> element");
+  struct Profile {
+    const char* name;
+    bool writer;
+  };
+  std::vector<Profile> wanted;
+  for (const TopicKind kind : {TopicKind::stream, TopicKind::queue, TopicKind::latest}) {
+    wanted.push_back({writer_profile(kind), true});
+    wanted.push_back({reader_profile(kind), false});
+  }
+  int left = 0;
+  for (const Profile& p : wanted) {
+    const char* tag = p.writer ? "data_writer" : "data_reader";
+    tinyxml2::XMLElement* element = profiles->FirstChildElement(tag);
+    while (element != nullptr && !element->Attribute("profile_name", p.name)) element = element->NextSiblingElement(tag);
+    if (element == nullptr) throw DdsError(source + ": no <" + tag + " profile_name=\"" + p.name + "\">");
+    if (profile_defined(p.name, p.writer)) {
+      profiles->DeleteChild(element);
+    } else {
+      ++left;
+    }
+  }
+  if (left > 0) {
+    tinyxml2::XMLPrinter printer;
+    document.Print(&printer);
+    if (factory->load_XML_profiles_string(printer.CStr(), std::strlen(printer.CStr())) != ReturnCode_t::RETCODE_OK) {
+      throw DdsError(source + ": Fast DDS refused it (its log above says why)");
+    }
+  }
+  for (const Profile& p : wanted) {
+    if (!profile_defined(p.name, p.writer)) {
+      throw DdsError(source + ": Fast DDS did not take profile " + p.name + " (its log above says why)");
+    }
+  }
+}
+
+/// Once per process, before the first participant (whose creation would load the user's files itself); a failure
+/// is remembered and thrown again by every later node.
+void load_qos_profiles() {
+  static const std::string error = [] {
+    try {
+      load_shipped_profiles();
+      return std::string();
+    } catch (const DdsError& e) {
+      return std::string(e.what());
+    }
+  }();
+  if (!error.empty()) throw DdsError(error);
 }
 
 }  // namespace
@@ -233,6 +295,7 @@ void apply_history(Qos& qos, TopicKind kind, bool reader) {
 DdsNode::DdsNode(int domain, const std::string& name, Transport transport, const std::string& partition)
     : domain_(domain) {
   fdds::Log::SetVerbosity(fdds::Log::Error);
+  load_qos_profiles();
   fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
   // 2.9.1: a participant listener with data_on_readers swallows reader data; we install none.
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), participant_qos(name, transport));
@@ -277,27 +340,22 @@ fdds::Topic* DdsNode::topic(const std::string& name, fdds::TopicDataType* type) 
   return t;
 }
 
+// Every QoS value of an endpoint is its kind's profile's (qos_profiles.xml; Fast DDS 2.9.1's XML expresses them all).
 fdds::DataWriter* DdsNode::create_writer(fdds::Topic* t, TopicKind kind, fdds::DataWriterListener* listener) {
-  fdds::DataWriterQos qos = publisher_->get_default_datawriter_qos();
-  apply_history(qos, kind, false);
-  // Fast resend of lost fragments (docs/dds.md: the default heartbeat stalls reliable writers for seconds).
-  qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 5'000'000);
+  fdds::DataWriterQos qos;
+  if (publisher_->get_datawriter_qos_from_profile(writer_profile(kind), qos) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError(std::string("DDS: no QoS profile ") + writer_profile(kind) + " for a writer on " + t->get_name());
+  }
   fdds::DataWriter* w = publisher_->create_datawriter(t, qos, listener);
   if (w == nullptr) throw DdsError("DDS: cannot create a writer on " + t->get_name());
   return w;
 }
 
 fdds::DataReader* DdsNode::create_reader(fdds::Topic* t, TopicKind kind, fdds::DataReaderListener* listener) {
-  fdds::DataReaderQos qos = subscriber_->get_default_datareader_qos();
-  apply_history(qos, kind, true);
-  // 2.9.1: a reader with a dynamic payload pool cannot store a change without payload, which is what an unregister
-  // (or dispose) is on the wire; it refuses it without acknowledging ("Problem copying CacheChange, received data
-  // is: 0 bytes"), the writer resends it forever and every later sample of that writer is stuck behind it. The
-  // preallocated-with-realloc pool stores it (measured: the reader then gets the NOT_ALIVE sample and goes on).
-  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
-  // Acknowledge a heartbeat at once (default: after 5 ms): an unregister waits for every reader's acknowledgment,
-  // and a finished run's unregisters are on the path to the next run (net::Writer::unregister).
-  qos.reliable_reader_qos().times.heartbeatResponseDelay = eprosima::fastrtps::Duration_t(0, 0);
+  fdds::DataReaderQos qos;
+  if (subscriber_->get_datareader_qos_from_profile(reader_profile(kind), qos) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError(std::string("DDS: no QoS profile ") + reader_profile(kind) + " for a reader on " + t->get_name());
+  }
   fdds::DataReader* r = subscriber_->create_datareader(t, qos, listener);
   if (r == nullptr) throw DdsError("DDS: cannot create a reader on " + t->get_name());
   return r;

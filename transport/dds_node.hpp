@@ -4,8 +4,10 @@
 /// before writing, and typed readers that hand every valid sample to a callback. Participants (plant, controller,
 /// injector, monitor, orchestrator) are built from these and contain no other DDS code.
 ///
-/// QoS, by topic kind (set explicitly: Fast DDS defaults differ between readers and writers); all RELIABLE and
-/// TRANSIENT_LOCAL, KEEP_LAST with a depth per instance (a run, or a participant for health):
+/// QoS, by topic kind: every writer and reader takes all of its QoS from its kind's profile, pma_<kind>_writer or
+/// pma_<kind>_reader of transport/qos_profiles.xml (built in, loaded once per process after the user's XML files,
+/// so that a deployment may redefine a profile by name; docs/dds.md, "QoS"). All RELIABLE and TRANSIENT_LOCAL,
+/// KEEP_LAST with a depth per instance (a run, or a participant for health):
 ///   stream  4096  state, reference, command: a reader that matches late still gets the run from its start;
 ///                 lockstep has one sample in flight, so nothing is ever overwritten unread.
 ///   queue     32  disturbance injections, gains updates: every request of a run reaches a late joiner.
@@ -24,7 +26,7 @@
 /// a GAP sequence number by sequence number); one run at a time, as a tuning worker runs them, did not.
 /// Writers use dynamic history memory, so the large bounded types cost only what a sample really holds; readers
 /// use preallocated-with-realloc memory, the one pool of Fast DDS 2.9.1 that accepts an unregister (a change
-/// without payload; see create_reader).
+/// without payload; docs/dds.md). Writers heartbeat every 5 ms, readers acknowledge a heartbeat at once.
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -222,6 +224,8 @@ class Writer final : public eprosima::fastdds::dds::DataWriterListener {
   [[nodiscard]] bool writes_held() const { return writes_held_.load(); }
 
   [[nodiscard]] const MatchCounter& matches() const { return matches_; }
+  /// The QoS the middleware holds for this writer: its topic kind's profile (docs/dds.md, "QoS").
+  [[nodiscard]] eprosima::fastdds::dds::DataWriterQos qos() const { return writer_->get_qos(); }
 
   void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
                               const eprosima::fastdds::dds::PublicationMatchedStatus& status) override {
@@ -309,6 +313,8 @@ class Reader final : public eprosima::fastdds::dds::DataReaderListener {
   Reader& operator=(const Reader&) = delete;
 
   [[nodiscard]] const MatchCounter& matches() const { return matches_; }
+  /// The QoS the middleware holds for this reader: its topic kind's profile (docs/dds.md, "QoS").
+  [[nodiscard]] eprosima::fastdds::dds::DataReaderQos qos() const { return reader_->get_qos(); }
 
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
     if (gate_ != nullptr && !gate_->enter()) return;
@@ -332,6 +338,7 @@ class Reader final : public eprosima::fastdds::dds::DataReaderListener {
  private:
   friend class DdsNode;
   Callback callback_;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   T sample_;  // reused: no allocation per sample once its sequences have grown
   MatchCounter matches_;
   CallbackGate* gate_ = nullptr;
@@ -367,7 +374,7 @@ class DdsNode {
     auto reader = std::make_shared<Reader<typename PubSubType::type>>(std::move(callback));
     reader->gate_ = &gate_;
     eprosima::fastdds::dds::Topic* t = topic(entry.name, new PubSubType());
-    create_reader(t, entry.kind, reader.get());
+    reader->reader_ = create_reader(t, entry.kind, reader.get());
     listeners_.push_back(reader);
     return *reader;
   }
