@@ -1,18 +1,21 @@
 /// @file
 /// dds_pingpong: a bare Fast DDS 2.9.1 round-trip baseline for the lockstep loop, written against the raw
 /// DomainParticipant / DataWriter / DataReader API (not pma::net::DdsNode), so it measures the middleware alone.
-/// By default it uses what the project uses (transport/dds_node.cpp): the PlantState sample type, RELIABLE +
-/// TRANSIENT_LOCAL + KEEP_LAST 4096 with dynamic reusable history memory, a 5 ms heartbeat, a shared-memory-only
-/// transport with a 2 MiB segment, and listeners that take and write from on_data_available.
+/// By default it uses what the project uses: the topics, sample types and QoS profiles of the project
+/// (transport/topics.hpp, transport/qos_profiles.xml as built into pma::transport, loaded here with the raw API),
+/// a shared-memory-only transport with a 2 MiB segment, and listeners that take and write from on_data_available.
 ///
-/// Topics (QoS as above; --depth and --heartbeat-ms change them for experiments, on both sides alike):
-///   bench/ping        PlantState       ping -> pong   the sample to echo
-///   bench/pong        PlantState       pong -> ping   the echo, written from the pong's listener thread
-///   bench/ping_extra  ReferenceSample  ping -> pong   with --extra-writes E: E samples per round trip, written
-///                                                     before the ping (as the plant writes a ReferenceSample
-///                                                     before each PlantState), after it, or after its echo
-///   pma/summary       EpisodeSummary   (summary only) the plant's summary of a `pma run`, read to print its
-///                                                     loop statistics (`pma run` prints no period p50)
+/// Topics (each with its kind's profiles; --depth and --heartbeat-ms change them for experiments, on both sides
+/// alike):
+///   topics::kState      PlantState       ping -> pong   the sample to echo
+///   topics::kCommand    Command          pong -> ping   the echo (its run id and step), written from the pong's
+///                                                       listener thread, as the controller answers
+///   topics::kReference  ReferenceSample  ping -> pong   with --extra-writes E: E samples per round trip, written
+///                                                       before the ping (as the real-time plant writes a
+///                                                       ReferenceSample before each PlantState), after it, or
+///                                                       after its echo
+///   topics::kSummary    EpisodeSummary   (summary only) the plant's summary of a `pma run`, read to print its
+///                                                       loop statistics (`pma run` prints no period p50)
 ///
 ///   dds_pingpong pong --domain D [--timeout S]
 ///   dds_pingpong ping --domain D --samples N --warmup W [--extra-writes E [--extra-at before|after|echoed]]
@@ -23,7 +26,7 @@
 ///     prints `summary run=.. status=.. steps=.. rate=<steps/s> mean_us=.. p50_us=.. p99_us=.. max_us=..`
 ///
 /// One pong serves one ping: in Fast DDS 2.9.1 a second ping on the same pong (its TRANSIENT_LOCAL writer then
-/// holds two instances whose history has wrapped) makes the writer's 5 ms heartbeat spend the whole CPU in
+/// holds two instances whose history has wrapped) makes the writer's heartbeat spend the whole CPU in
 /// StatefulWriter::add_gaps_for_holes_in_history_ and the new reader in StatefulReader::processGapMsg, and the
 /// echoes stall (measured; scripts/bench_dds.sh starts a fresh pong on its own domain for every repetition).
 
@@ -67,17 +70,15 @@
 #include <vector>
 
 #include "idl/pmaPubSubTypes.h"
+#include "transport/qos_profiles.hpp"
+#include "transport/topics.hpp"
 
 namespace pma::bench {
 namespace {
 
 namespace fdds = eprosima::fastdds::dds;
+namespace topics = pma::net::topics;
 using Clock = std::chrono::steady_clock;
-
-constexpr const char* kPingTopic = "bench/ping";
-constexpr const char* kPongTopic = "bench/pong";
-constexpr const char* kExtraTopic = "bench/ping_extra";
-constexpr const char* kSummaryTopic = "pma/summary";  // net::topic::kSummary
 
 class BenchError : public std::runtime_error {
  public:
@@ -90,24 +91,29 @@ T* require(T* entity, const std::string& what) {
   return entity;
 }
 
-/// History and reliability of an endpoint. The defaults are those of a `stream` topic of transport/dds_node.cpp
-/// (TopicKind::stream), repeated here on purpose: this program is an independent baseline.
-struct EndpointQos {
-  int depth = 4096;
-  double heartbeat_ms = 5.0;
+/// Experiments on top of the profiles: 0 keeps the profile's value.
+struct QosOverrides {
+  int depth = 0;            // KEEP_LAST depth, with max_samples_per_instance and max_samples to match
+  double heartbeat_ms = 0;  // writers' heartbeat period
 };
 
 template <class Qos>
-void apply_history(Qos& qos, int depth) {
-  qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-  qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+void apply_depth(Qos& qos, int depth) {
+  if (depth <= 0) return;
   qos.history().depth = depth;
-  qos.resource_limits().max_instances = 256;
   qos.resource_limits().max_samples_per_instance = depth;
-  qos.resource_limits().max_samples = 256 * depth;
-  qos.resource_limits().allocated_samples = 16;
-  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+  qos.resource_limits().max_samples = qos.resource_limits().max_instances * depth;
+}
+
+/// The project's QoS profiles, loaded once per process. 2.9.1's load_XML_profiles_string reports only a text that
+/// does not parse; a profile it did not take shows when the endpoint asks for it (BenchParticipant).
+void load_project_profiles() {
+  static const bool loaded = [] {
+    const std::string_view xml = pma::net::shipped_qos_profiles();
+    return fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_string(xml.data(), xml.size()) ==
+           ReturnCode_t::RETCODE_OK;
+  }();
+  if (!loaded) throw BenchError("Fast DDS refused the project's QoS profiles (transport/qos_profiles.xml)");
 }
 
 /// Counts the matches of one endpoint; a thread can wait (bounded) for the first one.
@@ -145,6 +151,7 @@ class BenchParticipant {
  public:
   BenchParticipant(int domain, const std::string& name) {
     fdds::Log::SetVerbosity(fdds::Log::Error);
+    load_project_profiles();
     fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
     fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
     qos.name(name);
@@ -166,20 +173,35 @@ class BenchParticipant {
   BenchParticipant& operator=(const BenchParticipant&) = delete;
 
   template <class PubSubType>
-  fdds::DataWriter* writer(const std::string& topic, const EndpointQos& e, fdds::DataWriterListener* listener) {
-    fdds::DataWriterQos qos = publisher_->get_default_datawriter_qos();
-    apply_history(qos, e.depth);
-    const auto heartbeat_ns = static_cast<std::int64_t>(std::llround(e.heartbeat_ms * 1e6));
-    qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(
-        static_cast<std::int32_t>(heartbeat_ns / 1'000'000'000), static_cast<std::uint32_t>(heartbeat_ns % 1'000'000'000));
-    return require(publisher_->create_datawriter(make_topic<PubSubType>(topic), qos, listener), "a writer on " + topic);
+  fdds::DataWriter* writer(const pma::net::Topic<PubSubType>& topic, const QosOverrides& e,
+                           fdds::DataWriterListener* listener) {
+    const char* profile = pma::net::writer_profile(topic.kind);
+    fdds::DataWriterQos qos;
+    if (publisher_->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+      throw BenchError(std::string("no QoS profile ") + profile);
+    }
+    apply_depth(qos, e.depth);
+    if (e.heartbeat_ms > 0) {
+      const auto heartbeat_ns = static_cast<std::int64_t>(std::llround(e.heartbeat_ms * 1e6));
+      qos.reliable_writer_qos().times.heartbeatPeriod =
+          eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(heartbeat_ns / 1'000'000'000),
+                                         static_cast<std::uint32_t>(heartbeat_ns % 1'000'000'000));
+    }
+    return require(publisher_->create_datawriter(make_topic<PubSubType>(topic.name), qos, listener),
+                   std::string("a writer on ") + topic.name);
   }
 
   template <class PubSubType>
-  fdds::DataReader* reader(const std::string& topic, int depth, fdds::DataReaderListener* listener) {
-    fdds::DataReaderQos qos = subscriber_->get_default_datareader_qos();
-    apply_history(qos, depth);
-    return require(subscriber_->create_datareader(make_topic<PubSubType>(topic), qos, listener), "a reader on " + topic);
+  fdds::DataReader* reader(const pma::net::Topic<PubSubType>& topic, const QosOverrides& e,
+                           fdds::DataReaderListener* listener) {
+    const char* profile = pma::net::reader_profile(topic.kind);
+    fdds::DataReaderQos qos;
+    if (subscriber_->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+      throw BenchError(std::string("no QoS profile ") + profile);
+    }
+    apply_depth(qos, e.depth);
+    return require(subscriber_->create_datareader(make_topic<PubSubType>(topic.name), qos, listener),
+                   std::string("a reader on ") + topic.name);
   }
 
  private:
@@ -232,8 +254,8 @@ bool wait_for_signal(const sigset_t& set, double timeout_s) {
   return signalled;
 }
 
-/// Deleting a writer whose KEEP_LAST 4096 history is full, while its reader is still alive, can take more than
-/// 30 s in 2.9.1 (measured: 9 of 40 pings): each released sample opens a hole in the history and the 5 ms heartbeat
+/// Deleting a writer whose `stream` history (KEEP_LAST 4096) is full, while its reader is still alive, can take more
+/// than 30 s in 2.9.1 (measured: 9 of 40 pings): each released sample opens a hole in the history and the heartbeat
 /// (StatefulWriter::add_gaps_for_holes_in_history_) walks them all under the writer's mutex, so the deleting
 /// thread (RTPSWriter::deinit -> release_change) starves. The results are out by then: after `bound`, leave with
 /// `code` without waiting for the middleware.
@@ -250,14 +272,19 @@ void exit_if_teardown_hangs(std::chrono::seconds bound, int code) {
 
 // ---------------------------------------------------------------------------------------------------- pong --
 
-/// Echoes every ping on bench/pong from the listener thread (as the controller answers from its listener).
+/// Answers every ping with a Command of its run id and step from the listener thread (as the controller answers
+/// from its listener).
 class Echo final : public fdds::DataReaderListener {
  public:
+  Echo() { echo_.u({0.0, 0.0}); }  // the controller's command size: d = 2
+
   void on_data_available(fdds::DataReader* reader) override {
     fdds::SampleInfo info;
     while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
-      if (!writer->write(&sample_)) failed_writes.fetch_add(1);
+      echo_.run_id(sample_.run_id());
+      echo_.step(sample_.step());
+      if (!writer->write(&echo_)) failed_writes.fetch_add(1);
       echoed.fetch_add(1);
     }
   }
@@ -267,6 +294,7 @@ class Echo final : public fdds::DataReaderListener {
 
  private:
   msg::PlantState sample_;  // reused: no allocation per sample once its sequences have grown
+  msg::Command echo_;
 };
 
 /// Takes and drops the extra samples (a take, like the controller's reference reader).
@@ -282,17 +310,18 @@ class Drain final : public fdds::DataReaderListener {
   msg::ReferenceSample sample_;
 };
 
-int run_pong(int domain, double timeout_s, const EndpointQos& qos) {
+int run_pong(int domain, double timeout_s, const QosOverrides& qos) {
   const sigset_t signals = block_shutdown_signals();
   Echo echo;
   Drain drain;
   WriterMatches pong_matches;
   {
     BenchParticipant participant(domain, "dds_pingpong-pong");
-    echo.writer = participant.writer<msg::PlantStatePubSubType>(kPongTopic, qos, &pong_matches);
-    participant.reader<msg::ReferenceSamplePubSubType>(kExtraTopic, qos.depth, &drain);
-    participant.reader<msg::PlantStatePubSubType>(kPingTopic, qos.depth, &echo);
-    std::cerr << "pong: domain " << domain << ", echoing " << kPingTopic << " on " << kPongTopic << '\n';
+    echo.writer = participant.writer(topics::kCommand, qos, &pong_matches);
+    participant.reader(topics::kReference, qos, &drain);
+    participant.reader(topics::kState, qos, &echo);
+    std::cerr << "pong: domain " << domain << ", answering " << topics::kState.name << " on " << topics::kCommand.name
+              << '\n';
     const bool signalled = wait_for_signal(signals, timeout_s);
     std::cerr << "pong: " << (signalled ? "signal" : "timeout") << ", echoed " << echo.echoed.load() << " samples ("
               << echo.failed_writes.load() << " failed writes)\n";
@@ -319,7 +348,7 @@ struct PingOptions {
   SendFrom send_from = SendFrom::main;
   int match_timeout_ms = 10'000;
   int reply_timeout_ms = 2'000;
-  EndpointQos qos;
+  QosOverrides qos;
 };
 
 /// Failing mid-run: leave at once (a participant with unanswered traffic can take long to tear down).
@@ -436,7 +465,7 @@ class PingLoop final : public fdds::DataReaderListener {
   fdds::DataWriter* extra_writer_ = nullptr;
   msg::PlantState ping_;
   msg::ReferenceSample extra_;
-  msg::PlantState echo_;
+  msg::Command echo_;
   std::vector<Clock::time_point> sent_;
   std::vector<Clock::time_point> echoed_;
   std::mutex mutex_;
@@ -456,11 +485,10 @@ int run_ping(const PingOptions& o) {
   WriterMatches ping_matches;
   WriterMatches extra_matches;
   auto participant = std::make_unique<BenchParticipant>(o.domain, "dds_pingpong-ping");
-  fdds::DataWriter* extra_writer =
-      participant->writer<msg::ReferenceSamplePubSubType>(kExtraTopic, o.qos, &extra_matches);
-  fdds::DataWriter* ping_writer = participant->writer<msg::PlantStatePubSubType>(kPingTopic, o.qos, &ping_matches);
+  fdds::DataWriter* extra_writer = participant->writer(topics::kReference, o.qos, &extra_matches);
+  fdds::DataWriter* ping_writer = participant->writer(topics::kState, o.qos, &ping_matches);
   loop.set_writers(ping_writer, extra_writer);
-  participant->reader<msg::PlantStatePubSubType>(kPongTopic, o.qos.depth, &loop);
+  participant->reader(topics::kCommand, o.qos, &loop);
 
   const std::chrono::milliseconds match_timeout(o.match_timeout_ms);
   if (!ping_matches.matches.wait_for_match(match_timeout) || !loop.matches.wait_for_match(match_timeout) ||
@@ -521,7 +549,7 @@ class SummaryWaiter final : public fdds::DataReaderListener {
 int run_summary(int domain, const std::string& run, double timeout_s) {
   SummaryWaiter waiter(run);
   BenchParticipant participant(domain, "dds_pingpong-summary");
-  participant.reader<msg::EpisodeSummaryPubSubType>(kSummaryTopic, 1, &waiter);  // TopicKind::latest
+  participant.reader(topics::kSummary, QosOverrides{}, &waiter);
   const auto summary = waiter.wait(std::chrono::milliseconds(std::llround(timeout_s * 1000)));
   if (!summary) {
     std::cerr << "summary: no EpisodeSummary of run " << run << " on domain " << domain << " within " << timeout_s
@@ -538,12 +566,12 @@ int run_summary(int domain, const std::string& run, double timeout_s) {
   return 0;
 }
 
-void add_qos_options(CLI::App* cmd, EndpointQos& qos) {
-  cmd->add_option("--depth", qos.depth, "Experiment: KEEP_LAST depth of the bench topics (project: 4096)")
-      ->check(CLI::Range(1, 65536))
+void add_qos_options(CLI::App* cmd, QosOverrides& qos) {
+  cmd->add_option("--depth", qos.depth, "Experiment: KEEP_LAST depth of the bench topics (0: their profile's)")
+      ->check(CLI::Range(0, 65536))
       ->capture_default_str();
-  cmd->add_option("--heartbeat-ms", qos.heartbeat_ms, "Experiment: writers' heartbeat period (project: 5)")
-      ->check(CLI::Range(0.1, 10000.0))
+  cmd->add_option("--heartbeat-ms", qos.heartbeat_ms, "Experiment: writers' heartbeat period (0: their profile's)")
+      ->check(CLI::Range(0.0, 10000.0))
       ->capture_default_str();
 }
 
@@ -557,7 +585,7 @@ int main(int argc, char** argv) {
 
   int pong_domain = 200;
   double pong_timeout_s = 0.0;
-  EndpointQos pong_qos;
+  QosOverrides pong_qos;
   CLI::App* pong = app.add_subcommand("pong", "Echo every ping until SIGINT/SIGTERM or --timeout");
   pong->add_option("--domain,-d", pong_domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
   pong->add_option("--timeout", pong_timeout_s, "Exit after this many seconds (0: only on a signal)")
@@ -573,7 +601,7 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   ping->add_option("--extra-writes", o.extra_writes,
-                   "ReferenceSamples written on bench/ping_extra per round trip (the lockstep plant writes 1)")
+                   "ReferenceSamples written on pma/reference per round trip (the real-time plant writes 1)")
       ->check(CLI::Range(0, 16))
       ->capture_default_str();
   ping->add_option("--extra-at", o.extra_at,

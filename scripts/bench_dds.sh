@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# DDS loop benchmark: the bare Fast DDS ping-pong (bench/dds_pingpong.cpp: raw API, the project's PlantState type,
-# QoS and SHM-only transport) against the lockstep `pma run` between a plant and a controller process (no
-# monitor), REPS repetitions alternating the two, then a table: round trips/s and round-trip p50/p99; lockstep
-# steps/s and per-step p50/p99 (the plant's LoopStatistics); their ratios; peak RSS of plant and controller.
+# DDS loop benchmark: the bare Fast DDS ping-pong (bench/dds_pingpong.cpp: raw API, the project's state and command
+# topics and types, its QoS profiles (transport/qos_profiles.xml) and an SHM-only transport) against the lockstep
+# `pma run` between a plant and a controller process (no monitor), REPS repetitions alternating the two, then a
+# table: round trips/s and round-trip p50/p99; lockstep steps/s and per-step p50/p99 (the plant's LoopStatistics);
+# their ratios; peak RSS of plant and controller.
 # Product owner's targets: lockstep p50 / ping-pong p50 <= 1.2, >= 5000 lockstep steps/s, <= 40 MB per participant.
 #
 # The lockstep scenario: scenarios/03_pma_reference_1.yaml diverges with t_final = 100 (state bound passed at step
@@ -31,7 +32,8 @@ cmake --build "$build" -j2 --target dds_pingpong pma
 bin=$build/bench/dds_pingpong
 pma=$build/app/pma
 
-# SHM only: DdsNode and dds_pingpong build their transports in code; no XML profile may replace them.
+# SHM only and the shipped QoS profiles: DdsNode and dds_pingpong build their transports in code, and no user XML
+# may replace a transport or redefine a profile (docs/dds.md, "QoS").
 unset FASTRTPS_DEFAULT_PROFILES_FILE
 export SKIP_DEFAULT_XML_FILE=1
 
