@@ -254,7 +254,9 @@ void load_shipped_profiles() {
   for (const Profile& p : wanted) {
     const char* tag = p.writer ? "data_writer" : "data_reader";
     tinyxml2::XMLElement* element = profiles->FirstChildElement(tag);
-    while (element != nullptr && !element->Attribute("profile_name", p.name)) element = element->NextSiblingElement(tag);
+    while (element != nullptr && !element->Attribute("profile_name", p.name)) {
+      element = element->NextSiblingElement(tag);
+    }
     if (element == nullptr) throw DdsError(source + ": no <" + tag + " profile_name=\"" + p.name + "\">");
     if (profile_defined(p.name, p.writer)) {
       profiles->DeleteChild(element);
