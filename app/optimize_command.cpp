@@ -239,7 +239,7 @@ void run_optimize(const OptimizeOptions& o) {
       {"best", tuned_to_json(config.parameters, result.best_x)},
       {"ise", result.best_f},
       {"best_evaluation", best_id},
-      {"gains", gains_to_json(best.controller.pma.gains)},
+      {"gains", gains_to_json(std::get<PmaParams>(best.controller).gains)},
       // The scenario's own gains, the start point (ISE null when they diverge).
       {"start",
        {{"gains", tuned_to_json(config.parameters, start)},

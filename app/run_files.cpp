@@ -27,7 +27,7 @@ void write_run_files(const Scenario& s, const EpisodeResult& r, const std::files
   nlohmann::json summary = {
       {"scenario", s.name},
       {"status", r.diverged ? "diverged" : "ok"},
-      {"controller", s.controller.type},
+      {"controller", controller_type(s.controller)},
       {"steps", s.steps},
       {"h", s.h},
       {"metrics", metrics_to_json(r.metrics)},

@@ -70,7 +70,7 @@ int run_simulate(const SimulateOptions& o) {
       std::cerr << fmt::format("[{}/{}] {}: ISE {:.4e}{} -> {}\n", rows.size() + 1, scenarios.size(), s.name,
                                result.metrics.ise, result.diverged ? " (DIVERGED)" : "", dest.string());
     }
-    rows.push_back({s.name, s.controller.type, std::move(result)});
+    rows.push_back({s.name, controller_type(s.controller), std::move(result)});
   }
 
   std::cout << fmt::format("{:<28} {:<10} {:>12} {:>12} {:>12} {:>12} {:>12}  {}\n", "scenario", "controller", "ISE",

@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "config/config_reader.hpp"
@@ -26,32 +27,63 @@
 
 namespace pma {
 
+/// The linear plant model f_hat(xi) = A (xi - xi_a) (docs/math.md §1).
+struct LinearDsSpec {
+  Eigen::MatrixXd a;          ///< A, Hurwitz
+  Eigen::VectorXd attractor;  ///< xi_a
+};
+
+/// The GMR plant model: a Gaussian mixture fitted to demonstrations (docs/math.md §1).
+struct GmrDsSpec {
+  std::filesystem::path demonstrations;  ///< CSV or LASA .mat file
+  GmmFitOptions fit;
+};
+
+/// `plant.model`: linear | gmr.
+using PlantModelSpec = std::variant<LinearDsSpec, GmrDsSpec>;
+
 struct PlantSpec {
-  std::string model = "linear";  ///< linear | gmr
-  Eigen::MatrixXd a;             ///< linear: f_hat = A (xi - xi_a)
-  Eigen::VectorXd attractor;     ///< linear: xi_a
-  std::filesystem::path demonstrations;  ///< gmr: CSV or LASA .mat file
-  GmmFitOptions fit;                     ///< gmr
+  PlantModelSpec model;
   double mu = 1.0;
   double divergence_bound = 1e6;
 };
 
-struct ReferenceSpec {
-  std::string type = "exact_ds";  ///< exact_ds | minimum_jerk | demonstration | csv
-  Eigen::MatrixXd a;              ///< exact_ds: f = A (xi - xi_f); defaults to the linear plant's A
-  double mu = 1.0;                ///< exact_ds: the rollout's Euler mu
-  double duration = 0.0;          ///< minimum_jerk: T; defaults to t_final
-  std::filesystem::path path;     ///< demonstration, csv
-  std::int64_t demo = 0;          ///< demonstration: which one
+/// The exact DS rolled out with the plant's step: f(xi) = A (xi - xi_f) (docs/math.md §3).
+struct ExactDsReference {
+  Eigen::MatrixXd a;  ///< defaults to the linear plant's A
+  double mu = 1.0;    ///< the rollout's Euler mu
 };
 
-struct ControllerSpec {
-  std::string type = "pma";  ///< pma | clf | ipi | pid | open_loop
-  PmaParams pma;
-  ClfParams clf;
-  IpiParams ipi;
-  PidParams pid;
+/// A minimum-jerk curve from xi0 to the target over `duration`.
+struct MinimumJerkReference {
+  double duration = 0.0;  ///< T; defaults to t_final
 };
+
+/// One demonstration of a file, resampled to the scenario's step.
+struct DemonstrationReference {
+  std::filesystem::path path;
+  std::int64_t demo = 0;  ///< which one
+};
+
+/// A CSV file with the columns t, x0 .. x{d-1}, resampled to the scenario's step.
+struct CsvReference {
+  std::filesystem::path path;
+};
+
+/// `reference.type`: exact_ds | minimum_jerk | demonstration | csv.
+using ReferenceSpec = std::variant<ExactDsReference, MinimumJerkReference, DemonstrationReference, CsvReference>;
+
+/// The open loop has no parameters (u = 0).
+struct OpenLoopParams {};
+
+/// `controller.type`: pma | clf | ipi | pid | open_loop, each with its own parameters. The step h (and the CLF's
+/// target) are the scenario's, set when it loads.
+using ControllerSpec = std::variant<PmaParams, ClfParams, IpiParams, PidParams, OpenLoopParams>;
+
+/// The names the scenario file uses: "linear" | "gmr", "exact_ds" | ..., "pma" | "clf" | ... .
+std::string model_name(const PlantModelSpec& model);
+std::string reference_type(const ReferenceSpec& reference);
+std::string controller_type(const ControllerSpec& controller);
 
 struct DisturbanceSpec {
   double t_alpha = 0.0;

@@ -264,7 +264,7 @@ struct ControllerNode::Impl {
         reason = "step " + std::to_string(from) + " is after the run's last step " + std::to_string(run.scenario.steps);
       } else {
         try {
-          PmaController probe(run.scenario.dim(), run.scenario.controller.pma);
+          PmaController probe(run.scenario.dim(), std::get<PmaParams>(run.scenario.controller));
           probe.set_gains(gains);  // the same validation as the live one, without touching it
           run.pending.push_back(PendingGains{from, std::move(gains), g.request_id()});
           ack.applied_from_step(from);

@@ -489,7 +489,7 @@ struct MonitorNode::Impl {
     health->report("running", run.id);
     if (!live_status) {
       say(spdlog::level::info, fmt::format("run {}: recording scenario {} ({} controller, {} steps, d = {}) into {}",
-                                           run.id, s.name, s.controller.type, s.steps, s.dim(), run.dir.string()));
+                                           run.id, s.name, controller_type(s.controller), s.steps, s.dim(), run.dir.string()));
     }
     advance_locked(run);
   }
@@ -648,7 +648,7 @@ struct MonitorNode::Impl {
     const nlohmann::json summary = {
         {"scenario", s.name},
         {"status", status},
-        {"controller", s.controller.type},
+        {"controller", controller_type(s.controller)},
         {"steps", s.steps},
         {"h", s.h},
         {"metrics", metrics_to_json(job.metrics)},
@@ -707,7 +707,7 @@ struct MonitorNode::Impl {
                              : "";
     // Shortest round-trip numbers, like trajectory.csv.
     text += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_field(job.id), csv_field(status),
-                        csv_field(job.scenario->controller.type), job.plant.steps(), m.ise, m.iae, m.itae,
+                        csv_field(controller_type(job.scenario->controller)), job.plant.steps(), m.ise, m.iae, m.itae,
                         m.final_error, m.max_error, l.late_commands(), l.missing_commands(),
                         job.plant.rejected_samples());
     std::ofstream out(path, std::ios::app);
@@ -737,7 +737,7 @@ struct MonitorNode::Impl {
     }
     std::cout << fmt::format("{:<28} {:<9} {:<10} {:>7} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>6} "
                              "{:>7} {:>8}\n",
-                             job.id, status, job.scenario->controller.type, job.plant.steps(), m.ise, m.iae, m.itae,
+                             job.id, status, controller_type(job.scenario->controller), job.plant.steps(), m.ise, m.iae, m.itae,
                              m.final_error, m.max_error, l.late_commands(), l.missing_commands(),
                              job.plant.rejected_samples())
               << std::flush;

@@ -44,9 +44,10 @@ std::string_view pma_gain_names() { return "kp, ki, k_alpha, k_beta"; }
 
 PmaTuningObjective::PmaTuningObjective(Scenario scenario, std::vector<PmaGain> tuned)
     : scenario_(std::move(scenario)), tuned_(std::move(tuned)) {
-  if (scenario_.controller.type != "pma") {
-    throw std::invalid_argument("scenario '" + scenario_.name + "': expected controller.type pma to tune its gains, got " +
-                                scenario_.controller.type);
+  if (!std::holds_alternative<PmaParams>(scenario_.controller)) {
+    throw std::invalid_argument("scenario '" + scenario_.name +
+                                "': expected controller.type pma to tune its gains, got " +
+                                controller_type(scenario_.controller));
   }
   if (tuned_.empty()) throw std::invalid_argument("PMA tuning: expected at least one gain to tune");
   for (std::size_t i = 0; i < tuned_.size(); ++i) {
@@ -55,11 +56,11 @@ PmaTuningObjective::PmaTuningObjective(Scenario scenario, std::vector<PmaGain> t
       throw std::invalid_argument("PMA tuning: gain '" + std::string(to_string(tuned_[i])) + "' given twice");
     }
   }
-  if (scenario_.controller.pma.gains.empty()) throw std::invalid_argument("PMA tuning: the scenario has no gains");
+  if (pma().gains.empty()) throw std::invalid_argument("PMA tuning: the scenario has no gains");
 }
 
 std::vector<double> PmaTuningObjective::scenario_values() const {
-  PmaGains g = scenario_.controller.pma.gains.front();
+  PmaGains g = pma().gains.front();
   std::vector<double> x;
   for (const PmaGain which : tuned_) x.push_back(gain_field(g, which));
   return x;
@@ -70,7 +71,7 @@ PmaParams PmaTuningObjective::params_with(std::span<const double> x) const {
     throw std::invalid_argument("PMA tuning: expected " + std::to_string(tuned_.size()) + " gains, got " +
                                 std::to_string(x.size()));
   }
-  PmaParams params = scenario_.controller.pma;
+  PmaParams params = pma();
   for (PmaGains& g : params.gains) {
     for (std::size_t i = 0; i < tuned_.size(); ++i) gain_field(g, tuned_[i]) = x[i];
   }
@@ -79,7 +80,7 @@ PmaParams PmaTuningObjective::params_with(std::span<const double> x) const {
 
 Scenario PmaTuningObjective::with_gains(std::span<const double> x) const {
   Scenario s = scenario_;
-  s.controller.pma = params_with(x);
+  s.controller = params_with(x);
   return s;
 }
 

@@ -46,6 +46,7 @@ class PmaTuningObjective {
   [[nodiscard]] Objective objective() const;
 
  private:
+  [[nodiscard]] const PmaParams& pma() const { return std::get<PmaParams>(scenario_.controller); }
   [[nodiscard]] PmaParams params_with(std::span<const double> x) const;
 
   Scenario scenario_;

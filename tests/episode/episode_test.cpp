@@ -243,7 +243,7 @@ TEST(EpisodeFastPath, EveryShippedScenarioGivesTheSameBitsOnBothPaths) {
   for (const Scenario& s : scenarios) {
     const bool fast = expect_paths_agree(s, s.name);
     // Every shipped PMA scenario takes the fast path, so the comparison is not vacuous.
-    EXPECT_EQ(fast, s.controller.type == "pma") << s.name;
+    EXPECT_EQ(fast, controller_type(s.controller) == "pma") << s.name;
   }
 }
 
@@ -262,36 +262,38 @@ TEST(EpisodeFastPath, EveryPmaOptionAndEdgeCaseGivesTheSameBitsOnBothPaths) {
       change(v);
       variants.push_back({base + "+" + name, std::move(v), fast});
     };
-    add("time_clock", [](Scenario& v) { v.controller.pma.decay_clock = PmaDecayClock::time; });
-    add("trapezoid", [](Scenario& v) { v.controller.pma.integral = IntegralRule::trapezoidal; });
-    add("output_scale", [](Scenario& v) { v.controller.pma.output_scale = 3.0; });
+    add("time_clock", [](Scenario& v) { std::get<PmaParams>(v.controller).decay_clock = PmaDecayClock::time; });
+    add("trapezoid", [](Scenario& v) { std::get<PmaParams>(v.controller).integral = IntegralRule::trapezoidal; });
+    add("output_scale", [](Scenario& v) { std::get<PmaParams>(v.controller).output_scale = 3.0; });
     add("mu", [](Scenario& v) { v.plant.mu = 0.97; });
     add("per_axis_gains", [](Scenario& v) {
-      v.controller.pma.gains = {PmaGains{1.0, 20.0, 100.0, 0.1}, PmaGains{2.0, 10.0, 50.0, 0.2}};
+      std::get<PmaParams>(v.controller).gains = {PmaGains{1.0, 20.0, 100.0, 0.1}, PmaGains{2.0, 10.0, 50.0, 0.2}};
     });
     // exp(800 k) overflows from k = 1: u is non-finite on every step and the hold must apply on both paths.
-    add("non_finite_command", [](Scenario& v) { v.controller.pma.gains = {PmaGains{1.0, 20.0, 100.0, -800.0}}; });
+    add("non_finite_command",
+        [](Scenario& v) { std::get<PmaParams>(v.controller).gains = {PmaGains{1.0, 20.0, 100.0, -800.0}}; });
     add("diverges_out_of_bound", [](Scenario& v) {
-      v.controller.pma.gains = {PmaGains{50.0, 2000.0, 1000.0, 0.0}};
+      std::get<PmaParams>(v.controller).gains = {PmaGains{50.0, 2000.0, 1000.0, 0.0}};
       v.plant.divergence_bound = 10.0;
     });
-    add("diverges_to_inf", [](Scenario& v) { v.controller.pma.gains = {PmaGains{50.0, 2000.0, 1000.0, 0.0}}; });
+    add("diverges_to_inf",
+        [](Scenario& v) { std::get<PmaParams>(v.controller).gains = {PmaGains{50.0, 2000.0, 1000.0, 0.0}}; });
     add("gmr", [&](Scenario& v) { v.model = gmr; });
     add("gmr_mu_trapezoid", [&](Scenario& v) {
       v.model = gmr;
       v.plant.mu = 0.98;
-      v.controller.pma.integral = IntegralRule::trapezoidal;
+      std::get<PmaParams>(v.controller).integral = IntegralRule::trapezoidal;
     });
-    add("measurement_delay", [](Scenario& v) { v.controller.pma.measurement_delay = 1; }, false);
+    add("measurement_delay", [](Scenario& v) { std::get<PmaParams>(v.controller).measurement_delay = 1; }, false);
     for (const Variant& v : variants) EXPECT_EQ(expect_paths_agree(v.scenario, v.name), v.fast) << v.name;
   }
   // The edge cases really are edge cases.
   const Scenario s = load_scenario(kScenarios / "03_pma_reference_1.yaml");
   Scenario held = s;
-  held.controller.pma.gains = {PmaGains{1.0, 20.0, 100.0, -800.0}};
+  std::get<PmaParams>(held.controller).gains = {PmaGains{1.0, 20.0, 100.0, -800.0}};
   EXPECT_EQ(run_path(held, true, false).result.controller_faults, s.steps - 1);
   Scenario diverging = s;
-  diverging.controller.pma.gains = {PmaGains{50.0, 2000.0, 1000.0, 0.0}};
+  std::get<PmaParams>(diverging.controller).gains = {PmaGains{50.0, 2000.0, 1000.0, 0.0}};
   const Outcome d = run_path(diverging, true, true);
   EXPECT_TRUE(d.result.diverged);
   // the plant is left in the diverged state, as the generic path leaves it

@@ -90,7 +90,7 @@ TEST(CampaignConfig, ShippedPaperTuningIsTheNineStudiesOfThePaperExperiment) {
     EXPECT_EQ(s.backend, Backend::inproc) << s.id;
     EXPECT_EQ(s.scenario.name, "03_pma_reference_1") << s.id;
     EXPECT_EQ(fs::path(s.scenario_file), (kScenarios / "03_pma_reference_1.yaml").lexically_normal()) << s.id;
-    EXPECT_EQ(s.scenario.controller.pma.gains.front().ki, 20.0) << s.id;
+    EXPECT_EQ(std::get<PmaParams>(s.scenario.controller).gains.front().ki, 20.0) << s.id;
   }
 }
 
@@ -231,7 +231,7 @@ studies:
 
   const StudyConfig& inherits = c.studies[0];
   EXPECT_EQ(inherits.scenario.name, "ess");
-  EXPECT_EQ(inherits.scenario.controller.pma.gains.front().kp, 3.0);  // defaults.set
+  EXPECT_EQ(std::get<PmaParams>(inherits.scenario.controller).gains.front().kp, 3.0);  // defaults.set
   EXPECT_EQ(inherits.backend, Backend::dds);
   EXPECT_EQ(inherits.tuning.options.algorithm, Algorithm::bfo);
   EXPECT_EQ(inherits.tuning.options.seed, 4u);
@@ -242,7 +242,8 @@ studies:
 
   const StudyConfig& overrides = c.studies[1];
   EXPECT_EQ(overrides.scenario.name, "tee");
-  EXPECT_EQ(overrides.scenario.controller.pma.gains.front().kp, 1.0);  // set: [] replaces the defaults' set
+  // set: [] replaces the defaults' set
+  EXPECT_EQ(std::get<PmaParams>(overrides.scenario.controller).gains.front().kp, 1.0);
   EXPECT_EQ(overrides.backend, Backend::inproc);
   EXPECT_EQ(overrides.tuning.options.algorithm, Algorithm::ln_cobyla);
   EXPECT_EQ(overrides.tuning.options.seed, 8u);
@@ -269,7 +270,7 @@ TEST(CampaignConfig, AbsoluteScenarioPathsAndAStringSet) {
   ASSERT_EQ(c.studies.size(), 1u);
   EXPECT_EQ(fs::path(c.studies[0].scenario_file), s.lexically_normal());
   EXPECT_EQ(c.studies[0].scenario.name, "04_pma_reference_2");
-  EXPECT_EQ(c.studies[0].scenario.controller.pma.gains.front().k_beta, 0.5);
+  EXPECT_EQ(std::get<PmaParams>(c.studies[0].scenario.controller).gains.front().k_beta, 0.5);
 }
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -325,8 +326,8 @@ TEST(CampaignJson, StudiesRoundTripExactlyIncludingAGmrPlantAndDisturbances) {
       (kScenarios / "07_disturbance_log.yaml").string() +
       "\n    algorithm: multistart_bfo\n    optimizer: {bfo: {shrink: 0.3}}\n"));
   ASSERT_EQ(c.studies.size(), 2u);
-  EXPECT_EQ(c.studies[0].scenario.plant.model, "gmr");
-  EXPECT_EQ(c.studies[0].scenario.controller.pma.gains.size(), 2u);
+  EXPECT_EQ(model_name(c.studies[0].scenario.plant.model), "gmr");
+  EXPECT_EQ(std::get<PmaParams>(c.studies[0].scenario.controller).gains.size(), 2u);
   EXPECT_FALSE(c.studies[1].scenario.disturbances.empty());
 
   for (const StudyConfig& s : c.studies) {

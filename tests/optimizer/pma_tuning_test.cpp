@@ -28,18 +28,18 @@ TEST(PmaObjective, UntunedGainsKeepTheScenarioValues) {
   const PmaTuningObjective objective(reference_1(), {PmaGain::k_alpha});
   EXPECT_EQ(objective.scenario_values(), std::vector<double>{100.0});
   const Scenario s = objective.with_gains(std::vector<double>{285.0});
-  ASSERT_EQ(s.controller.pma.gains.size(), 1u);
-  EXPECT_EQ(s.controller.pma.gains[0], (PmaGains{1.0, 20.0, 285.0, 0.1}));
+  ASSERT_EQ(std::get<PmaParams>(s.controller).gains.size(), 1u);
+  EXPECT_EQ(std::get<PmaParams>(s.controller).gains[0], (PmaGains{1.0, 20.0, 285.0, 0.1}));
   EXPECT_THROW((void)objective.ise(std::vector<double>{1.0, 2.0}), std::invalid_argument);
 }
 
 TEST(PmaObjective, PerAxisGainsAreTunedOnEveryAxis) {
   Scenario s = reference_1();
-  s.controller.pma.gains = {PmaGains{1.0, 20.0, 100.0, 0.1}, PmaGains{2.0, 30.0, 50.0, 0.2}};
+  std::get<PmaParams>(s.controller).gains = {PmaGains{1.0, 20.0, 100.0, 0.1}, PmaGains{2.0, 30.0, 50.0, 0.2}};
   const PmaTuningObjective objective(s, {PmaGain::kp});
   const Scenario tuned = objective.with_gains(std::vector<double>{5.0});
-  EXPECT_EQ(tuned.controller.pma.gains[0], (PmaGains{5.0, 20.0, 100.0, 0.1}));
-  EXPECT_EQ(tuned.controller.pma.gains[1], (PmaGains{5.0, 30.0, 50.0, 0.2}));
+  EXPECT_EQ(std::get<PmaParams>(tuned.controller).gains[0], (PmaGains{5.0, 20.0, 100.0, 0.1}));
+  EXPECT_EQ(std::get<PmaParams>(tuned.controller).gains[1], (PmaGains{5.0, 30.0, 50.0, 0.2}));
 }
 
 TEST(PmaObjective, DivergingEpisodeIsAFailureWithThePenalty) {

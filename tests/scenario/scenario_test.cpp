@@ -28,10 +28,10 @@ TEST(Scenario, EmptyFileIsThePaperSanitySetup) {
   EXPECT_EQ(s.dim(), 2u);
   EXPECT_EQ(s.steps, 300);
   EXPECT_EQ(s.target, Eigen::Vector2d(1.0, 0.6));
-  EXPECT_EQ(s.plant.attractor, Eigen::Vector2d(0.6, 0.2));
-  EXPECT_EQ(s.plant.a, -2.0 * Eigen::Matrix2d::Identity());
-  EXPECT_EQ(s.controller.type, "pma");
-  EXPECT_EQ(s.controller.pma.gains.front(), (PmaGains{1.0, 20.0, 100.0, 0.1}));
+  EXPECT_EQ(std::get<LinearDsSpec>(s.plant.model).attractor, Eigen::Vector2d(0.6, 0.2));
+  EXPECT_EQ(std::get<LinearDsSpec>(s.plant.model).a, -2.0 * Eigen::Matrix2d::Identity());
+  EXPECT_EQ(controller_type(s.controller), "pma");
+  EXPECT_EQ(std::get<PmaParams>(s.controller).gains.front(), (PmaGains{1.0, 20.0, 100.0, 0.1}));
   EXPECT_EQ(s.reference_samples.cols(), 301);
   // exact DS reference, plain Euler: r_1 = h A (0 - xi_f) = 0.01 * 2 * (1, 0.6)
   EXPECT_NEAR(s.reference_samples(0, 1), 0.02, 1e-15);
@@ -75,9 +75,9 @@ TEST(Scenario, OverridesChangeTheScenario) {
   TempDir dir;
   const auto f = dir.write("s.yaml", "controller: {type: pma, kp: 1}\n");
   const Scenario s = load_scenario(f, {"controller.kp=3", "xi0=[0.1, 0.2]", "controller.decay_clock=time"});
-  EXPECT_EQ(s.controller.pma.gains.front().kp, 3.0);
+  EXPECT_EQ(std::get<PmaParams>(s.controller).gains.front().kp, 3.0);
   EXPECT_EQ(s.xi0, Eigen::Vector2d(0.1, 0.2));
-  EXPECT_EQ(s.controller.pma.decay_clock, PmaDecayClock::time);
+  EXPECT_EQ(std::get<PmaParams>(s.controller).decay_clock, PmaDecayClock::time);
 }
 
 TEST(Scenario, BadInputsNameFileKeyAndExpectation) {

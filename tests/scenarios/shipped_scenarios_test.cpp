@@ -23,7 +23,7 @@ EpisodeResult run(const Scenario& s) {
 }
 
 EpisodeResult run_open_loop(Scenario s) {
-  s.controller.type = "open_loop";
+  s.controller = OpenLoopParams{};
   return run(s);
 }
 
@@ -72,7 +72,7 @@ TEST(ShippedScenarios, ClfDecreasesVEveryStepAndEndsTenTimesCloserThanOpenLoop) 
   double v_prev = INFINITY;
   for (Eigen::Index k = 0; k < xi.cols(); ++k) {
     const Eigen::VectorXd e = xi.col(k) - s.target;
-    const double v = e.dot(s.controller.clf.p * e);
+    const double v = e.dot(std::get<ClfParams>(s.controller).p * e);
     ASSERT_LT(v, v_prev) << "V did not decrease at step " << k;
     v_prev = v;
   }
@@ -88,8 +88,8 @@ TEST(ShippedScenarios, PmaIseIsTenTimesBelowOpenLoopOnBothReferences) {
     const double open_ise = run_open_loop(s).metrics.ise;
     EXPECT_LE(pma_ise * 10.0, open_ise) << name;
   }
-  EXPECT_EQ(load("03_pma_reference_1").reference.type, "exact_ds");
-  EXPECT_EQ(load("04_pma_reference_2").reference.type, "minimum_jerk");
+  EXPECT_EQ(reference_type(load("03_pma_reference_1").reference), "exact_ds");
+  EXPECT_EQ(reference_type(load("04_pma_reference_2").reference), "minimum_jerk");
 }
 
 TEST(ShippedScenarios, TunedGainsBeatTheHandGains) {

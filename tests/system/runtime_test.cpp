@@ -91,7 +91,7 @@ TEST(Runtime, GainsAreValidatedAcknowledgedAndAppliedFromTheStatedStep) {
 
   // Replay in-process with the same switch at step 280: bit-identical states.
   Scenario s = load_scenario(kPma1);
-  PmaController controller(2, s.controller.pma);
+  PmaController controller(2, std::get<PmaParams>(s.controller));
   DsPlant plant = make_plant(s);
   std::vector<double> u(2), d(2, 0.0);
   for (std::int64_t k = 0; k < s.steps; ++k) {

@@ -1,0 +1,152 @@
+// The controllers' parameter tables (docs/math.md §2, §4): one per law, binding the law's own Params struct.
+#include <Eigen/Cholesky>
+#include <array>
+#include <cmath>
+#include <string_view>
+
+#include "scenario/schemas.hpp"
+
+namespace pma {
+namespace {
+
+using schema::Access;
+using schema::Length;
+using schema::Range;
+
+// The file's names of the alternatives of ControllerSpec, in the variant's order.
+constexpr std::array<std::string_view, 5> kControllerTypes{"pma", "clf", "ipi", "pid", "open_loop"};
+static_assert(kControllerTypes.size() == std::variant_size_v<ControllerSpec>);
+
+template <class A>
+std::string type_of() {
+  return std::string(kControllerTypes[ControllerSpec(A{}).index()]);
+}
+
+schema::Table<PmaGains> gains_table() {
+  schema::Table<PmaGains> t("PMA gains", "One gain set {K_p, K_i, k_alpha, k_beta} (docs/math.md §2).");
+  t.number("kp", &PmaGains::kp).describe("K_p, the gain of the internal recursion U").tunable();
+  t.number("ki", &PmaGains::ki).describe("K_i, the gain of the integral term S").tunable();
+  t.number("k_alpha", &PmaGains::k_alpha).describe("k_alpha, the amplitude of k_alpha exp(-k_beta s_k)").tunable();
+  t.number("k_beta", &PmaGains::k_beta).describe("k_beta, the decay rate of that term").tunable();
+  return t;
+}
+
+schema::Table<PmaParams> make_pma_table() {
+  schema::Table<PmaParams> t("the para-model agent (PMA)",
+                             "u_k = S_k U_k / output_scale, one loop per axis (docs/math.md §2).");
+  // The shared gains are the keys of the controller mapping itself; per_axis entries start from them.
+  t.embed(gains_table(), Access<PmaParams, PmaGains>([](const PmaParams& p) { return p.gains.front(); },
+                                                     [](PmaParams& p, PmaGains g) { p.gains = {g}; }));
+  schema::ListOptions<PmaParams, PmaGains> per_axis;
+  per_axis.prototype = [](const PmaParams& p) { return p.gains.front(); };
+  per_axis.empty_keeps = true;
+  const Access<PmaParams, std::vector<PmaGains>> every_axis(
+      [](const PmaParams& p) { return p.gains; }, [](PmaParams& p, std::vector<PmaGains> g) { p.gains = std::move(g); });
+  t.list("per_axis", gains_table(), every_axis, per_axis)
+      .describe("one gain set per axis; a key left out takes the shared value")
+      .default_text("the shared gains on every axis")
+      .length(Length::dim())
+      .expected("a list of {d} gain sets (one per axis)")
+      .written_when([](const PmaParams& p) { return p.gains.size() > 1; });
+  t.choice("decay_clock", &PmaParams::decay_clock, {{"step", PmaDecayClock::step}, {"time", PmaDecayClock::time}})
+      .describe("s_k of exp(-k_beta s_k): the step index k (the paper's) or the time k h");
+  t.choice("integral", &PmaParams::integral,
+           {{"riemann", IntegralRule::riemann}, {"trapezoidal", IntegralRule::trapezoidal}})
+      .describe("how S_k integrates eps: Riemann sum or trapezoidal rule");
+  t.number("output_scale", &PmaParams::output_scale).describe("u_k is divided by it").range(Range::above(0.0));
+  t.integer("measurement_delay", &PmaParams::measurement_delay)
+      .describe("0: u_k from xi_k; 1: from xi_{k-1}, the paper's literal reading")
+      .range(Range::closed(0.0, 1.0))
+      .expected("0 or 1");
+  return t;
+}
+
+/// The check ClfController makes of P, made where the key is read so that the error names the key.
+bool symmetric_positive_definite(const Eigen::MatrixXd& p) {
+  return p.allFinite() && p.isApprox(p.transpose()) && p.llt().info() == Eigen::Success;
+}
+
+schema::Table<ClfParams> clf_table() {
+  schema::Table<ClfParams> t("control-Lyapunov-function stabilisation (CLF)",
+                             "V = e^T P e, u keeps Vdot <= -rho (docs/math.md §4); drives xi to the target.");
+  t.number("rho0", &ClfParams::rho0)
+      .describe("rho0 of rho = rho0 (1 - exp(-kappa0 |e|^2)) |grad V|")
+      .range(Range::at_least(0.0));
+  t.number("kappa0", &ClfParams::kappa0).describe("kappa0 of rho").range(Range::at_least(0.0));
+  t.matrix("p", &ClfParams::p,
+           [](const schema::Context& ctx) {
+             const auto d = static_cast<Eigen::Index>(ctx.dim);
+             return Eigen::MatrixXd(Eigen::MatrixXd::Identity(d, d));
+           })
+      .describe("P of V = e^T P e")
+      .default_text("I")
+      .length(Length::dim())
+      .check([](const ClfParams& c) { return symmetric_positive_definite(c.p); },
+             "a symmetric positive definite matrix");
+  t.boolean("rescale", &ClfParams::rescale)
+      .describe("halve the commanded velocity until one Euler step decreases V (CLF-DM)");
+  return t;
+}
+
+schema::Table<IpiParams> ipi_table() {
+  schema::Table<IpiParams> t("intelligent PI (iPI)",
+                             "Model-free control with the ultra-local model y' = F + alpha u (docs/math.md §4).");
+  t.number("alpha", &IpiParams::alpha)
+      .describe("alpha, the ultra-local model's input gain")
+      .check([](const IpiParams& p) { return p.alpha != 0.0; }, "a non-zero number");
+  t.number("kp", &IpiParams::kp).describe("K_P");
+  t.number("ki", &IpiParams::ki).describe("K_I");
+  return t;
+}
+
+schema::Table<PidParams> pid_table() {
+  schema::Table<PidParams> t("PID", "Per axis on e = y* - y, with output limits and anti-windup (docs/math.md §4).");
+  t.number("kp", &PidParams::kp).describe("K_p");
+  t.number("ki", &PidParams::ki).describe("K_i");
+  t.number("kd", &PidParams::kd).describe("K_d");
+  // The unbounded defaults are infinite, which a file cannot hold: they are left out of the resolved JSON.
+  t.number("u_min", &PidParams::u_min)
+      .describe("the lower output limit")
+      .default_text("unbounded")
+      .written_when([](const PidParams& p) { return std::isfinite(p.u_min); });
+  t.number("u_max", &PidParams::u_max)
+      .describe("the upper output limit")
+      .default_text("unbounded")
+      .check([](const PidParams& p) { return p.u_min < p.u_max; }, "a number above u_min")
+      .written_when([](const PidParams& p) { return std::isfinite(p.u_max); });
+  return t;
+}
+
+schema::Table<OpenLoopParams> open_loop_table() {
+  return schema::Table<OpenLoopParams>("open loop", "u = 0: the plant follows f_hat alone (docs/math.md §4).");
+}
+
+schema::Table<ControllerSpec> make_controller_table() {
+  schema::Table<ControllerSpec> t("controller", "The control law and its parameters.");
+  t.variant("type", schema::itself<ControllerSpec>(),
+            {schema::alternative<ControllerSpec>(type_of<PmaParams>(), pma_table()),
+             schema::alternative<ControllerSpec>(type_of<ClfParams>(), clf_table()),
+             schema::alternative<ControllerSpec>(type_of<IpiParams>(), ipi_table()),
+             schema::alternative<ControllerSpec>(type_of<PidParams>(), pid_table()),
+             schema::alternative<ControllerSpec>(type_of<OpenLoopParams>(), open_loop_table())})
+      .describe("the control law");
+  return t;
+}
+
+}  // namespace
+
+const schema::Table<PmaParams>& pma_table() {
+  static const schema::Table<PmaParams> table = make_pma_table();
+  return table;
+}
+
+const schema::Table<ControllerSpec>& controller_table() {
+  static const schema::Table<ControllerSpec> table = make_controller_table();
+  return table;
+}
+
+std::string controller_type(const ControllerSpec& controller) {
+  return std::string(kControllerTypes[controller.index()]);
+}
+
+}  // namespace pma
