@@ -1,0 +1,304 @@
+// The parameter tables (config/schema.hpp): one declaration reads, checks, writes and documents a component's keys.
+#include "config/schema.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <variant>
+
+#include "config/config_error.hpp"
+#include "scenario/schemas.hpp"
+#include "tests/support/test_files.hpp"
+
+namespace pma {
+namespace {
+
+using ::testing::HasSubstr;
+using testing_support::TempDir;
+
+enum class Mode { fast, careful };
+
+struct Motor {
+  double gain = 2.0;
+  int poles = 4;
+  bool enabled = false;
+  std::string label = "m";
+  Mode mode = Mode::fast;
+  Eigen::VectorXd offset;
+  double low = -1.0;
+  double high = 1.0;
+};
+
+schema::Table<Motor> motor_table() {
+  schema::Table<Motor> t("motor", "A test component.");
+  t.number("gain", &Motor::gain).describe("the gain").unit("V").range(schema::Range::above(0.0)).tunable();
+  t.integer("poles", &Motor::poles).describe("pole count").range(schema::Range::closed(2.0, 64.0));
+  t.boolean("enabled", &Motor::enabled).describe("on or off");
+  t.string("label", &Motor::label).describe("a label");
+  t.choice("mode", &Motor::mode, {{"fast", Mode::fast}, {"careful", Mode::careful}}).describe("how");
+  t.vector("offset", &Motor::offset,
+           [](const schema::Context& ctx) {
+             return Eigen::VectorXd(Eigen::VectorXd::Constant(static_cast<Eigen::Index>(ctx.dim), 0.5));
+           })
+      .describe("one offset per axis")
+      .length(schema::Length::dim());
+  t.number("low", &Motor::low).describe("lower limit");
+  t.number("high", &Motor::high)
+      .describe("upper limit")
+      .check([](const Motor& m) { return m.low < m.high; }, "a number above low");
+  return t;
+}
+
+/// The `motor:` mapping of a YAML text written to a file, read through the table (d = 2) and finished.
+struct Read {
+  Motor motor;
+  std::string error;
+};
+
+Read read_motor(TempDir& dir, const std::string& yaml, Motor start = Motor{}) {
+  const auto file = dir.write("m.yaml", yaml);
+  auto source = std::make_shared<ConfigSource>();
+  const YAML::Node root = load_yaml_with_overrides(file, {}, *source);
+  Read r{std::move(start), ""};
+  try {
+    ConfigMap top(root, "", source);
+    ConfigMap m = top.map("motor");
+    schema::Context ctx;
+    ctx.dim = 2;
+    motor_table().read_all(m, r.motor, ctx);
+  } catch (const ConfigError& e) {
+    r.error = e.what();
+  }
+  return r;
+}
+
+TEST(Schema, AbsentKeysTakeTheHeldValuesAndTheLengthDependentFallback) {
+  TempDir dir;
+  const Read r = read_motor(dir, "motor: {}\n");
+  ASSERT_EQ(r.error, "");
+  EXPECT_EQ(r.motor.gain, 2.0);
+  EXPECT_EQ(r.motor.poles, 4);
+  EXPECT_FALSE(r.motor.enabled);
+  EXPECT_EQ(r.motor.label, "m");
+  EXPECT_EQ(r.motor.mode, Mode::fast);
+  EXPECT_EQ(r.motor.offset, Eigen::Vector2d(0.5, 0.5));  // the fallback, d = 2
+  // A held value of the right length wins over the fallback; one of another length does not.
+  Motor held;
+  held.offset = Eigen::Vector2d(1.0, 2.0);
+  EXPECT_EQ(read_motor(dir, "motor: {}\n", held).motor.offset, Eigen::Vector2d(1.0, 2.0));
+  held.offset = Eigen::Vector3d(1.0, 2.0, 3.0);
+  EXPECT_EQ(read_motor(dir, "motor: {}\n", held).motor.offset, Eigen::Vector2d(0.5, 0.5));
+}
+
+TEST(Schema, ReadsEveryKind) {
+  TempDir dir;
+  const Read r = read_motor(dir,
+                            "motor:\n  gain: 3.5\n  poles: 8\n  enabled: true\n  label: left\n  mode: careful\n"
+                            "  offset: [0.1, -0.2]\n  low: -3\n  high: 5\n");
+  ASSERT_EQ(r.error, "");
+  EXPECT_EQ(r.motor.gain, 3.5);
+  EXPECT_EQ(r.motor.poles, 8);
+  EXPECT_TRUE(r.motor.enabled);
+  EXPECT_EQ(r.motor.label, "left");
+  EXPECT_EQ(r.motor.mode, Mode::careful);
+  EXPECT_EQ(r.motor.offset, Eigen::Vector2d(0.1, -0.2));
+  EXPECT_EQ(r.motor.low, -3.0);
+  EXPECT_EQ(r.motor.high, 5.0);
+}
+
+TEST(Schema, RefusesWithFileLineKeyAndExpectation) {
+  TempDir dir;
+  const std::string f = (dir.path() / "m.yaml").string();
+  EXPECT_EQ(read_motor(dir, "motor:\n  gain: -1\n").error, f + ":2: motor.gain: expected a number > 0, got '-1'");
+  EXPECT_EQ(read_motor(dir, "motor:\n  poles: 65\n").error,
+            f + ":2: motor.poles: expected an integer in [2, 64], got '65'");
+  EXPECT_EQ(read_motor(dir, "motor:\n  poles: 2.5\n").error, f + ":2: motor.poles: expected an integer, got '2.5'");
+  EXPECT_EQ(read_motor(dir, "motor:\n  mode: slow\n").error,
+            f + ":2: motor.mode: expected one of fast | careful, got 'slow'");
+  EXPECT_EQ(read_motor(dir, "motor:\n  offset: [1, 2, 3]\n").error,
+            f + ":2: motor.offset: expected a list of 2 finite numbers, got a list of 3");
+  // A check on the whole object is reported at the key it is declared with.
+  EXPECT_EQ(read_motor(dir, "motor:\n  low: 2\n  high: 1\n").error,
+            f + ":3: motor.high: expected a number above low, got '1'");
+  // An unknown key lists the table's keys.
+  EXPECT_EQ(read_motor(dir, "motor:\n  gain: 1\n  gian: 2\n").error,
+            f + ":3: motor.gian: unknown key; expected one of: enabled, gain, high, label, low, mode, offset, poles");
+}
+
+TEST(Schema, JsonRoundTripsToTheSameObject) {
+  TempDir dir;
+  const Read r = read_motor(dir, "motor: {gain: 0.25, poles: 6, mode: careful, offset: [1e-3, 7], high: 9}\n");
+  ASSERT_EQ(r.error, "");
+  const nlohmann::json j = motor_table().to_json(r.motor);
+  EXPECT_EQ(j, nlohmann::json::parse(R"({"gain": 0.25, "poles": 6, "enabled": false, "label": "m", "mode": "careful",
+                                          "offset": [0.001, 7.0], "low": -1.0, "high": 9.0})"));
+  EXPECT_TRUE(j["poles"].is_number_integer());  // an int member is written as an integer
+  const Read again = read_motor(dir, "motor: " + j.dump() + "\n");
+  ASSERT_EQ(again.error, "");
+  EXPECT_EQ(motor_table().to_json(again.motor), j);
+}
+
+TEST(Schema, ValidateChecksAnObjectMadeInCode) {
+  schema::Context ctx;
+  ctx.dim = 2;
+  Motor m;
+  m.offset = Eigen::Vector2d(0.0, 0.0);
+  EXPECT_FALSE(motor_table().validate(m, ctx).has_value());
+  m.high = -2.0;  // below low
+  auto v = motor_table().validate(m, ctx);
+  ASSERT_TRUE(v.has_value());
+  EXPECT_EQ(v->key, "high");
+  EXPECT_EQ(v->expected, "a number above low");
+  m.high = 1.0;
+  m.gain = 0.0;  // the first violation in the table's order
+  m.poles = 1;
+  v = motor_table().validate(m, ctx);
+  ASSERT_TRUE(v.has_value());
+  EXPECT_EQ(v->key, "gain");
+  EXPECT_EQ(v->expected, "a number > 0");
+  m.gain = 1.0;
+  m.poles = 4;
+  m.offset = Eigen::Vector3d(0.0, 0.0, 0.0);
+  v = motor_table().validate(m, ctx);
+  ASSERT_TRUE(v.has_value());
+  EXPECT_EQ(v->key, "offset");
+  EXPECT_EQ(v->expected, "a list of 2 finite numbers");
+}
+
+struct Wheel {
+  double radius = 0.1;
+};
+struct Track {
+  double width = 0.3;
+  double length = 1.0;
+};
+using Drive = std::variant<Wheel, Track>;
+
+schema::Table<Drive> drive_table() {
+  schema::Table<Wheel> wheel("wheel");
+  wheel.number("radius", &Wheel::radius).unit("m").range(schema::Range::above(0.0));
+  schema::Table<Track> track("track");
+  track.number("width", &Track::width).unit("m");
+  track.number("length", &Track::length).unit("m");
+  schema::Table<Drive> t("drive");
+  t.variant("type", schema::itself<Drive>(),
+            {schema::alternative<Drive>("wheel", wheel), schema::alternative<Drive>("track", track)})
+      .describe("the kind of drive");
+  return t;
+}
+
+std::string read_drive(const std::string& yaml, Drive& drive, const std::vector<std::any>& prototypes = {}) {
+  ConfigSource raw;
+  const YAML::Node root = load_yaml_text(yaml, "d.yaml", raw);
+  auto source = std::make_shared<const ConfigSource>(raw);
+  try {
+    ConfigMap m(root, "drive", source);
+    schema::Context ctx;
+    ctx.prototypes = prototypes;
+    drive_table().read_all(m, drive, ctx);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Schema, AVariantReadsOnlyTheChosenAlternativesKeys) {
+  Drive d;
+  ASSERT_EQ(read_drive("{}", d), "");
+  ASSERT_TRUE(std::holds_alternative<Wheel>(d));  // absent: the held alternative
+  EXPECT_EQ(std::get<Wheel>(d).radius, 0.1);
+
+  ASSERT_EQ(read_drive("{type: track, length: 2}", d), "");
+  ASSERT_TRUE(std::holds_alternative<Track>(d));
+  EXPECT_EQ(std::get<Track>(d).length, 2.0);
+  EXPECT_EQ(std::get<Track>(d).width, 0.3);
+  EXPECT_EQ(drive_table().to_json(d), nlohmann::json::parse(R"({"type": "track", "width": 0.3, "length": 2.0})"));
+
+  EXPECT_EQ(read_drive("{type: track, radius: 2}", d),
+            "d.yaml:1: drive.radius: unknown key; expected one of: length, type, width");
+  EXPECT_EQ(read_drive("{type: legs}", d), "d.yaml:1: drive.type: expected one of wheel | track, got 'legs'");
+  // A prototype in the context is where its alternative starts.
+  Drive w = Wheel{};
+  ASSERT_EQ(read_drive("{type: track}", w, {Track{0.5, 4.0}}), "");
+  EXPECT_EQ(std::get<Track>(w).width, 0.5);
+}
+
+TEST(Schema, MarkdownAndHelpShowEveryKeyOnce) {
+  const std::string md = schema::render_markdown({motor_table().doc()});
+  EXPECT_THAT(md, HasSubstr("## motor\n\nA test component.\n\n| key | type | default | allowed | unit | tunable | "
+                            "description |\n|---|---|---|---|---|---|---|\n"));
+  EXPECT_THAT(md, HasSubstr("| `gain` | number | `2` | > 0 | V | yes | the gain |\n"));
+  EXPECT_THAT(md, HasSubstr("| `poles` | integer | `4` | in [2, 64] |  |  | pole count |\n"));
+  EXPECT_THAT(md, HasSubstr("| `mode` | choice | `fast` | fast, careful |  |  | how |\n"));
+  EXPECT_THAT(md, HasSubstr("| `offset` | list of d numbers | "));
+
+  const std::string help = schema::render_help({drive_table().doc("drive.")});
+  EXPECT_THAT(help, HasSubstr("  drive.type  (choice: wheel, track; default wheel) the kind of drive\n"));
+  EXPECT_THAT(help, HasSubstr("drive (type: track): track\n"));
+  EXPECT_THAT(help, HasSubstr("  drive.length  (number, m; default 1)\n"));
+  EXPECT_THAT(schema::render_help({motor_table().doc("motor.")}),
+              HasSubstr("  motor.gain     (number > 0, V; default 2; tunable) the gain\n"));
+}
+
+TEST(Schema, RangesSayWhatTheyAllow) {
+  EXPECT_TRUE(schema::Range::open_closed(0.0, 1.0).contains(1.0));
+  EXPECT_FALSE(schema::Range::open_closed(0.0, 1.0).contains(0.0));
+  EXPECT_FALSE(schema::Range::closed_open(0.0, 1.0).contains(1.0));
+  EXPECT_EQ(schema::Range::open_closed(0.0, 1.0).text(), "in (0, 1]");
+  EXPECT_EQ(schema::Range::closed_open(0.0, 1.0).text(), "in [0, 1)");
+  EXPECT_EQ(schema::Range::at_least(-1.0).text(), ">= -1");
+  EXPECT_EQ(schema::Range{}.text(), "");
+  EXPECT_TRUE(schema::Range{}.contains(-1e300));
+  EXPECT_EQ(schema::number_text(1e6), "1e+06");
+  EXPECT_EQ(schema::number_text(0.01), "0.01");
+}
+
+// The scenario's own tables.
+
+TEST(ScenarioSchema, OnlyThePmaGainsAreTunable) {
+  std::vector<std::string> tunable;
+  const auto collect = [&](const auto& self, const schema::TableDoc& t) -> void {
+    for (const schema::FieldDoc& f : t.fields) {
+      if (f.tunable) tunable.push_back(t.prefix + f.key);
+    }
+    for (const schema::TableDoc& s : t.sections) self(self, s);
+  };
+  for (const schema::TableDoc& t : scenario_parameter_docs()) collect(collect, t);
+  EXPECT_EQ(tunable, (std::vector<std::string>{"controller.kp", "controller.ki", "controller.k_alpha",
+                                               "controller.k_beta", "controller.per_axis[i].kp",
+                                               "controller.per_axis[i].ki", "controller.per_axis[i].k_alpha",
+                                               "controller.per_axis[i].k_beta"}));
+}
+
+TEST(ScenarioSchema, TheClfMatrixIsCheckedWhereItIsRead) {
+  TempDir dir;
+  try {
+    load_scenario(dir.write("c.yaml", "controller:\n  type: clf\n  p: [[1, 2], [2, 1]]\n"));
+    FAIL() << "an indefinite P was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("c.yaml:3: controller.p: expected a symmetric positive definite matrix"));
+  }
+  schema::Context ctx;
+  ctx.dim = 2;
+  ClfParams clf;
+  clf.p = Eigen::Matrix2d::Identity();
+  EXPECT_FALSE(controller_table().validate(ControllerSpec(clf), ctx).has_value());
+  clf.p(0, 1) = 3.0;  // not symmetric
+  const auto v = controller_table().validate(ControllerSpec(clf), ctx);
+  ASSERT_TRUE(v.has_value());
+  EXPECT_EQ(v->key, "p");
+}
+
+TEST(ScenarioSchema, ControllerJsonHoldsTheChosenLawsKeysOnly) {
+  TempDir dir;
+  const Scenario s = load_scenario(dir.write("p.yaml", "controller: {type: pid, kp: 3, u_max: 2}\n"));
+  EXPECT_EQ(controller_type(s.controller), "pid");
+  // u_min is unbounded (infinite), which a file cannot hold: it is left out.
+  EXPECT_EQ(scenario_to_json(s)["controller"],
+            nlohmann::json::parse(R"({"type": "pid", "kp": 3.0, "ki": 0.0, "kd": 0.0, "u_max": 2.0})"));
+  EXPECT_EQ(std::get<PidParams>(s.controller).h, s.h);  // the scenario's step reaches the law
+}
+
+}  // namespace
+}  // namespace pma
