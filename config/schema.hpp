@@ -138,10 +138,14 @@ Access<T, T> itself() {
   return {[](const T& t) { return t; }, [](T& t, T v) { t = std::move(v); }};
 }
 
-/// A condition on a whole object, checked right after its key is read and by validate(): returns what was
-/// expected when the object breaks it (e.g. "a number > min (100)"), nothing when it holds.
+/// A condition on a whole object, checked right after its key is read and by validate(): `violated` returns what
+/// was expected when the object breaks it (e.g. "a number > min (100)"), nothing when it holds. Reported at `key`
+/// (by default the key it is declared with), e.g. a log scale that needs min > 0 is reported at min.
 template <class T>
-using Check = std::function<std::optional<std::string>(const T&)>;
+struct Check {
+  std::function<std::optional<std::string>(const T&)> violated;
+  std::string key;
+};
 
 /// What a key declares besides its binding, set by chaining on the handle a builder returns:
 ///     t.number("mu", &PlantSpec::mu).describe("mu of the Euler step").range(Range::closed(0, 1));
@@ -184,13 +188,19 @@ class Declared {
   Declared& required() { return set([](Options<T>& o) { o.required = true; }); }
   Declared& length(Length n) { return set([&](Options<T>& o) { o.length = n; }); }
   Declared& defines_dim() { return set([](Options<T>& o) { o.defines_dim = true; }); }
-  Declared& check(std::function<bool(const T&)> ok, std::string expected) {
-    return check([ok = std::move(ok), expected = std::move(expected)](const T& t) -> std::optional<std::string> {
-      if (ok(t)) return std::nullopt;
-      return expected;
-    });
+  /// ok(object) must hold once the key is read; else "<key>: expected <expected>", reported at `at` if given.
+  Declared& check(std::function<bool(const T&)> ok, std::string expected, std::string at = "") {
+    return check(
+        [ok = std::move(ok), expected = std::move(expected)](const T& t) -> std::optional<std::string> {
+          if (ok(t)) return std::nullopt;
+          return expected;
+        },
+        std::move(at));
   }
-  Declared& check(Check<T> c) { return set([&](Options<T>& o) { o.checks.push_back(std::move(c)); }); }
+  /// The same with an expectation that depends on the object.
+  Declared& check(std::function<std::optional<std::string>(const T&)> violated, std::string at = "") {
+    return set([&](Options<T>& o) { o.checks.push_back(Check<T>{std::move(violated), std::move(at)}); });
+  }
   Declared& written_when(std::function<bool(const T&)> when) {
     return set([&](Options<T>& o) { o.written = std::move(when); });
   }
@@ -278,6 +288,11 @@ class Table {
   Declared<T> choice(std::string key, V T::*member, std::vector<std::pair<std::string, V>> choices) {
     return choice<V>(std::move(key), Access<T, V>(member), std::move(choices));
   }
+  /// A string parsed by `parse` (nothing: refused, "one of <allowed>") and written by `print`; absent: the held
+  /// value. For names with more spellings than one, e.g. algorithms in any letter case.
+  template <class V>
+  Declared<T> parsed(std::string key, Access<T, V> access, std::function<std::optional<V>(const std::string&)> parse,
+                     std::function<std::string(const V&)> print, std::vector<std::string> allowed);
   /// A list of finite numbers of the declared length; absent: the held value, else fallback(ctx), whichever has
   /// that length first; else the key is required.
   Declared<T> vector(std::string key, Access<T, Eigen::VectorXd> access,
@@ -311,6 +326,8 @@ class Table {
   }
   /// A key read by the caller (e.g. a section with a table of its own): documented, never read nor written here.
   void section(std::string key, std::string type, std::string description);
+  /// The same for a key the caller reads in its own way; `doc` says what it is.
+  void documented(FieldDoc doc);
 
   /// Reads every key that applies, in the table's order, into `object`; each value is checked as it is read, so
   /// the first problem is reported as ConfigMap does ("<file>:<line>: <key>: expected ..."). Does not call
@@ -348,7 +365,7 @@ class Table {
       if (f.options->applies && !f.options->applies(object)) continue;
       if (auto v = f.validate(object, ctx)) return v;
       for (const Check<T>& c : f.options->checks) {
-        if (auto expected = c(object)) return Violation{key_of(f), *expected};
+        if (auto expected = c.violated(object)) return Violation{c.key.empty() ? f.key : c.key, *expected};
       }
     }
     return std::nullopt;
@@ -375,13 +392,12 @@ class Table {
     for (TableDoc& s : d.sections) s = with_prefix(std::move(s), prefix);
     return d;
   }
-  static std::string key_of(const Field<T>& f) { return f.key; }
 
   /// A new field for `key`, documented by `document` (which fills the kind's type, default and allowed values).
   Field<T>& add(std::string key, std::function<void(FieldDoc&, const Options<T>&)> document);
   static void run_checks(const Options<T>& o, const ConfigMap& m, const std::string& key, const T& object) {
     for (const Check<T>& c : o.checks) {
-      if (auto expected = c(object)) m.fail(key, *expected);
+      if (auto expected = c.violated(object)) m.fail(c.key.empty() ? key : c.key, *expected);
     }
   }
 
@@ -555,6 +571,35 @@ Declared<T> Table<T>::choice(std::string key, Access<T, V> access, std::vector<s
     if (detail::name_of(choices, access.get(t)) != nullptr) return std::nullopt;
     return Violation{key, o->expectation(one_of)};
   };
+  return Declared<T>(o);
+}
+
+template <class T>
+template <class V>
+Declared<T> Table<T>::parsed(std::string key, Access<T, V> access,
+                             std::function<std::optional<V>(const std::string&)> parse,
+                             std::function<std::string(const V&)> print, std::vector<std::string> allowed) {
+  const std::string held = print(access.get(prototype_));
+  Field<T>& f = add(key, [held, allowed](FieldDoc& d, const Options<T>&) {
+    d.type = "choice";
+    d.allowed = detail::join(allowed, ", ");
+    if (d.default_text.empty()) d.default_text = held;
+  });
+  auto o = f.options;
+  const std::string one_of = "one of " + detail::join(allowed, ", ");
+  f.read = [key, access, parse, o, one_of](ConfigMap& m, T& t, Context&) {
+    if (!m.has(key)) {
+      if (o->required) m.fail(key, o->expectation(one_of) + " (required)");
+      m.allow(key);
+      return;
+    }
+    const std::optional<V> v = parse(m.string(key));
+    if (!v) m.fail(key, o->expectation(one_of));
+    access.set(t, *v);
+    run_checks(*o, m, key, t);
+  };
+  f.write = [key, access, print](const T& t, nlohmann::json& j) { j[key] = print(access.get(t)); };
+  f.validate = [](const T&, const Context&) -> std::optional<Violation> { return std::nullopt; };
   return Declared<T>(o);
 }
 
@@ -867,6 +912,14 @@ void Table<T>::section(std::string key, std::string type, std::string descriptio
     d.default_text = "see below";
   });
   f.options->description = std::move(description);
+  f.read = [](ConfigMap&, T&, Context&) {};
+  f.write = [](const T&, nlohmann::json&) {};
+  f.validate = [](const T&, const Context&) -> std::optional<Violation> { return std::nullopt; };
+}
+
+template <class T>
+void Table<T>::documented(FieldDoc doc) {
+  Field<T>& f = add(doc.key, [doc](FieldDoc& d, const Options<T>&) { d = doc; });
   f.read = [](ConfigMap&, T&, Context&) {};
   f.write = [](const T&, nlohmann::json&) {};
   f.validate = [](const T&, const Context&) -> std::optional<Violation> { return std::nullopt; };

@@ -13,6 +13,7 @@
 #include "config/config_error.hpp"
 #include "config/config_reader.hpp"
 #include "optimizer/tuning/pma_objective.hpp"
+#include "optimizer/tuning/schemas.hpp"
 
 namespace pma::optimizer {
 namespace {
@@ -20,8 +21,6 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr std::string_view kIdRule = "1..48 characters of [A-Za-z0-9_.-], not starting with '.'";
-constexpr int kMaxWorkers = 256;
-constexpr int kMaxCapacity = 16;
 
 std::string describe(const YAML::Node& n) {
   if (!n.IsDefined() || n.IsNull()) return "nothing";
@@ -192,22 +191,8 @@ Entry read_entry(ConfigMap& m, const YAML::Node& node, const ConfigSource& sourc
 }
 
 void read_settings(ConfigMap& m, CampaignSettings& s) {
-  const std::int64_t workers = m.integer("workers", s.workers);
-  m.require(workers >= -1 && workers <= kMaxWorkers, "workers",
-            "an integer in [-1, 256] (-1: one per hardware core, 0: external workers only)");
-  s.workers = static_cast<int>(workers);
-  const std::int64_t concurrent = m.integer("concurrent_studies", s.concurrent_studies);
-  m.require(concurrent >= 0 && concurrent <= static_cast<std::int64_t>(kMaxStudies), "concurrent_studies",
-            "an integer in [0, 256] (0: all)");
-  s.concurrent_studies = static_cast<int>(concurrent);
-  s.request_timeout_s = m.number("request_timeout", s.request_timeout_s);
-  m.require(s.request_timeout_s > 0.0, "request_timeout", "a number of seconds > 0");
-  s.worker_timeout_s = m.number("worker_timeout", s.worker_timeout_s);
-  m.require(s.worker_timeout_s > 0.0, "worker_timeout", "a number of seconds > 0");
-  const std::int64_t capacity = m.integer("capacity", s.capacity);
-  m.require(capacity >= 1 && capacity <= kMaxCapacity, "capacity", "an integer in [1, 16] (requests per worker)");
-  s.capacity = static_cast<int>(capacity);
-  m.finish();
+  schema::Context ctx;
+  campaign_settings_table().read_all(m, s, ctx);
 }
 
 /// Throws ConfigError "<where>: expected ..." unless the scenario's controller is the PMA with the tuned gains.
@@ -346,13 +331,7 @@ class CampaignReader {
   std::map<std::string, std::string> owners_;  ///< study id -> the entry that made it
 };
 
-nlohmann::json settings_json(const CampaignSettings& s) {
-  return {{"workers", s.workers},
-          {"concurrent_studies", s.concurrent_studies},
-          {"request_timeout", s.request_timeout_s},
-          {"worker_timeout", s.worker_timeout_s},
-          {"capacity", s.capacity}};
-}
+nlohmann::json settings_json(const CampaignSettings& s) { return campaign_settings_table().to_json(s); }
 
 /// A JSON object's keys other than `nested` as a strict ConfigMap (JSON is YAML), so a hand-edited JSON gets the
 /// same checks and messages as a file; the nested values are read from the JSON by their own readers.
