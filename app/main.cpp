@@ -8,6 +8,7 @@
 #include "app/monitor_command.hpp"
 #include "app/node_commands.hpp"
 #include "app/optimize_command.hpp"
+#include "app/params_command.hpp"
 #include "app/run_command.hpp"
 #include "app/simulate_command.hpp"
 #include "app/worker_command.hpp"
@@ -30,6 +31,7 @@ int main(int argc, char** argv) {
   pma::add_monitor_command(app);
   pma::add_disturb_command(app);
   pma::add_gains_command(app);
+  pma::add_params_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

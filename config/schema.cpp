@@ -11,7 +11,17 @@ std::string number_text(double x) {
   char buffer[64];
   const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, x);
   if (ec != std::errc()) return "?";
-  return std::string(buffer, end);
+  std::string text(buffer, end);
+  // 1e+06 -> 1e6, 1e-08 -> 1e-8: as one writes them in a file
+  if (const auto e = text.find('e'); e != std::string::npos) {
+    std::string mantissa = text.substr(0, e);
+    std::string exponent = text.substr(e + 1);
+    const bool negative = exponent[0] == '-';
+    if (exponent[0] == '+' || exponent[0] == '-') exponent.erase(0, 1);
+    exponent.erase(0, std::min(exponent.find_first_not_of('0'), exponent.size() - 1));
+    text = mantissa + "e" + (negative ? "-" : "") + exponent;
+  }
+  return text;
 }
 
 bool Range::contains(double x) const {
@@ -124,7 +134,8 @@ void markdown(std::ostringstream& out, const TableDoc& t, int level) {
     out << "|---|---|---|---|---|---|---|\n";
     for (const FieldDoc& f : t.fields) {
       out << "| " << code(f.key) << " | " << cell(f.type) << " | "
-          << (f.required ? std::string("required") : cell(code(f.default_text))) << " | " << cell(f.allowed) << " | "
+          << (f.required ? std::string("required") : cell(f.default_is_value ? code(f.default_text) : f.default_text))
+          << " | " << cell(f.allowed) << " | "
           << cell(f.unit) << " | " << (f.tunable ? "yes" : "") << " | " << cell(f.description) << " |\n";
     }
     out << '\n';

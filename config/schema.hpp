@@ -86,7 +86,8 @@ struct Length {
 struct FieldDoc {
   std::string key;
   std::string type;          ///< "number", "integer", "list of d numbers", "d x d matrix", "choice", ...
-  std::string default_text;  ///< "" for a required key
+  std::string default_text;  ///< "" for a required key (or one without a default to show)
+  bool default_is_value = false;  ///< default_text is a value as a file writes it (else prose, e.g. "t_final")
   std::string allowed;       ///< "in [0, 1]", "> 0", "pma, clf, ipi", ...
   std::string unit;
   std::string description;
@@ -387,6 +388,12 @@ class Table {
   [[nodiscard]] const T& prototype() const { return prototype_; }
 
  private:
+  /// A nested table's doc under the key that holds it; its own title goes to the description.
+  static TableDoc titled(TableDoc d, std::string title) {
+    d.description = d.title + (d.description.empty() ? "" : ": " + d.description);
+    d.title = std::move(title);
+    return d;
+  }
   static TableDoc with_prefix(TableDoc d, const std::string& prefix) {
     d.prefix = prefix + d.prefix;
     for (TableDoc& s : d.sections) s = with_prefix(std::move(s), prefix);
@@ -411,6 +418,13 @@ class Table {
 // Implementation: each builder turns one declaration into the read, write, validate and doc of one Field.
 
 namespace detail {
+
+/// The default a table's prototype holds, unless the declaration documents its own.
+inline void show_default(FieldDoc& d, const std::string& value) {
+  if (!d.default_text.empty() || value.empty()) return;
+  d.default_text = value;
+  d.default_is_value = true;
+}
 
 std::string number_expectation(const Range& range, bool integer);
 std::string vector_expectation(std::optional<std::size_t> n);
@@ -463,7 +477,7 @@ Declared<T> Table<T>::number(std::string key, Access<T, double> access) {
   Field<T>& f = add(key, [held](FieldDoc& d, const Options<T>& o) {
     d.type = "number";
     d.allowed = o.range.text();
-    if (d.default_text.empty()) d.default_text = number_text(held);
+    detail::show_default(d, number_text(held));
   });
   auto o = f.options;
   f.read = [key, access, o](ConfigMap& m, T& t, Context&) {
@@ -487,7 +501,7 @@ Declared<T> Table<T>::integer(std::string key, Access<T, I> access) {
   Field<T>& f = add(key, [held](FieldDoc& d, const Options<T>& o) {
     d.type = "integer";
     d.allowed = o.range.text();
-    if (d.default_text.empty()) d.default_text = std::to_string(held);
+    detail::show_default(d, std::to_string(held));
   });
   auto o = f.options;
   f.read = [key, access, o](ConfigMap& m, T& t, Context&) {
@@ -511,7 +525,7 @@ Declared<T> Table<T>::boolean(std::string key, Access<T, bool> access) {
   const bool held = access.get(prototype_);
   Field<T>& f = add(key, [held](FieldDoc& d, const Options<T>&) {
     d.type = "boolean";
-    if (d.default_text.empty()) d.default_text = held ? "true" : "false";
+    detail::show_default(d, held ? "true" : "false");
   });
   auto o = f.options;
   f.read = [key, access, o](ConfigMap& m, T& t, Context&) {
@@ -528,7 +542,7 @@ Declared<T> Table<T>::string(std::string key, Access<T, std::string> access) {
   const std::string held = access.get(prototype_);
   Field<T>& f = add(key, [held](FieldDoc& d, const Options<T>&) {
     d.type = "string";
-    if (d.default_text.empty()) d.default_text = held.empty() ? "\"\"" : held;
+    detail::show_default(d, held.empty() ? "\"\"" : held);
   });
   auto o = f.options;
   f.read = [key, access, o](ConfigMap& m, T& t, Context&) {
@@ -548,7 +562,7 @@ Declared<T> Table<T>::choice(std::string key, Access<T, V> access, std::vector<s
   Field<T>& f = add(key, [held, names = detail::names_of(choices)](FieldDoc& d, const Options<T>&) {
     d.type = "choice";
     d.allowed = detail::join(names, ", ");
-    if (d.default_text.empty()) d.default_text = held;
+    detail::show_default(d, held);
   });
   auto o = f.options;
   const std::string one_of = "one of " + detail::join(detail::names_of(choices), " | ");
@@ -583,7 +597,7 @@ Declared<T> Table<T>::parsed(std::string key, Access<T, V> access,
   Field<T>& f = add(key, [held, allowed](FieldDoc& d, const Options<T>&) {
     d.type = "choice";
     d.allowed = detail::join(allowed, ", ");
-    if (d.default_text.empty()) d.default_text = held;
+    detail::show_default(d, held);
   });
   auto o = f.options;
   const std::string one_of = "one of " + detail::join(allowed, ", ");
@@ -610,7 +624,7 @@ Declared<T> Table<T>::vector(std::string key, Access<T, Eigen::VectorXd> access,
   Field<T>& f = add(key, [held](FieldDoc& d, const Options<T>& o) {
     const std::string n = o.length.text();
     d.type = n.empty() ? "list of numbers" : "list of " + n + " numbers";
-    if (d.default_text.empty()) d.default_text = detail::vector_text(held);
+    detail::show_default(d, detail::vector_text(held));
   });
   auto o = f.options;
   f.read = [key, access, o, fallback](ConfigMap& m, T& t, Context& ctx) {
@@ -653,7 +667,7 @@ Declared<T> Table<T>::matrix(std::string key, Access<T, Eigen::MatrixXd> access,
   Field<T>& f = add(key, [held](FieldDoc& d, const Options<T>& o) {
     const std::string n = o.length.text().empty() ? "n" : o.length.text();
     d.type = n + " x " + n + " matrix";
-    if (d.default_text.empty()) d.default_text = detail::matrix_text(held);
+    detail::show_default(d, detail::matrix_text(held));
   });
   auto o = f.options;
   f.read = [key, access, o, fallback](ConfigMap& m, T& t, Context& ctx) {
@@ -767,9 +781,8 @@ Declared<T> Table<T>::mapping(std::string key, Table<S> table, std::type_identit
   Field<T>& f = add(key, [title = table.title()](FieldDoc& d, const Options<T>&) {
     d.type = "mapping";
     if (d.description.empty()) d.description = title;
-    if (d.default_text.empty()) d.default_text = "see below";
   });
-  f.sections.push_back(table.doc(key + "."));
+  f.sections.push_back(titled(table.doc(key + "."), key));
   auto shared = std::make_shared<const Table<S>>(std::move(table));
   auto o = f.options;
   f.read = [key, shared, access, o](ConfigMap& m, T& t, Context& ctx) {
@@ -797,7 +810,7 @@ Declared<T> Table<T>::list(std::string key, Table<E> table, std::type_identity_t
     d.type = n.empty() ? "list of mappings" : "list of " + n + " mappings";
     if (d.description.empty()) d.description = title;
   });
-  f.sections.push_back(table.doc(key + "[i]."));
+  f.sections.push_back(titled(table.doc(key + "[i]."), key + "[i]"));
   auto shared = std::make_shared<const Table<E>>(std::move(table));
   auto o = f.options;
   f.read = [key, shared, access, o, lo](ConfigMap& m, T& t, Context& ctx) {
@@ -858,13 +871,10 @@ Declared<T> Table<T>::variant(std::string key, Access<T, V> access, std::vector<
   Field<T>& f = add(key, [held, names](FieldDoc& d, const Options<T>& o) {
     d.type = "choice";
     d.allowed = detail::join(names, ", ");
-    if (d.default_text.empty() && !o.required) d.default_text = held;
+    if (!o.required) detail::show_default(d, held);
   });
   for (const Alternative<V>& a : alternatives) {
-    TableDoc s = a.doc("");
-    s.description = s.title + (s.description.empty() ? "" : ": " + s.description);
-    s.title = title_ + " (" + key + ": " + a.name + ")";
-    f.sections.push_back(std::move(s));
+    f.sections.push_back(titled(a.doc(""), title_ + " (" + key + ": " + a.name + ")"));
   }
   auto alts = std::make_shared<const std::vector<Alternative<V>>>(std::move(alternatives));
   auto o = f.options;
@@ -909,7 +919,6 @@ template <class T>
 void Table<T>::section(std::string key, std::string type, std::string description) {
   Field<T>& f = add(key, [type = std::move(type)](FieldDoc& d, const Options<T>&) {
     d.type = type;
-    d.default_text = "see below";
   });
   f.options->description = std::move(description);
   f.read = [](ConfigMap&, T&, Context&) {};

@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 #include <variant>
 
@@ -250,7 +251,11 @@ TEST(Schema, RangesSayWhatTheyAllow) {
   EXPECT_EQ(schema::Range::at_least(-1.0).text(), ">= -1");
   EXPECT_EQ(schema::Range{}.text(), "");
   EXPECT_TRUE(schema::Range{}.contains(-1e300));
-  EXPECT_EQ(schema::number_text(1e6), "1e+06");
+  EXPECT_EQ(schema::number_text(1e6), "1e6");
+  EXPECT_EQ(schema::number_text(1e-8), "1e-8");
+  EXPECT_EQ(schema::number_text(1.5e-10), "1.5e-10");
+  EXPECT_EQ(schema::number_text(-2e300), "-2e300");
+  EXPECT_EQ(schema::number_text(-INFINITY), "-inf");
   EXPECT_EQ(schema::number_text(0.01), "0.01");
 }
 
