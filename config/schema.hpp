@@ -97,7 +97,7 @@ struct FieldDoc {
 
 /// A table's documentation: its keys, then its nested tables (a variant's alternatives, a mapping, list entries).
 struct TableDoc {
-  std::string title;     ///< e.g. "controller: pma"
+  std::string title;     ///< e.g. "controller (type: pma)"
   std::string prefix;    ///< the dotted path of its keys, e.g. "controller." (for --help)
   std::string description;
   std::vector<FieldDoc> fields;
@@ -118,7 +118,7 @@ struct Violation {
 
 /// "{d}" in `text` replaced by ctx.dim.
 [[nodiscard]] std::string with_dim(const std::string& text, const Context& ctx);
-/// Numbers as the documentation and the messages write them: 0.01, 1e+06, -inf.
+/// Numbers as the documentation and the messages write them, shortest first: 0.01, 1e6, 1e-8, -inf.
 [[nodiscard]] std::string number_text(double x);
 
 /// How a field reaches its value inside an object: a member, or a getter and a setter (for a value that is not
@@ -128,7 +128,8 @@ struct Access {
   std::function<V(const T&)> get;
   std::function<void(T&, V)> set;
 
-  Access(V T::*member)  // NOLINT(google-explicit-constructor): a member pointer is the usual way to bind a key
+  // Implicit: a member pointer is how most keys are bound, t.number("mu", &PlantSpec::mu).
+  Access(V T::*member)
       : get([member](const T& t) { return t.*member; }), set([member](T& t, V v) { t.*member = std::move(v); }) {}
   Access(std::function<V(const T&)> g, std::function<void(T&, V)> s) : get(std::move(g)), set(std::move(s)) {}
 };

@@ -1,8 +1,9 @@
 #pragma once
 /// @file
-/// A scenario: everything one run needs (timing, plant, reference, controller, disturbances), loaded from YAML,
-/// validated in one place, and written back as the fully resolved configuration. Loading builds the immutable
-/// parts (the model, the reference, the disturbance schedule) so that every error is reported against its key.
+/// A scenario: everything one run needs (timing, plant, reference, controller, disturbances), read from YAML and
+/// written back as the fully resolved configuration through the parameter tables of its components
+/// (scenario/schemas.hpp, rendered in docs/parameters.md). Loading builds the immutable parts (the model, the
+/// reference, the disturbance schedule) so that every error is reported against its key.
 
 #include <nlohmann/json.hpp>
 
@@ -124,8 +125,8 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
 /// source in messages, and the scenario's name defaults to it.
 Scenario load_scenario_text(const std::string& text, const std::string& label);
 
-/// One disturbance entry in the scenario schema (profile, window, window_mode, axes and the profile's keys),
-/// validated: its values over the window are computed, and the refusal of a profile (e.g. strict log of a
+/// One disturbance entry, read through disturbance_table() (profile, window, window_mode, axes and the profile's
+/// keys) and validated: its values over the window are computed, and the refusal of a profile (e.g. strict log of a
 /// negative number) names the step. Used for scenario files and for runtime injection alike. Calls m.finish().
 DisturbanceSpec read_disturbance(ConfigMap& m, std::size_t dim, double h);
 DisturbanceEvent to_event(const DisturbanceSpec& spec, double h);

@@ -112,7 +112,7 @@ schema::Table<NloptOptions> nlopt_table() {
       .describe("the local solvers' initial step, a fraction of each parameter's range")
       .range(Range::open_closed(0.0, 1.0));
   t.parsed<Algorithm>("local_algorithm", &NloptOptions::local_algorithm, algorithm_of, name_of, algorithm_names())
-      .describe("G_MLSL_LDS's local solver")
+      .describe("G_MLSL_LDS's local solver, an LN_* algorithm")
       .check([](const NloptOptions& o) { return is_nlopt_local(o.local_algorithm); },
              "a local NLopt solver (LN_SBPLX, LN_BOBYQA, LN_COBYLA, LN_NELDERMEAD)");
   t.integer("local_max_evaluations", &NloptOptions::local_max_evaluations)
