@@ -167,6 +167,54 @@ TEST(Schema, ValidateChecksAnObjectMadeInCode) {
   EXPECT_EQ(v->expected, "a list of 2 finite numbers");
 }
 
+struct Gain {
+  std::string name;
+  double value = 1.0;
+};
+struct Bank {
+  std::vector<Gain> gains{Gain{"a", 1.0}};
+};
+
+std::string read_bank(const std::string& yaml, Bank& bank) {
+  schema::Table<Gain> gain("a gain");
+  gain.string("name", &Gain::name).required();
+  gain.number("value", &Gain::value);
+  schema::ListOptions<Bank, Gain> lo;
+  lo.identity = [](const Gain& g) { return g.name; };
+  lo.identity_key = "name";
+  lo.identity_expected = "a name not listed before";
+  schema::Table<Bank> t("bank");
+  t.list("gains", gain, &Bank::gains, lo).length(schema::Length::dim()).expected("a list of {d} gains");
+  ConfigSource raw;
+  const YAML::Node root = load_yaml_text(yaml, "b.yaml", raw);
+  try {
+    ConfigMap m(root, "bank", std::make_shared<const ConfigSource>(raw));
+    schema::Context ctx;
+    ctx.dim = 2;
+    t.read_all(m, bank, ctx);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Schema, AListOfMappingsHasItsLengthAndDistinctEntries) {
+  Bank b;
+  ASSERT_EQ(read_bank("{}", b), "");
+  ASSERT_EQ(b.gains.size(), 1u);  // absent: the held list
+  ASSERT_EQ(read_bank("gains: [{name: a, value: 2}, {name: b}]", b), "");
+  ASSERT_EQ(b.gains.size(), 2u);
+  EXPECT_EQ(b.gains[0].value, 2.0);
+  EXPECT_EQ(b.gains[1].name, "b");
+  EXPECT_EQ(b.gains[1].value, 1.0);
+  EXPECT_EQ(read_bank("gains: [{name: a}]", b), "b.yaml:1: bank.gains: expected a list of 2 gains, got a list of 1");
+  EXPECT_EQ(read_bank("gains:\n  - {name: a}\n  - {name: a}\n", b),
+            "b.yaml:3: bank.gains.1.name: expected a name not listed before, got 'a'");
+  EXPECT_EQ(read_bank("gains: [{name: a}, {name: b, valu: 3}]", b),
+            "b.yaml:1: bank.gains.1.valu: unknown key; expected one of: name, value");
+  EXPECT_EQ(read_bank("gains: [{value: 3}, {name: b}]", b), "b.yaml:1: bank.gains.0.name: expected a string (required)");
+}
+
 struct Wheel {
   double radius = 0.1;
 };
