@@ -60,7 +60,8 @@ void add_params_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "params", "List every key of scenario, optimizer and campaign files with its type, default, range and unit.");
   cmd->add_option("section", *section,
-                  "Only this table: scenario, plant, reference, controller, disturbances, optimizer, campaign, studies");
+                  "Only this table: scenario, plant, reference, controller, disturbances, optimizer, campaign or "
+                  "studies");
   cmd->add_flag("--markdown", *markdown, "Print docs/parameters.md (every table, as Markdown)");
   cmd->callback([section, markdown] {
     if (*markdown && section->empty()) {

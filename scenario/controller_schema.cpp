@@ -41,7 +41,8 @@ schema::Table<PmaParams> make_pma_table() {
   per_axis.prototype = [](const PmaParams& p) { return p.gains.front(); };
   per_axis.empty_keeps = true;
   const Access<PmaParams, std::vector<PmaGains>> every_axis(
-      [](const PmaParams& p) { return p.gains; }, [](PmaParams& p, std::vector<PmaGains> g) { p.gains = std::move(g); });
+      [](const PmaParams& p) { return p.gains; },
+      [](PmaParams& p, std::vector<PmaGains> g) { p.gains = std::move(g); });
   t.list("per_axis", gains_table(), every_axis, per_axis)
       .describe("one gain set per axis; a key left out takes the shared value")
       .default_text("the shared gains on every axis")

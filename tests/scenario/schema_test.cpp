@@ -212,7 +212,8 @@ TEST(Schema, AListOfMappingsHasItsLengthAndDistinctEntries) {
             "b.yaml:3: bank.gains.1.name: expected a name not listed before, got 'a'");
   EXPECT_EQ(read_bank("gains: [{name: a}, {name: b, valu: 3}]", b),
             "b.yaml:1: bank.gains.1.valu: unknown key; expected one of: name, value");
-  EXPECT_EQ(read_bank("gains: [{value: 3}, {name: b}]", b), "b.yaml:1: bank.gains.0.name: expected a string (required)");
+  EXPECT_EQ(read_bank("gains: [{value: 3}, {name: b}]", b),
+            "b.yaml:1: bank.gains.0.name: expected a string (required)");
 }
 
 struct Wheel {
