@@ -365,7 +365,7 @@ struct MonitorNode::Impl {
     if (!status.live()) {
       status.log(spdlog::level::info,
                  fmt::format("run {}: recording scenario {} ({} controller, {} steps, d = {}) into {}", run.id, s.name,
-                             s.controller.type, s.steps, s.dim(), dir.string()));
+                             controller_type(s.controller), s.steps, s.dim(), dir.string()));
     }
     // What arrived before START is validated now that the dimension is known; a summary that overtook START has
     // its grace start now. Either may close the run.

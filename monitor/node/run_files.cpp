@@ -82,7 +82,7 @@ void write_run_summary(const FinishedRun& run) {
   const nlohmann::json summary = {
       {"scenario", s.name},
       {"status", run.plant.status().to_string()},
-      {"controller", s.controller.type},
+      {"controller", controller_type(s.controller)},
       {"steps", s.steps},
       {"h", s.h},
       {"metrics", metrics_to_json(run.metrics)},
@@ -133,7 +133,7 @@ bool append_runs_csv(const std::filesystem::path& path, const FinishedRun& run) 
                            : "";
   // Shortest round-trip numbers, like trajectory.csv.
   text += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_field(run.id),
-                      csv_field(run.plant.status().to_string()), csv_field(run.scenario->controller.type),
+                      csv_field(run.plant.status().to_string()), csv_field(controller_type(run.scenario->controller)),
                       run.plant.steps(), m.ise, m.iae, m.itae, m.final_error, m.max_error, l.late_commands(),
                       l.missing_commands(), run.plant.rejected_samples());
   std::ofstream out(path, std::ios::app);
@@ -152,7 +152,7 @@ std::string ResultsTable::next(const FinishedRun& run) {
   const Metrics& m = run.metrics;
   const msg::LoopStatistics& l = run.plant.loop();
   text += fmt::format("{:<28} {:<9} {:<10} {:>7} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>6} {:>7} {:>8}\n",
-                      run.id, run.plant.status().to_string(), run.scenario->controller.type, run.plant.steps(), m.ise,
+                      run.id, run.plant.status().to_string(), controller_type(run.scenario->controller), run.plant.steps(), m.ise,
                       m.iae, m.itae, m.final_error, m.max_error, l.late_commands(), l.missing_commands(),
                       run.plant.rejected_samples());
   return text;
