@@ -66,7 +66,7 @@ class ProgressBoard {
     o.study_started = [this](const StudyConfig& s, std::int64_t stored) {
       std::lock_guard lock(mutex_);
       Row& r = rows_[s.id];
-      r.state = "running";
+      r.state = StudyStatus::running;
       r.stored = stored;
       r.started = Clock::now();
       if (!quiet_ && !tty_) {
@@ -94,8 +94,8 @@ class ProgressBoard {
       r.done = s.evaluations > 0 ? s.evaluations : r.done;
       if (s.best_f) r.best = *s.best_f;
       if (!quiet_ && !tty_) {
-        std::cerr << fmt::format("study {}: {} after {} evaluations, best ISE {}{}\n", s.id, s.status, r.done,
-                                 s.best_f ? fmt::format("{:.4e}", *s.best_f) : "-",
+        std::cerr << fmt::format("study {}: {} after {} evaluations, best ISE {}{}\n", s.id, to_string(s.status),
+                                 r.done, s.best_f ? fmt::format("{:.4e}", *s.best_f) : "-",
                                  s.message.empty() ? "" : " (" + s.message + ")");
       }
     };
@@ -110,7 +110,7 @@ class ProgressBoard {
     std::int64_t fresh = 0;
     std::int64_t logged = -1;
     double best = std::numeric_limits<double>::quiet_NaN();
-    std::string state = "pending";
+    StudyStatus state = StudyStatus::pending;
     Clock::time_point started, first_fresh, last_fresh;
   };
 
@@ -124,8 +124,8 @@ class ProgressBoard {
     return fmt::format("{:<28} [{}{}] {:>5}/{:<5} best {:>10}  {:>8} ev/s  ETA {:>6}  {}", id, std::string(filled, '#'),
                        std::string(width - filled, '.'), r.done, r.budget,
                        std::isnan(r.best) ? "-" : fmt::format("{:.4e}", r.best),
-                       rate > 0 ? fmt::format("{:.1f}", rate) : "-", r.state == "running" ? format_duration(eta) : "-",
-                       r.state);
+                       rate > 0 ? fmt::format("{:.1f}", rate) : "-",
+                       r.state == StudyStatus::running ? format_duration(eta) : "-", to_string(r.state));
   }
 
   void draw(bool final) {
@@ -142,9 +142,9 @@ class ProgressBoard {
     std::size_t hidden_pending = 0;
     for (const std::string& id : order_) {
       const Row& r = rows_.at(id);
-      const bool show = order_.size() <= 24 || r.state == "running" || final;
+      const bool show = order_.size() <= 24 || r.state == StudyStatus::running || final;
       if (!show || (shown >= 40 && !final)) {
-        (r.state == "pending" ? hidden_pending : hidden_done)++;
+        (r.state == StudyStatus::pending ? hidden_pending : hidden_done)++;
         continue;
       }
       text.push_back(line(id, r));
@@ -162,7 +162,7 @@ class ProgressBoard {
     std::lock_guard lock(mutex_);
     for (const std::string& id : order_) {
       Row& r = rows_.at(id);
-      if (r.state != "running" || r.done == r.logged) continue;
+      if (r.state != StudyStatus::running || r.done == r.logged) continue;
       r.logged = r.done;
       std::cerr << "study " << line(id, r) << '\n';
     }

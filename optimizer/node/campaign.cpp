@@ -112,7 +112,7 @@ StudyRecord run_study(const StudyConfig& study, CampaignStore& store, WorkerPool
   try {
     const OptimizationResult r = optimize(SearchSpace(study.tuning.parameters), batch, study.tuning.options,
                                           objective.scenario_values(), on_record);
-    record.status = "done";
+    record.status = StudyStatus::done;
     record.evaluations = r.evaluations;
     record.failures = r.failures;
     record.best_f = r.best_f;
@@ -122,19 +122,19 @@ StudyRecord run_study(const StudyConfig& study, CampaignStore& store, WorkerPool
     record.message.clear();
   } catch (const EvaluationError& e) {
     if (pool.cancelled()) {
-      record.status = "running";  // resumable: nothing of it is lost
+      record.status = StudyStatus::running;  // resumable: nothing of it is lost
       record.message = e.what();
       pool.retire_study(study.id);
       if (observer.study_finished) observer.study_finished(record);
       return record;
     }
-    record.status = "failed";
+    record.status = StudyStatus::failed;
     record.message = e.what();
   } catch (const std::exception& e) {
-    record.status = "failed";
+    record.status = StudyStatus::failed;
     record.message = e.what();
   }
-  if (record.status == "failed") spdlog::error("study {} failed: {}", study.id, record.message);
+  if (record.status == StudyStatus::failed) spdlog::error("study {} failed: {}", study.id, record.message);
   store.finish_study(record);
   pool.retire_study(study.id);
   if (observer.study_finished) observer.study_finished(record);
@@ -146,7 +146,7 @@ StudyRecord run_study(const StudyConfig& study, CampaignStore& store, WorkerPool
 bool CampaignOutcome::ok() const {
   if (interrupted) return false;
   for (const StudyRecord& s : studies) {
-    if (s.status != "done") return false;
+    if (s.status != StudyStatus::done) return false;
   }
   return true;
 }
@@ -157,7 +157,7 @@ CampaignOutcome run_campaign(const CampaignConfig& config, CampaignStore& store,
   std::vector<const StudyConfig*> todo;
   for (const StudyConfig& s : config.studies) {
     const auto stored = store.study(s.id);
-    if (stored && stored->status == "done") {
+    if (stored && stored->status == StudyStatus::done) {
       if (observer.study_finished) observer.study_finished(*stored);
       continue;
     }
@@ -179,7 +179,7 @@ CampaignOutcome run_campaign(const CampaignConfig& config, CampaignStore& store,
         if (counters.interrupted.load()) return;
         try {
           const StudyRecord r = run_study(*todo[i], store, pool, observer, counters);
-          if (r.status == "running") counters.interrupted.store(true);
+          if (r.status == StudyStatus::running) counters.interrupted.store(true);
         } catch (const std::exception& e) {
           // Only the store can fail here (run_study catches the study's own errors): stop, keep what is stored.
           std::lock_guard lock(error_mutex);

@@ -118,7 +118,7 @@ std::vector<CampaignRow> campaign_rows(const CampaignStore& store) {
     row.stop_reason = s.stop_reason;
     row.message = s.message;
     const std::vector<std::string> names = parameter_names(s.spec);
-    const bool finished = s.status == "done" || s.status == "failed";
+    const bool finished = s.status == StudyStatus::done || s.status == StudyStatus::failed;
     if (finished) {
       row.evaluations = s.evaluations;
       row.failures = s.failures;
@@ -182,12 +182,13 @@ std::vector<BestSoFarCurve> best_so_far_curves(const CampaignStore& store) {
 namespace {
 
 void print_table(std::ostream& out, const CampaignStore& store, const std::vector<CampaignRow>& rows) {
-  std::map<std::string, int> by_status;
+  std::map<StudyStatus, int> by_status;
   for (const CampaignRow& r : rows) ++by_status[r.status];
   std::string statuses;
-  for (const char* status : {"done", "running", "pending", "failed"}) {
+  for (const StudyStatus status :
+       {StudyStatus::done, StudyStatus::running, StudyStatus::pending, StudyStatus::failed}) {
     if (by_status[status] == 0) continue;
-    statuses += fmt::format("{}{} {}", statuses.empty() ? "" : ", ", by_status[status], status);
+    statuses += fmt::format("{}{} {}", statuses.empty() ? "" : ", ", by_status[status], to_string(status));
   }
   const nlohmann::json campaign = store.campaign();
   const std::int64_t evaluations = store.evaluation_count();
@@ -202,15 +203,15 @@ void print_table(std::ostream& out, const CampaignStore& store, const std::vecto
       gains += fmt::format("{}{}={:.4g}", gains.empty() ? "" : " ", name, value);
     }
     cells.push_back({r.study, or_dash(r.scenario), or_dash(r.algorithm), or_dash(r.seed), or_dash(r.backend),
-                     r.status, std::to_string(r.evaluations), std::to_string(r.failures), ise_text(r.best_f),
-                     or_dash(gains), r.wall_time_s ? fmt::format("{:.3f}", *r.wall_time_s) : "-"});
+                     std::string(to_string(r.status)), std::to_string(r.evaluations), std::to_string(r.failures),
+                     ise_text(r.best_f), or_dash(gains), r.wall_time_s ? fmt::format("{:.3f}", *r.wall_time_s) : "-"});
   }
   print_aligned(out,
                 {"study", "scenario", "algorithm", "seed", "backend", "status", "evals", "failed", "best ISE",
                  "best gains", "wall [s]"},
                 {false, false, false, true, false, false, true, true, true, false, true}, cells);
   for (const CampaignRow& r : rows) {
-    if (r.status == "failed") out << fmt::format("study {} failed: {}\n", r.study, or_dash(r.message));
+    if (r.status == StudyStatus::failed) out << fmt::format("study {} failed: {}\n", r.study, or_dash(r.message));
   }
 
   out << '\n';
@@ -241,8 +242,8 @@ void write_studies_csv(std::ostream& out, const std::vector<CampaignRow>& rows) 
   out << ",wall_time_s,stop_reason,message\n";
   for (const CampaignRow& r : rows) {
     out << csv_field(r.study) << ',' << csv_field(r.scenario) << ',' << csv_field(r.algorithm) << ','
-        << csv_field(r.seed) << ',' << csv_field(r.backend) << ',' << csv_field(r.status) << ',' << r.evaluations
-        << ',' << r.failures << ',' << optional_number(r.best_f);
+        << csv_field(r.seed) << ',' << csv_field(r.backend) << ',' << csv_field(std::string(to_string(r.status))) << ','
+        << r.evaluations << ',' << r.failures << ',' << optional_number(r.best_f);
     for (const std::string& name : names) {
       const auto it = std::find_if(r.best_gains.begin(), r.best_gains.end(),
                                    [&](const auto& g) { return g.first == name; });

@@ -27,7 +27,7 @@ struct CampaignRow {
   std::string algorithm;  ///< spec.optimizer.algorithm
   std::string seed;       ///< spec.optimizer.seed
   std::string backend;    ///< spec.backend
-  std::string status;
+  StudyStatus status = StudyStatus::pending;
   std::int64_t evaluations = 0;
   std::int64_t failures = 0;
   std::optional<double> best_f;

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <mutex>
 #include <span>
+#include <stdexcept>
 #include <string_view>
 #include <system_error>
 
@@ -66,11 +67,14 @@ constexpr const char* kStudyColumns =
 constexpr const char* kEvaluationColumns =
     "SELECT study, id, x, f, failed, worker, attempt, seconds, finished_unix FROM evaluations";
 
+/// False for a value cast from an integer outside the enum.
+bool is_study_status(StudyStatus s) {
+  return s == StudyStatus::pending || s == StudyStatus::running || s == StudyStatus::done || s == StudyStatus::failed;
+}
+
 double now_unix() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
-
-bool valid_status(std::string_view s) { return s == "pending" || s == "running" || s == "done" || s == "failed"; }
 
 /// Little-endian IEEE-754 bytes, whatever the host's byte order, so that a file moves between machines.
 std::vector<unsigned char> encode_doubles(std::span<const double> values) {
@@ -192,6 +196,24 @@ std::string dump_json(const std::filesystem::path& file, const nlohmann::json& j
 
 }  // namespace
 
+std::string_view to_string(StudyStatus status) {
+  switch (status) {
+    case StudyStatus::pending: return "pending";
+    case StudyStatus::running: return "running";
+    case StudyStatus::done: return "done";
+    case StudyStatus::failed: return "failed";
+  }
+  return "?";
+}
+
+StudyStatus study_status_from_string(std::string_view name) {
+  for (const StudyStatus s : {StudyStatus::pending, StudyStatus::running, StudyStatus::done, StudyStatus::failed}) {
+    if (name == to_string(s)) return s;
+  }
+  throw std::invalid_argument("study status: expected pending | running | done | failed, got '" + std::string(name) +
+                              "'");
+}
+
 struct CampaignStore::Impl {
   std::filesystem::path file;
   sqlite3* db = nullptr;
@@ -263,7 +285,11 @@ struct CampaignStore::Impl {
     StudyRecord r;
     r.id = s.text(0);
     r.spec = parse_json(file, s.text(1), "spec of study '" + r.id + "'");
-    r.status = s.text(2);
+    try {
+      r.status = study_status_from_string(s.text(2));
+    } catch (const std::invalid_argument& e) {
+      throw StoreError(file.string() + ": study '" + r.id + "': " + e.what());
+    }
     r.evaluations = s.int64(3);
     r.failures = s.int64(4);
     if (!s.is_null(5)) r.best_f = s.real(5);
@@ -403,17 +429,18 @@ std::optional<StudyRecord> CampaignStore::study(const std::string& id) const {
 
 void CampaignStore::mark_running(const std::string& id) {
   const std::lock_guard lock(impl_->mutex);
-  Statement s(impl_->db, impl_->file, "UPDATE studies SET status = 'running', started_unix = ? WHERE id = ?");
-  s.bind(1, now_unix());
-  s.bind(2, id);
+  Statement s(impl_->db, impl_->file, "UPDATE studies SET status = ?, started_unix = ? WHERE id = ?");
+  s.bind(1, to_string(StudyStatus::running));
+  s.bind(2, now_unix());
+  s.bind(3, id);
   s.step();
   if (sqlite3_changes(impl_->db) == 0) throw StoreError(impl_->file.string() + ": unknown study '" + id + "'");
 }
 
 void CampaignStore::finish_study(const StudyRecord& r) {
-  if (!valid_status(r.status)) {
-    throw StoreError(impl_->file.string() + ": study '" + r.id + "': status '" + r.status +
-                     "', expected pending, running, done or failed");
+  if (!is_study_status(r.status)) {
+    throw StoreError(impl_->file.string() + ": study '" + r.id + "': status " +
+                     std::to_string(static_cast<int>(r.status)) + ", expected pending, running, done or failed");
   }
   if (r.best_f && std::isnan(*r.best_f)) {
     throw StoreError(impl_->file.string() + ": study '" + r.id + "': best value is NaN");
@@ -422,7 +449,7 @@ void CampaignStore::finish_study(const StudyRecord& r) {
   Statement s(impl_->db, impl_->file,
               "UPDATE studies SET status = ?, evaluations = ?, failures = ?, best_f = ?, best_x = ?, wall_time_s = ?, "
               "stop_reason = ?, message = ?, finished_unix = ? WHERE id = ?");
-  s.bind(1, r.status);
+  s.bind(1, to_string(r.status));
   s.bind(2, r.evaluations);
   s.bind(3, r.failures);
   if (r.best_f) s.bind(4, *r.best_f);
@@ -431,7 +458,7 @@ void CampaignStore::finish_study(const StudyRecord& r) {
   s.bind(6, r.wall_time_s);
   s.bind(7, r.stop_reason);
   s.bind(8, r.message);
-  if (r.status == "done" || r.status == "failed") s.bind(9, now_unix());
+  if (r.status == StudyStatus::done || r.status == StudyStatus::failed) s.bind(9, now_unix());
   else s.bind_null(9);
   s.bind(10, r.id);
   s.step();

@@ -34,6 +34,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace pma::optimizer {
@@ -46,6 +47,15 @@ class StoreError : public std::runtime_error {
 
 /// The version create() writes and open() accepts.
 inline constexpr int kCampaignSchemaVersion = 1;
+
+/// Where a study is: not started, started (and not finished, or interrupted: resumable), finished, failed.
+enum class StudyStatus { pending, running, done, failed };
+
+/// "pending", "running", "done", "failed": the text of the studies.status column, the report and the progress board
+/// ("?" for a value outside the enum).
+std::string_view to_string(StudyStatus status);
+/// The status `name` spells; throws std::invalid_argument for any other text.
+StudyStatus study_status_from_string(std::string_view name);
 
 struct StoredEvaluation {
   std::string study;
@@ -66,7 +76,7 @@ struct StudyRecord {
   /// "name"), "backend" ("inproc" | "dds"), "optimizer" {"algorithm", "seed", "max_evaluations", "parameters"
   /// [{"name", "min", "max", "log"}], ...}}.
   nlohmann::json spec;
-  std::string status = "pending";  ///< pending | running | done | failed
+  StudyStatus status = StudyStatus::pending;
   std::int64_t evaluations = 0;
   std::int64_t failures = 0;
   std::optional<double> best_f;
@@ -100,7 +110,7 @@ class CampaignStore {
   /// Sets the status to running. Throws StoreError for an unknown study.
   void mark_running(const std::string& id);
   /// Stores the final state of a study (every field of `record` but its spec, which never changes). Throws
-  /// StoreError for an unknown study or a status other than pending, running, done, failed.
+  /// StoreError for an unknown study or a status outside StudyStatus.
   void finish_study(const StudyRecord& record);
 
   /// Inserts one evaluation in its own transaction, durable against a process kill once it returns. Returns false,

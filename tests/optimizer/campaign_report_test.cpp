@@ -58,7 +58,7 @@ void fill(CampaignStore& store) {
   record(store, "sbplx-1", 4, 1.5e-4, false, {1.5, 20.0});
   StudyRecord done;
   done.id = "sbplx-1";
-  done.status = "done";
+  done.status = StudyStatus::done;
   done.evaluations = 5;
   done.failures = 1;
   done.best_f = 1.5e-4;
@@ -76,7 +76,7 @@ void fill(CampaignStore& store) {
   record(store, "bfo-1", 1, 3.0321e-5, false, {285.3, 0.1234});
   StudyRecord bfo;
   bfo.id = "bfo-1";
-  bfo.status = "done";
+  bfo.status = StudyStatus::done;
   bfo.evaluations = 2;
   bfo.best_f = 3.0321e-5;
   bfo.best_x = {285.3, 0.1234};

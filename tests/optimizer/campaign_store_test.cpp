@@ -16,7 +16,9 @@
 #include <limits>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
+#include <utility>
 
 #include "tests/support/test_files.hpp"
 
@@ -109,7 +111,7 @@ TEST(CampaignStore, CreatesThenOpensTheCampaignAndItsStudiesInInsertionOrder) {
   EXPECT_EQ(studies[2].id, "mid");
   EXPECT_EQ(studies[1].spec, spec("alpha"));
   for (const StudyRecord& s : studies) {
-    EXPECT_EQ(s.status, "pending");
+    EXPECT_EQ(s.status, StudyStatus::pending);
     EXPECT_EQ(s.evaluations, 0);
     EXPECT_FALSE(s.best_f.has_value());
     EXPECT_TRUE(s.best_x.empty());
@@ -198,17 +200,17 @@ TEST(CampaignStore, UnknownStudiesAndBadValuesThrowNamingTheFile) {
   EXPECT_THAT(store_error([&] { store.mark_running("nope"); }), HasSubstr("unknown study 'nope'"));
   StudyRecord r;
   r.id = "nope";
-  r.status = "done";
+  r.status = StudyStatus::done;
   EXPECT_THAT(store_error([&] { store.finish_study(r); }), HasSubstr("unknown study 'nope'"));
   r.id = "a";
-  r.status = "finished";
-  EXPECT_THAT(store_error([&] { store.finish_study(r); }), HasSubstr("status 'finished'"));
+  r.status = static_cast<StudyStatus>(7);  // a status no text spells; 'finished' is refused by the text's parse
+  EXPECT_THAT(store_error([&] { store.finish_study(r); }), HasSubstr("status 7"));
   e = store_error([&] { store.record_evaluation(evaluation("a", 0, std::nan(""))); });
   EXPECT_THAT(e, HasSubstr(file.string()));
   EXPECT_THAT(e, HasSubstr("NaN"));
   EXPECT_THAT(store_error([&] { store.record_evaluation(evaluation("a", -1)); }), HasSubstr("negative id"));
   EXPECT_EQ(store.evaluation_count(), 0);
-  EXPECT_EQ(store.study("a")->status, "pending");
+  EXPECT_EQ(store.study("a")->status, StudyStatus::pending);
 }
 
 TEST(CampaignStore, CreateNeverOverwritesAnExistingFile) {
@@ -288,7 +290,7 @@ TEST(CampaignStore, FinishStudyRoundTrips) {
   const auto file = dir.path() / "c.sqlite";
   StudyRecord done;
   done.id = "a";
-  done.status = "done";
+  done.status = StudyStatus::done;
   done.evaluations = 300;
   done.failures = 4;
   done.best_f = 3.0321e-5;
@@ -297,7 +299,7 @@ TEST(CampaignStore, FinishStudyRoundTrips) {
   done.stop_reason = "max_evaluations";
   StudyRecord failed;
   failed.id = "b";
-  failed.status = "failed";
+  failed.status = StudyStatus::failed;
   failed.evaluations = 2;
   failed.message = "worker pool: no worker answered within 30 s";
   {
@@ -306,14 +308,14 @@ TEST(CampaignStore, FinishStudyRoundTrips) {
     store.add_study("b", spec("b"));
     store.add_study("c", spec("c"));
     store.mark_running("a");
-    EXPECT_EQ(store.study("a")->status, "running");
+    EXPECT_EQ(store.study("a")->status, StudyStatus::running);
     store.finish_study(done);
     store.finish_study(failed);
   }
   const CampaignStore store = CampaignStore::open(file);
   const StudyRecord a = *store.study("a");
   EXPECT_EQ(a.spec, spec("a"));
-  EXPECT_EQ(a.status, "done");
+  EXPECT_EQ(a.status, StudyStatus::done);
   EXPECT_EQ(a.evaluations, 300);
   EXPECT_EQ(a.failures, 4);
   ASSERT_TRUE(a.best_f.has_value());
@@ -323,11 +325,82 @@ TEST(CampaignStore, FinishStudyRoundTrips) {
   EXPECT_EQ(a.stop_reason, "max_evaluations");
   EXPECT_EQ(a.message, "");
   const StudyRecord b = *store.study("b");
-  EXPECT_EQ(b.status, "failed");
+  EXPECT_EQ(b.status, StudyStatus::failed);
   EXPECT_FALSE(b.best_f.has_value());
   EXPECT_TRUE(b.best_x.empty());
   EXPECT_EQ(b.message, failed.message);
-  EXPECT_EQ(store.study("c")->status, "pending");
+  EXPECT_EQ(store.study("c")->status, StudyStatus::pending);
+}
+
+TEST(CampaignStore, EveryStudyStatusRoundTripsThroughItsText) {
+  const std::vector<std::pair<StudyStatus, std::string>> names{{StudyStatus::pending, "pending"},
+                                                               {StudyStatus::running, "running"},
+                                                               {StudyStatus::done, "done"},
+                                                               {StudyStatus::failed, "failed"}};
+  for (const auto& [status, name] : names) {
+    EXPECT_EQ(to_string(status), name);
+    EXPECT_EQ(study_status_from_string(name), status) << name;
+  }
+  for (const char* bad : {"finished", "", "Done", "done ", "?"}) {
+    try {
+      study_status_from_string(bad);
+      ADD_FAILURE() << "'" << bad << "' was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()),
+                "study status: expected pending | running | done | failed, got '" + std::string(bad) + "'");
+    }
+  }
+}
+
+// The file keeps the text of schema version 1, so that campaigns stored before the statuses were an enum resume.
+TEST(CampaignStore, StoresEachStatusAsTheTextOfSchemaVersion1) {
+  TempDir dir;
+  const auto file = dir.path() / "c.sqlite";
+  CampaignStore store = CampaignStore::create(file, campaign_json());
+  store.add_study("a", spec("a"));
+  EXPECT_EQ(query(file, "SELECT status FROM studies WHERE id = 'a'"), "pending");
+  store.mark_running("a");
+  EXPECT_EQ(query(file, "SELECT status FROM studies WHERE id = 'a'"), "running");
+  StudyRecord r;
+  r.id = "a";
+  for (const auto& [status, name] : {std::pair{StudyStatus::done, "done"}, std::pair{StudyStatus::failed, "failed"},
+                                     std::pair{StudyStatus::pending, "pending"}}) {
+    r.status = status;
+    store.finish_study(r);
+    EXPECT_EQ(query(file, "SELECT status FROM studies WHERE id = 'a'"), name);
+  }
+  // A file another program wrote, with each text by hand, reads back as the statuses they spell.
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(file.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db,
+                         "INSERT INTO studies (id, spec, status) VALUES ('b', '{}', 'done'), ('c', '{}', 'running'), "
+                         "('d', '{}', 'failed')",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK)
+      << sqlite3_errmsg(db);
+  sqlite3_close(db);
+  EXPECT_EQ(store.study("b")->status, StudyStatus::done);
+  EXPECT_EQ(store.study("c")->status, StudyStatus::running);
+  EXPECT_EQ(store.study("d")->status, StudyStatus::failed);
+}
+
+TEST(CampaignStore, AStatusTextItDoesNotKnowIsAnErrorNamingTheFileAndTheStudy) {
+  TempDir dir;
+  const auto file = dir.path() / "c.sqlite";
+  CampaignStore store = CampaignStore::create(file, campaign_json());
+  store.add_study("a", spec("a"));
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(file.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+  // The schema's CHECK refuses it; a file edited without it is what this guards against.
+  ASSERT_EQ(sqlite3_exec(db, "PRAGMA ignore_check_constraints = ON; UPDATE studies SET status = 'finished'", nullptr,
+                         nullptr, nullptr),
+            SQLITE_OK)
+      << sqlite3_errmsg(db);
+  sqlite3_close(db);
+  const std::string e = store_error([&] { (void)store.study("a"); });
+  EXPECT_THAT(e, HasSubstr(file.string()));
+  EXPECT_THAT(e, HasSubstr("study 'a'"));
+  EXPECT_THAT(e, HasSubstr("status: expected pending | running | done | failed, got 'finished'"));
 }
 
 TEST(CampaignStore, CountsFailuresAndTheBestSuccessfulEvaluation) {

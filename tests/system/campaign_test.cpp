@@ -178,7 +178,7 @@ TEST(Campaign, ResumeAfterKill9OfTheOptimizerRedoesNothingAndLosesNothing) {
                             kEvaluations);
   // The report reads the resumed campaign: every study done.
   CampaignStore store = CampaignStore::open(db);
-  for (const auto& s : store.studies()) EXPECT_EQ(s.status, "done") << s.id;
+  for (const auto& s : store.studies()) EXPECT_EQ(s.status, optimizer::StudyStatus::done) << s.id;
 }
 
 TEST(Campaign, DdsBackendGivesTheInprocIseToTheLastBit) {
