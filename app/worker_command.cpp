@@ -7,6 +7,7 @@
 #include "process/child_process.hpp"
 #include "config/config_error.hpp"
 #include "optimizer/node/worker_node.hpp"
+#include "optimizer/tuning/campaign_config.hpp"
 
 namespace pma {
 namespace {
@@ -34,8 +35,10 @@ void add_worker_command(CLI::App& app) {
   cmd->add_option("--capacity", o->worker.capacity, "Requests held at once (one running, the rest queued)")
       ->check(CLI::Range(1, 16))
       ->capture_default_str();
+  const std::string inproc(to_string(optimizer::Backend::inproc));
+  const std::string dds(to_string(optimizer::Backend::dds));
   cmd->add_option("--backends", o->backends, "Backends offered: inproc, dds or inproc,dds")
-      ->check(CLI::IsMember({"inproc", "dds", "inproc,dds", "dds,inproc"}))
+      ->check(CLI::IsMember({inproc, dds, inproc + "," + dds, dds + "," + inproc}))
       ->capture_default_str();
   cmd->add_option("--log-dir", o->worker.log_dir, "Folder of the dds backend's plant and controller logs")
       ->capture_default_str();
@@ -50,8 +53,14 @@ void add_worker_command(CLI::App& app) {
   cmd->callback([o] {
     o->worker.domain = o->dds.domain;
     o->worker.transport = o->dds.parsed_transport();
-    o->worker.inproc = o->backends.find("inproc") != std::string::npos;
-    o->worker.dds = o->backends.find("dds") != std::string::npos;
+    o->worker.inproc = false;
+    o->worker.dds = false;
+    std::istringstream list(o->backends);
+    for (std::string name; std::getline(list, name, ',');) {
+      const auto backend = optimizer::parse_backend(name);  // IsMember let only backends through
+      if (backend == optimizer::Backend::inproc) o->worker.inproc = true;
+      if (backend == optimizer::Backend::dds) o->worker.dds = true;
+    }
     try {
       optimizer::validate(o->worker);
       if (o->cpu >= 0) pin_to_cpu(o->cpu);  // before any thread: they and the children inherit it

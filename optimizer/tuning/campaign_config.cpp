@@ -450,7 +450,8 @@ StudyConfig study_from_json(const nlohmann::json& j, const std::string& label) {
   s.id = m.string("id");
   m.require(is_valid_id(s.id), "id", "a study id of " + std::string(kIdRule));
   s.scenario_file = m.string("scenario_file");
-  s.backend = *parse_backend(m.choice("backend", {"inproc", "dds"}));
+  s.backend = *parse_backend(
+      m.choice("backend", {std::string(to_string(Backend::inproc)), std::string(to_string(Backend::dds))}));
   m.finish();
 
   const auto scenario = j.find("scenario");
