@@ -132,7 +132,7 @@ int run_episode_over_dds(const RunOptions& o) {
   const double wall = r.wall_time_s > 0 ? r.wall_time_s : 1e-9;
   std::cout << fmt::format("{:<28} {:<10} {:>8} {:>12.4e} {:>12.4e} {:>12.4e} {:>10.0f} {:>10.1f}  {}\n", run_id,
                            o.mode, r.steps, r.ise, r.final_error, r.max_error, static_cast<double>(r.steps) / wall,
-                           r.loop.period_p99_us, r.status);
+                           r.loop.period_p99_us, runtime::to_string(r.status));
   if (realtime) {
     std::cout << fmt::format("loop period mean {:.1f} us p99 {:.1f} max {:.1f}; jitter mean {:.1f} p99 {:.1f} max {:.1f}; "
                              "controller exec mean {:.1f} us p99 {:.1f}; late {} missing {}\n",
@@ -142,7 +142,7 @@ int run_episode_over_dds(const RunOptions& o) {
   }
   if (!r.message.empty()) std::cout << "message: " << r.message << '\n';
   if (o.monitor) std::cerr << "outputs: " << (std::filesystem::path(o.out) / run_id).string() << '\n';
-  return r.status == "ok" || r.status == "diverged" ? 0 : 1;
+  return r.status == runtime::RunStatus::ok || r.status == runtime::RunStatus::diverged ? 0 : 1;
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "output/report.hpp"
+#include "runtime/run_status.hpp"
 
 namespace pma {
 
@@ -26,7 +27,7 @@ void write_run_files(const Scenario& s, const EpisodeResult& r, const std::files
   }
   nlohmann::json summary = {
       {"scenario", s.name},
-      {"status", r.diverged ? "diverged" : "ok"},
+      {"status", std::string(runtime::to_string(r.diverged ? runtime::RunStatus::diverged : runtime::RunStatus::ok))},
       {"controller", s.controller.type},
       {"steps", s.steps},
       {"h", s.h},

@@ -13,6 +13,7 @@
 #include "output/report.hpp"
 #include "app/run_files.hpp"
 #include "episode/episode.hpp"
+#include "runtime/run_status.hpp"
 
 namespace pma {
 namespace {
@@ -77,9 +78,10 @@ int run_simulate(const SimulateOptions& o) {
                            "IAE", "ITAE", "final error", "max error", "status");
   for (const RunRow& r : rows) {
     const Metrics& m = r.result.metrics;
+    const runtime::RunStatus status = r.result.diverged ? runtime::RunStatus::diverged : runtime::RunStatus::ok;
     std::cout << fmt::format("{:<28} {:<10} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e}  {}\n", r.name,
                              r.controller, m.ise, m.iae, m.itae, m.final_error, m.max_error,
-                             r.result.diverged ? "diverged" : "ok");
+                             runtime::to_string(status));
   }
   return 0;
 }

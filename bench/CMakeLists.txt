@@ -7,7 +7,8 @@ target_link_libraries(episode_bench PRIVATE pma::episode pma::controller pma::pl
 # dds_pingpong: bare Fast DDS round trips (raw API, not pma::net::DdsNode) with the project's sample type, QoS and
 # SHM-only transport: the baseline the lockstep loop is compared with (run it with scripts/bench_dds.sh).
 add_executable(dds_pingpong dds_pingpong.cpp)
-target_link_libraries(dds_pingpong PRIVATE pma::idl fastrtps fastcdr CLI11::CLI11 pma_warnings)
+# pma::transport only for the names of the summary's status (transport/messages.hpp).
+target_link_libraries(dds_pingpong PRIVATE pma::idl pma::transport fastrtps fastcdr CLI11::CLI11 pma_warnings)
 
 # tuning_bench: evaluations each tuning algorithm needs to come within 1% of a dense grid's best ISE (run it with
 # scripts/bench_campaign.sh, which also measures campaign wall time against the number of workers).

@@ -67,6 +67,7 @@
 #include <vector>
 
 #include "idl/pmaPubSubTypes.h"
+#include "transport/messages.hpp"
 
 namespace pma::bench {
 namespace {
@@ -531,8 +532,9 @@ int run_summary(int domain, const std::string& run, double timeout_s) {
   const msg::EpisodeSummary& s = *summary;
   const double rate = s.wall_time_s() > 0 ? static_cast<double>(s.steps()) / s.wall_time_s() : 0.0;
   std::printf("summary run=%s status=%s steps=%llu rate=%.0f mean_us=%.1f p50_us=%.1f p99_us=%.1f max_us=%.1f\n",
-              s.run_id().c_str(), s.status().c_str(), static_cast<unsigned long long>(s.steps()), rate,
-              s.loop().period_mean_us(), s.loop().period_p50_us(), s.loop().period_p99_us(), s.loop().period_max_us());
+              s.run_id().c_str(), std::string(net::to_string(s.status())).c_str(),
+              static_cast<unsigned long long>(s.steps()), rate, s.loop().period_mean_us(), s.loop().period_p50_us(),
+              s.loop().period_p99_us(), s.loop().period_max_us());
   std::fflush(stdout);
   exit_if_teardown_hangs(kTeardownBound, 0);
   return 0;

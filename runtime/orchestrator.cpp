@@ -94,7 +94,7 @@ bool Orchestrator::bring_up(Result& result) {
     std::erase_if(health_, [this](const auto& entry) { return !is_participant_locked(entry.first); });
   }
   switch (wait(waiter_.now() + options_.ready_timeout,
-               [this] { return all_in_state_locked("ready") && summary_writer_matched_; })) {
+               [this] { return all_in_state_locked(ParticipantState::ready) && summary_writer_matched_; })) {
     case Wait::done:
       up_ = true;
       return true;
@@ -111,7 +111,7 @@ bool Orchestrator::bring_up(Result& result) {
       return false;
     case Wait::timed_out: {
       std::lock_guard lock(mutex_);
-      const std::vector<std::string> missing = not_in_state_locked("ready");
+      const std::vector<std::string> missing = not_in_state_locked(ParticipantState::ready);
       result.outcome = Outcome::not_ready;
       if (!missing.empty()) {
         result.participant = missing.front();
@@ -161,7 +161,7 @@ void Orchestrator::await_run(const Run& run, Result& result) {
     }
     const Wait done = wait(waiter_.now() + options_.done_timeout, [&] {
       const auto it = health_.find(pid);
-      return it != health_.end() && it->second.state == "done" && it->second.run_id == run.id;
+      return it != health_.end() && it->second.state == ParticipantState::done && it->second.run_id == run.id;
     });
     if (done == Wait::timed_out) {
       result.outcome = Outcome::not_done;
@@ -192,11 +192,9 @@ Orchestrator::Wait Orchestrator::wait(Clock::time_point deadline, const std::fun
   }
 }
 
-bool Orchestrator::all_in_state_locked(const std::string& state) const {
-  return not_in_state_locked(state).empty();
-}
+bool Orchestrator::all_in_state_locked(ParticipantState state) const { return not_in_state_locked(state).empty(); }
 
-std::vector<std::string> Orchestrator::not_in_state_locked(const std::string& state) const {
+std::vector<std::string> Orchestrator::not_in_state_locked(ParticipantState state) const {
   std::vector<std::string> roles;
   for (const Participant& p : participants_) {
     const auto it = health_.find(p.pid);
@@ -216,7 +214,7 @@ bool Orchestrator::is_participant_locked(std::int64_t pid) const {
   return std::any_of(participants_.begin(), participants_.end(), [&](const Participant& p) { return p.pid == pid; });
 }
 
-void Orchestrator::on_health(std::int64_t pid, const std::string& state, const std::string& run_id) {
+void Orchestrator::on_health(std::int64_t pid, ParticipantState state, const std::string& run_id) {
   std::lock_guard lock(mutex_);
   // Only the participants started are tracked; while they are being started their PIDs are not known yet.
   if (!starting_ && !is_participant_locked(pid)) return;

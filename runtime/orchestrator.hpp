@@ -18,6 +18,9 @@
 #include <string>
 #include <vector>
 
+#include "runtime/participant_state.hpp"
+#include "runtime/run_status.hpp"
+
 namespace pma::runtime {
 
 class Orchestrator {
@@ -50,7 +53,7 @@ class Orchestrator {
   /// The plant's summary of a run (the fields of pma/summary's EpisodeSummary), copied as received.
   struct Summary {
     std::string run_id;
-    std::string status;  ///< ok | diverged | failed | stopped
+    RunStatus status = RunStatus::ok;
     std::string message;
     std::uint64_t steps = 0;
     double ise = 0.0;
@@ -134,8 +137,8 @@ class Orchestrator {
 
   // Events: thread-safe, from any thread. The caller wakes its Waiter after feeding one.
 
-  /// The latest health of the participant with this PID (state: ready | running | done | failed | stopping).
-  void on_health(std::int64_t pid, const std::string& state, const std::string& run_id);
+  /// The latest health of the participant with this PID.
+  void on_health(std::int64_t pid, ParticipantState state, const std::string& run_id);
   /// Whether the orchestrator's summary reader has matched a summary writer: START waits for this too, so that the
   /// summary is delivered as it is written.
   void on_summary_writer_matched(bool matched);
@@ -157,8 +160,8 @@ class Orchestrator {
   /// START, the summary, the done reports; STOP is the caller's.
   void await_run(const Run& run, Result& result);
 
-  bool all_in_state_locked(const std::string& state) const;
-  std::vector<std::string> not_in_state_locked(const std::string& state) const;
+  bool all_in_state_locked(ParticipantState state) const;
+  std::vector<std::string> not_in_state_locked(ParticipantState state) const;
   std::int64_t pid_of_locked(const std::string& role) const;  // 0: no participant has this role
   bool is_participant_locked(std::int64_t pid) const;
 
@@ -171,7 +174,7 @@ class Orchestrator {
   std::vector<Participant> participants_;
   bool starting_ = false;  // health of unknown PIDs is kept only while the participants are being started
   struct Health {
-    std::string state;
+    ParticipantState state = ParticipantState::ready;
     std::string run_id;
   };
   std::map<std::int64_t, Health> health_;

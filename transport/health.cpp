@@ -17,17 +17,16 @@ void on_signal(int) { g_signalled.store(true); }
 
 }  // namespace
 
-HealthReporter::HealthReporter(DdsNode& node, std::string role)
-    : writer_(node.make_writer(topics::kHealth)) {
-  participant_ = role + "-" + std::to_string(::getpid()) + "-" + node.guid().substr(0, 24);
+HealthReporter::HealthReporter(DdsNode& node, msg::ParticipantRole role) : writer_(node.make_writer(topics::kHealth)) {
+  participant_ = std::string(to_string(role)) + "-" + std::to_string(::getpid()) + "-" + node.guid().substr(0, 24);
   sample_.participant(bounded(participant_, 96));
-  sample_.role(bounded(role, 16));
+  sample_.role(role);
   sample_.pid(static_cast<int32_t>(::getpid()));
   beat_ = std::thread([this] {
     while (!stop_.load()) {
       for (int i = 0; i < 10 && !stop_.load(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
       std::lock_guard lock(mutex_);
-      if (!stop_.load() && !std::string(sample_.state().c_str()).empty()) publish_locked();
+      if (!stop_.load() && reported_) publish_locked();
     }
   });
 }
@@ -37,9 +36,10 @@ HealthReporter::~HealthReporter() {
   if (beat_.joinable()) beat_.join();
 }
 
-void HealthReporter::report(const std::string& state, const std::string& run_id, const std::string& detail) {
+void HealthReporter::report(runtime::ParticipantState state, const std::string& run_id, const std::string& detail) {
   std::lock_guard lock(mutex_);
-  sample_.state(bounded(state, 16));
+  reported_ = true;
+  sample_.state(to_msg(state));
   sample_.run_id(bounded(run_id, 64));
   sample_.detail(bounded(detail, 256));
   publish_locked();

@@ -7,6 +7,7 @@
 
 #include "transport/dds_node.hpp"
 #include "idl/pmaPubSubTypes.h"
+#include "runtime/participant_state.hpp"
 
 namespace pma::net {
 
@@ -14,13 +15,14 @@ namespace pma::net {
 /// second, so an orchestrator can wait for `ready` and notice a participant that stopped beating.
 class HealthReporter {
  public:
-  HealthReporter(DdsNode& node, std::string role);
+  /// Publishes nothing until the first report().
+  HealthReporter(DdsNode& node, msg::ParticipantRole role);
   ~HealthReporter();
   HealthReporter(const HealthReporter&) = delete;
   HealthReporter& operator=(const HealthReporter&) = delete;
 
-  /// Publishes now. state: ready | running | done | failed | stopping.
-  void report(const std::string& state, const std::string& run_id = "", const std::string& detail = "");
+  /// Publishes now; `run_id` is the run the state concerns ("" for none).
+  void report(runtime::ParticipantState state, const std::string& run_id = "", const std::string& detail = "");
   [[nodiscard]] const std::string& participant() const { return participant_; }
 
  private:
@@ -30,6 +32,7 @@ class HealthReporter {
   std::string participant_;
   std::mutex mutex_;
   msg::ParticipantHealth sample_;
+  bool reported_ = false;  // the heartbeat repeats the last report, so it waits for the first one
   std::atomic<bool> stop_{false};
   std::thread beat_;
 };

@@ -3,6 +3,20 @@
 #include <stdexcept>
 
 namespace pma::net {
+namespace {
+
+/// The value of `values` that `name` spells; throws std::invalid_argument listing them all.
+template <class Enum, std::size_t N>
+Enum parse(std::string_view name, const Enum (&values)[N], std::string_view what) {
+  std::string expected;
+  for (const Enum v : values) {
+    if (name == to_string(v)) return v;
+    expected += (expected.empty() ? "" : " | ") + std::string(to_string(v));
+  }
+  throw std::invalid_argument(std::string(what) + ": expected " + expected + ", got '" + std::string(name) + "'");
+}
+
+}  // namespace
 
 void validate_run_id(std::string_view run_id) {
   if (run_id.empty() || run_id.size() > kMaxRunId ||
@@ -59,6 +73,90 @@ std::string check_sample(const std::vector<double>& values, std::size_t dim, std
 
 std::string bounded(std::string_view text, std::size_t bound) {
   return std::string(text.substr(0, bound));
+}
+
+msg::RunStatus to_msg(runtime::RunStatus status) {
+  switch (status) {
+    case runtime::RunStatus::ok: return msg::RUN_OK;
+    case runtime::RunStatus::diverged: return msg::RUN_DIVERGED;
+    case runtime::RunStatus::failed: return msg::RUN_FAILED;
+    case runtime::RunStatus::stopped: return msg::RUN_STOPPED;
+  }
+  return msg::RUN_FAILED;
+}
+
+runtime::RunStatus from_msg(msg::RunStatus status) {
+  switch (status) {
+    case msg::RUN_OK: return runtime::RunStatus::ok;
+    case msg::RUN_DIVERGED: return runtime::RunStatus::diverged;
+    case msg::RUN_FAILED: return runtime::RunStatus::failed;
+    case msg::RUN_STOPPED: return runtime::RunStatus::stopped;
+  }
+  return runtime::RunStatus::failed;
+}
+
+std::string_view to_string(msg::RunStatus status) { return runtime::to_string(from_msg(status)); }
+
+msg::ParticipantState to_msg(runtime::ParticipantState state) {
+  switch (state) {
+    case runtime::ParticipantState::ready: return msg::PARTICIPANT_READY;
+    case runtime::ParticipantState::running: return msg::PARTICIPANT_RUNNING;
+    case runtime::ParticipantState::done: return msg::PARTICIPANT_DONE;
+    case runtime::ParticipantState::failed: return msg::PARTICIPANT_FAILED;
+    case runtime::ParticipantState::stopping: return msg::PARTICIPANT_STOPPING;
+  }
+  return msg::PARTICIPANT_FAILED;
+}
+
+runtime::ParticipantState from_msg(msg::ParticipantState state) {
+  switch (state) {
+    case msg::PARTICIPANT_READY: return runtime::ParticipantState::ready;
+    case msg::PARTICIPANT_RUNNING: return runtime::ParticipantState::running;
+    case msg::PARTICIPANT_DONE: return runtime::ParticipantState::done;
+    case msg::PARTICIPANT_FAILED: return runtime::ParticipantState::failed;
+    case msg::PARTICIPANT_STOPPING: return runtime::ParticipantState::stopping;
+  }
+  return runtime::ParticipantState::failed;
+}
+
+std::string_view to_string(msg::ParticipantState state) { return runtime::to_string(from_msg(state)); }
+
+std::string_view to_string(msg::ParticipantRole role) {
+  switch (role) {
+    case msg::ROLE_PLANT: return "plant";
+    case msg::ROLE_CONTROLLER: return "controller";
+    case msg::ROLE_MONITOR: return "monitor";
+  }
+  return "?";
+}
+
+msg::ParticipantRole participant_role_from_string(std::string_view name) {
+  return parse(name, {msg::ROLE_PLANT, msg::ROLE_CONTROLLER, msg::ROLE_MONITOR}, "participant role");
+}
+
+std::string_view to_string(msg::EvaluationStatus status) {
+  switch (status) {
+    case msg::EVALUATION_OK: return "ok";
+    case msg::EVALUATION_DIVERGED: return "diverged";
+    case msg::EVALUATION_ERROR: return "error";
+  }
+  return "?";
+}
+
+msg::EvaluationStatus evaluation_status_from_string(std::string_view name) {
+  return parse(name, {msg::EVALUATION_OK, msg::EVALUATION_DIVERGED, msg::EVALUATION_ERROR}, "evaluation status");
+}
+
+std::string_view to_string(msg::WorkerState state) {
+  switch (state) {
+    case msg::WORKER_READY: return "ready";
+    case msg::WORKER_LEAVING: return "leaving";
+  }
+  return "?";
+}
+
+msg::WorkerState worker_state_from_string(std::string_view name) {
+  return parse(name, {msg::WORKER_READY, msg::WORKER_LEAVING}, "worker state");
 }
 
 }  // namespace pma::net

@@ -1,7 +1,8 @@
 #pragma once
 /// @file
 /// Conversions between the IDL types and the cores, with the size checks Fast DDS does not make (a sequence
-/// longer than its bound makes `write` fail silently), and the participant health helper.
+/// longer than its bound makes `write` fail silently), and the closed vocabularies of the topics (the IDL enums):
+/// their conversions to the cores' enums, and the one spelling of those that have no core enum.
 
 #include <Eigen/Core>
 #include <cmath>
@@ -12,6 +13,8 @@
 #include <vector>
 
 #include "idl/pma.h"
+#include "runtime/participant_state.hpp"
+#include "runtime/run_status.hpp"
 
 namespace pma::net {
 
@@ -41,5 +44,33 @@ std::string check_sample(const std::vector<double>& values, std::size_t dim, std
 
 /// Copies a string into a bounded IDL string, cutting it to `bound` characters.
 std::string bounded(std::string_view text, std::size_t bound);
+
+// The IDL enums. A received value outside its enum (a writer of another version or vendor) is never an error in a
+// reader's callback: from_msg maps it to the value that asks nothing of the receiver (named beside each), to_string
+// names what from_msg makes of it, and a vocabulary without a core enum names it "?".
+
+/// EpisodeSummary.status. Outside the enum: failed.
+msg::RunStatus to_msg(runtime::RunStatus status);
+runtime::RunStatus from_msg(msg::RunStatus status);
+/// runtime::to_string of the status (summary.json, runs.csv, the logs).
+std::string_view to_string(msg::RunStatus status);
+
+/// ParticipantHealth.state. Outside the enum: failed (neither ready nor done, so the run protocol waits on).
+msg::ParticipantState to_msg(runtime::ParticipantState state);
+runtime::ParticipantState from_msg(msg::ParticipantState state);
+std::string_view to_string(msg::ParticipantState state);
+
+/// ParticipantHealth.role: "plant", "controller", "monitor" (the participant's subcommand; it also starts the
+/// participant key). participant_role_from_string throws std::invalid_argument for any other text.
+std::string_view to_string(msg::ParticipantRole role);
+msg::ParticipantRole participant_role_from_string(std::string_view name);
+
+/// EvaluationResult.status: "ok", "diverged", "error"; the parse throws std::invalid_argument for any other text.
+std::string_view to_string(msg::EvaluationStatus status);
+msg::EvaluationStatus evaluation_status_from_string(std::string_view name);
+
+/// WorkerStatus.state: "ready", "leaving"; the parse throws std::invalid_argument for any other text.
+std::string_view to_string(msg::WorkerState state);
+msg::WorkerState worker_state_from_string(std::string_view name);
 
 }  // namespace pma::net

@@ -9,6 +9,7 @@
 
 #include "transport/dds_node.hpp"
 #include "transport/health.hpp"
+#include "transport/messages.hpp"
 
 namespace pma::net {
 namespace {
@@ -21,7 +22,7 @@ constexpr std::chrono::milliseconds kPoll{20};
 Orchestrator::Summary to_core(const msg::EpisodeSummary& s) {
   Orchestrator::Summary out;
   out.run_id = s.run_id().to_string();
-  out.status = s.status().to_string();
+  out.status = from_msg(s.status());
   out.message = s.message().to_string();
   out.steps = s.steps();
   out.ise = s.ise();
@@ -68,7 +69,7 @@ struct RunSession::Impl final : Orchestrator::Waiter {
       wake();
     });
     node.make_reader(topics::kHealth, [this](const msg::ParticipantHealth& h) {
-      orchestrator.on_health(h.pid(), h.state().to_string(), h.run_id().to_string());
+      orchestrator.on_health(h.pid(), from_msg(h.state()), h.run_id().to_string());
       wake();
     });
   }

@@ -71,7 +71,7 @@ struct ControllerNode::Impl {
         node(options.domain, "pma-controller", options.transport, options.partition),
         command_writer(node.make_writer(net::topics::kCommand)),
         ack_writer(node.make_writer(net::topics::kGainsAck)),
-        health(node, "controller") {
+        health(node, msg::ROLE_CONTROLLER) {
     node.make_reader(net::topics::kEpisode, [this](const msg::EpisodeControl& e) { on_episode(e); });
     node.make_reader(net::topics::kReference, [this](const msg::ReferenceSample& r) {
           on_sample(r.run_id().to_string(), static_cast<std::int64_t>(r.step()), r.xi_ref(), true);
@@ -87,7 +87,7 @@ struct ControllerNode::Impl {
                                                       std::lock_guard lock(mutex);
                                                       end_run(id);
                                                     });
-    health.report("ready", options.runs.size() == 1 ? *options.runs.begin() : "");
+    health.report(runtime::ParticipantState::ready, options.runs.size() == 1 ? *options.runs.begin() : "");
   }
 
   ~Impl() {
@@ -120,7 +120,7 @@ struct ControllerNode::Impl {
       if (--commands_held == 0) answer_held();
     });
     runs.erase(it);
-    health.report("done", id);
+    health.report(runtime::ParticipantState::done, id);
   }
 
   /// Answers what arrived while commands were held (under `mutex`).
@@ -155,7 +155,7 @@ struct ControllerNode::Impl {
       run.command.run_id(id);
       spdlog::info("run {}: {} controller, d = {}", id, run.controller->name(), run.scenario.dim());
       ControllerRun& started = runs.emplace(id, std::move(run)).first->second;
-      health.report("running", id);
+      health.report(runtime::ParticipantState::running, id);
       if (const auto waiting = early.find(id); waiting != early.end()) {
         EarlySamples buffered = std::move(waiting->second);
         early.erase(waiting);
@@ -165,7 +165,7 @@ struct ControllerNode::Impl {
       }
     } catch (const std::exception& ex) {
       spdlog::error("run {}: cannot build the controller: {}", id, ex.what());
-      health.report("failed", id, ex.what());
+      health.report(runtime::ParticipantState::failed, id, ex.what());
     }
   }
 

@@ -119,7 +119,7 @@ struct MonitorNode::Impl {
       : options(std::move(o)), status(options.status_line && ::isatty(STDERR_FILENO) == 1) {
     for (const std::string& id : options.runs) validate_run_folder(id);
     node = std::make_unique<net::DdsNode>(options.domain, "pma-monitor", options.transport);
-    health = std::make_unique<net::HealthReporter>(*node, "monitor");
+    health = std::make_unique<net::HealthReporter>(*node, msg::ROLE_MONITOR);
     node->make_reader(net::topics::kEpisode, [this](const msg::EpisodeControl& e) { on_episode(e); });
     auto& state_reader = node->make_reader(net::topics::kState, [this](const msg::PlantState& s) { on_state(s); });
     node->make_reader(net::topics::kReference, [this](const msg::ReferenceSample& r) { on_reference(r); });
@@ -135,7 +135,7 @@ struct MonitorNode::Impl {
                    "recorded)",
                    kPlantMatchWait.count() / 1000);
     }
-    health->report("ready", options.runs.size() == 1 ? *options.runs.begin() : "");
+    health->report(runtime::ParticipantState::ready, options.runs.size() == 1 ? *options.runs.begin() : "");
   }
 
   ~Impl() {
@@ -157,7 +157,7 @@ struct MonitorNode::Impl {
     // The finisher may have left before the runs just closed were queued: every run whose summary arrived gets
     // all its files.
     for (; !finish_queue.empty(); finish_queue.pop_front()) write_outputs_or_log(finish_queue.front());
-    health->report("stopping");
+    health->report(runtime::ParticipantState::stopping);
     health.reset();
     node.reset();
     {
@@ -316,7 +316,7 @@ struct MonitorNode::Impl {
     status.log(spdlog::level::err, fmt::format("run {}: skipped: {}", run.id, why));
     run.phase = Phase::closed;
     run.early = {};
-    health->report("failed", run.id, net::bounded("monitor: " + why, 256));
+    health->report(runtime::ParticipantState::failed, run.id, net::bounded("monitor: " + why, 256));
   }
 
   /// The recorder's events for `run`, which owns the recorder (and outlives it: runs are only erased while
@@ -361,7 +361,7 @@ struct MonitorNode::Impl {
     }
     run.scenario = std::move(scenario);
     run.phase = Phase::recording;
-    health->report("running", run.id);
+    health->report(runtime::ParticipantState::running, run.id);
     if (!status.live()) {
       status.log(spdlog::level::info,
                  fmt::format("run {}: recording scenario {} ({} controller, {} steps, d = {}) into {}", run.id, s.name,
@@ -396,12 +396,12 @@ struct MonitorNode::Impl {
         missing += (missing.empty() ? "" : "; ") + std::string("references ") +
                    describe_steps(closed.missing_references);
       }
-      status.log(spdlog::level::warn,
-                 fmt::format("run {}: trajectory.csv ends at step {} but the plant reported {} steps ({}): samples "
-                             "were lost or never published{}",
-                             run.id, closed.rows - 1, reported, run.summary->status().to_string(),
-                             missing.empty() ? "" : " (" + std::string(to_string(closed.end)) + "; missing " +
-                                                        missing + ")"));
+      status.log(
+          spdlog::level::warn,
+          fmt::format("run {}: trajectory.csv ends at step {} but the plant reported {} steps ({}): samples "
+                      "were lost or never published{}",
+                      run.id, closed.rows - 1, reported, net::to_string(run.summary->status()),
+                      missing.empty() ? "" : " (" + std::string(to_string(closed.end)) + "; missing " + missing + ")"));
     }
     FinishedRun job;
     job.id = run.id;
@@ -474,13 +474,13 @@ struct MonitorNode::Impl {
       write_outputs(job);
     } catch (const std::exception& ex) {
       status.log(spdlog::level::err, fmt::format("run {}: output not written: {}", job.id, ex.what()));
-      health->report("failed", job.id, net::bounded(ex.what(), 256));
+      health->report(runtime::ParticipantState::failed, job.id, net::bounded(ex.what(), 256));
     }
   }
 
   /// summary.json, the plots, the runs.csv line and the table row; then health "done".
   void write_outputs(const FinishedRun& job) {
-    const std::string plant_status = job.plant.status().to_string();
+    const std::string plant_status(net::to_string(job.plant.status()));
     if (!job.ise_matches_plant()) {
       status.log(spdlog::level::err,
                  fmt::format("run {}: the ISE computed from the observed samples ({:.17g}, {} samples) differs from "
@@ -506,7 +506,7 @@ struct MonitorNode::Impl {
         fmt::format("run {}: {} after {} steps, ISE {:.6e}; wrote {}", job.id, plant_status, job.plant.steps(), m.ise,
                     job.dir.string()),
         results.next(job));
-    health->report("done", job.id, plant_status);
+    health->report(runtime::ParticipantState::done, job.id, plant_status);
   }
 };
 

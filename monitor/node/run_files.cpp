@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "output/report.hpp"
+#include "transport/messages.hpp"
 
 namespace pma {
 namespace {
@@ -25,7 +26,7 @@ std::string csv_field(const std::string& text) {
 
 nlohmann::json plant_summary_to_json(const msg::EpisodeSummary& p) {
   const msg::LoopStatistics& l = p.loop();
-  return {{"status", p.status().to_string()},
+  return {{"status", std::string(net::to_string(p.status()))},
           {"message", p.message().to_string()},
           {"steps", p.steps()},
           {"ise", p.ise()},
@@ -81,7 +82,7 @@ void write_run_summary(const FinishedRun& run) {
   const Scenario& s = *run.scenario;
   const nlohmann::json summary = {
       {"scenario", s.name},
-      {"status", run.plant.status().to_string()},
+      {"status", std::string(net::to_string(run.plant.status()))},
       {"controller", s.controller.type},
       {"steps", s.steps},
       {"h", s.h},
@@ -133,9 +134,9 @@ bool append_runs_csv(const std::filesystem::path& path, const FinishedRun& run) 
                            : "";
   // Shortest round-trip numbers, like trajectory.csv.
   text += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_field(run.id),
-                      csv_field(run.plant.status().to_string()), csv_field(run.scenario->controller.type),
-                      run.plant.steps(), m.ise, m.iae, m.itae, m.final_error, m.max_error, l.late_commands(),
-                      l.missing_commands(), run.plant.rejected_samples());
+                      csv_field(std::string(net::to_string(run.plant.status()))),
+                      csv_field(run.scenario->controller.type), run.plant.steps(), m.ise, m.iae, m.itae, m.final_error,
+                      m.max_error, l.late_commands(), l.missing_commands(), run.plant.rejected_samples());
   std::ofstream out(path, std::ios::app);
   out << text;
   return static_cast<bool>(out.flush());
@@ -152,9 +153,9 @@ std::string ResultsTable::next(const FinishedRun& run) {
   const Metrics& m = run.metrics;
   const msg::LoopStatistics& l = run.plant.loop();
   text += fmt::format("{:<28} {:<9} {:<10} {:>7} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>6} {:>7} {:>8}\n",
-                      run.id, run.plant.status().to_string(), run.scenario->controller.type, run.plant.steps(), m.ise,
-                      m.iae, m.itae, m.final_error, m.max_error, l.late_commands(), l.missing_commands(),
-                      run.plant.rejected_samples());
+                      run.id, std::string(net::to_string(run.plant.status())), run.scenario->controller.type,
+                      run.plant.steps(), m.ise, m.iae, m.itae, m.final_error, m.max_error, l.late_commands(),
+                      l.missing_commands(), run.plant.rejected_samples());
   return text;
 }
 

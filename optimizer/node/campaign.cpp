@@ -48,8 +48,7 @@ StudyRecord run_study(const StudyConfig& study, CampaignStore& store, WorkerPool
   const PmaTuningObjective objective(study.scenario, gains);
   std::vector<std::string> names;
   for (const Parameter& p : study.tuning.parameters) names.push_back(p.name);
-  pool.publish_study(study.id, std::string(to_string(study.backend)), names,
-                     scenario_to_json(study.scenario).dump());
+  pool.publish_study(study.id, study.backend, names, scenario_to_json(study.scenario).dump());
 
   const double penalty = study.tuning.options.failure_penalty;
   const BatchObjective batch = [&](std::int64_t first_id, const std::vector<std::vector<double>>& xs) {

@@ -21,6 +21,7 @@
 #include "transport/run_session.hpp"
 #include "scenario/scenario.hpp"
 #include "idl/pmaPubSubTypes.h"
+#include "optimizer/node/tuning_messages.hpp"
 #include "optimizer/tuning/pma_objective.hpp"
 
 namespace pma::optimizer {
@@ -35,7 +36,7 @@ Clock::duration seconds(double s) {
 
 /// What a study evaluates, as received; the objective is built on first use (by the evaluation thread).
 struct Spec {
-  std::string backend;
+  std::optional<Backend> backend;  // none: one this version does not know
   std::vector<std::string> parameters;
   std::string scenario_json;
   std::shared_ptr<const PmaTuningObjective> objective;
@@ -62,7 +63,8 @@ class DdsEpisodes {
     if (r.outcome == Outcome::completed) return *r.summary;
     if (!r.started) {  // the plant and controller did not come up
       if (r.outcome == Outcome::exited) {
-        const ChildProcess& child = r.participant == "plant" ? *plant_ : *controller_;
+        // The one that is not running, the plant first, as participants().exited reports it.
+        const ChildProcess& child = !plant_->running() ? *plant_ : *controller_;
         throw std::runtime_error("the dds backend's " + r.participant + " exited at start: " + child.log_tail(3));
       }
       throw std::runtime_error("the dds backend: " + r.reason + " (logs in " + logs().string() + ")");
@@ -215,8 +217,8 @@ struct WorkerNode::Impl {
 
   std::string backends() const {
     std::string b;
-    if (options.inproc) b = "inproc";
-    if (options.dds) b += b.empty() ? "dds" : ",dds";
+    if (options.inproc) b = to_string(Backend::inproc);
+    if (options.dds) b += (b.empty() ? "" : ",") + std::string(to_string(Backend::dds));
     return b;
   }
 
@@ -225,7 +227,7 @@ struct WorkerNode::Impl {
     {
       std::lock_guard lock(mutex);
       s.worker(options.name);
-      s.state(leaving ? "leaving" : "ready");
+      s.state(leaving ? msg::WORKER_LEAVING : msg::WORKER_READY);
       s.queued(static_cast<std::uint32_t>(queue.size() + (busy ? 1 : 0)));
       s.evaluated(evaluated);
       s.heartbeat(++heartbeat);
@@ -241,7 +243,7 @@ struct WorkerNode::Impl {
 
   void on_spec(const msg::StudySpec& s) {
     Spec spec;
-    spec.backend = s.backend().to_string();
+    spec.backend = from_msg(s.backend());
     for (const auto& p : s.parameters()) spec.parameters.push_back(p.to_string());
     spec.scenario_json = s.scenario_json().to_string();
     std::lock_guard lock(mutex);
@@ -298,7 +300,7 @@ struct WorkerNode::Impl {
     out.x(r.x());
     const auto started = Clock::now();
     auto fail = [&](const std::string& why) {
-      out.status("error");
+      out.status(msg::EVALUATION_ERROR);
       out.message(net::bounded(why, 256));
       return out;
     };
@@ -313,23 +315,24 @@ struct WorkerNode::Impl {
       if (!std::isfinite(v)) return fail("a non-finite gain was requested");
     }
     try {
-      if (spec->backend == "inproc" && options.inproc) {
+      if (spec->backend == Backend::inproc && options.inproc) {
         const double ise = spec->objective->ise(r.x());
-        out.status(std::isfinite(ise) ? "ok" : "diverged");
+        out.status(std::isfinite(ise) ? msg::EVALUATION_OK : msg::EVALUATION_DIVERGED);
         out.ise(ise);
-      } else if (spec->backend == "dds" && dds) {
+      } else if (spec->backend == Backend::dds && dds) {
         const runtime::Orchestrator::Summary s = dds->run(spec->objective->with_gains(r.x()));
-        if (s.status == "ok") {
-          out.status("ok");
+        if (s.status == runtime::RunStatus::ok) {
+          out.status(msg::EVALUATION_OK);
           out.ise(s.ise);
-        } else if (s.status == "diverged") {
-          out.status("diverged");
+        } else if (s.status == runtime::RunStatus::diverged) {
+          out.status(msg::EVALUATION_DIVERGED);
           out.ise(std::numeric_limits<double>::infinity());
         } else {
-          return fail("episode " + s.status + ": " + s.message);
+          return fail("episode " + std::string(runtime::to_string(s.status)) + ": " + s.message);
         }
       } else {
-        return fail("this worker does not offer the " + spec->backend + " backend");
+        return fail("this worker does not offer the " +
+                    (spec->backend ? std::string(to_string(*spec->backend)) : std::string("requested")) + " backend");
       }
     } catch (const std::exception& e) {
       return fail(e.what());

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "idl/pmaPubSubTypes.h"
+#include "optimizer/node/tuning_messages.hpp"
 #include "transport/dds_node.hpp"
 #include "transport/messages.hpp"
 
@@ -35,8 +36,7 @@ std::vector<std::string> split_backends(std::string_view list) {
 WorkerHeartbeat heartbeat_of(const msg::WorkerStatus& s) {
   WorkerHeartbeat beat;
   beat.name = s.worker().to_string();
-  // Any state other than `ready` (`leaving`, or one this version does not know) gets no new request.
-  beat.state = s.state().to_string() == "ready" ? WorkerState::ready : WorkerState::leaving;
+  beat.state = from_msg(s.state());
   beat.capacity = static_cast<int>(std::min<std::uint32_t>(s.capacity(), std::numeric_limits<int>::max()));
   beat.backends = split_backends(s.backends().to_string());
   return beat;
@@ -48,8 +48,7 @@ WorkerResult result_of(const msg::EvaluationResult& r) {
   out.request = {r.study().to_string(), r.evaluation()};
   out.attempt = r.attempt();
   out.x = r.x();
-  const std::string status = r.status().to_string();
-  out.status = status == "ok" ? ResultStatus::ok : status == "diverged" ? ResultStatus::diverged : ResultStatus::error;
+  out.status = from_msg(r.status());
   out.ise = r.ise();
   out.seconds = r.seconds();
   out.message = r.message().to_string();
@@ -79,7 +78,6 @@ struct WorkerPool::Impl {
   struct WorkerInfo {
     std::string host;
     long pid = 0;
-    std::string state;
   };
 
   explicit Impl(const PoolOptions& o) : options(o), scheduler(scheduler_options(o)) {}
@@ -131,8 +129,8 @@ WorkerPool::~WorkerPool() {
   for (auto& [id, done] : p.done) done(error, {});
 }
 
-void WorkerPool::publish_study(const std::string& study, const std::string& backend,
-                               const std::vector<std::string>& parameters, const std::string& scenario_json) {
+void WorkerPool::publish_study(const std::string& study, Backend backend, const std::vector<std::string>& parameters,
+                               const std::string& scenario_json) {
   if (parameters.size() > msg::MAX_PARAMETERS) {
     throw std::invalid_argument("study " + study + ": at most " + std::to_string(msg::MAX_PARAMETERS) +
                                 " parameters can be tuned over DDS");
@@ -146,12 +144,13 @@ void WorkerPool::publish_study(const std::string& study, const std::string& back
   msg::StudySpec spec;
   spec.campaign(options_.session);
   spec.study(study);
-  spec.backend(backend);
+  spec.backend(to_msg(backend));
   for (const auto& p : parameters) spec.parameters().push_back(net::bounded(p, 16));
   spec.scenario_json(scenario_json);
   {
     std::lock_guard lock(impl_->mutex);
-    impl_->scheduler.add_study(study, backend);
+    // The scheduler matches it against the names the workers list in WorkerStatus.backends.
+    impl_->scheduler.add_study(study, std::string(to_string(backend)));
   }
   if (!impl_->spec_writer->write(spec)) throw net::DdsError("cannot publish the spec of study " + study);
 }
@@ -207,7 +206,7 @@ std::vector<WorkerView> WorkerPool::workers() const {
   std::vector<WorkerView> out;
   for (const WorkerSummary& w : impl_->scheduler.workers()) {
     const Impl::WorkerInfo& i = impl_->info.at(w.name);
-    out.push_back({w.name, i.host, i.pid, i.state, w.capacity, w.in_flight, w.answered});
+    out.push_back({w.name, i.host, i.pid, w.state, w.capacity, w.in_flight, w.answered});
   }
   return out;
 }
@@ -216,7 +215,7 @@ void WorkerPool::Impl::on_status(const msg::WorkerStatus& s) {
   const WorkerHeartbeat beat = heartbeat_of(s);
   {
     std::lock_guard lock(mutex);
-    info[beat.name] = {s.host().to_string(), static_cast<long>(s.pid()), s.state().to_string()};
+    info[beat.name] = {s.host().to_string(), static_cast<long>(s.pid())};
     if (scheduler.heartbeat(beat, Scheduler::Clock::now())) {
       spdlog::info("worker {} joined (host {}, pid {}, capacity {}, backends {})", beat.name, s.host().to_string(),
                    s.pid(), s.capacity(), s.backends().to_string());

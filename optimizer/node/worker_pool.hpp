@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "optimizer/core/scheduler.hpp"
+#include "optimizer/tuning/campaign_config.hpp"
 #include "transport/transport_options.hpp"
 
 namespace pma::optimizer {
@@ -61,7 +62,7 @@ struct WorkerView {
   std::string name;
   std::string host;
   long pid = 0;
-  std::string state;
+  WorkerState state = WorkerState::ready;
   int capacity = 0;
   int in_flight = 0;      ///< our requests it holds
   std::int64_t answered = 0;
@@ -82,8 +83,8 @@ class WorkerPool {
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
 
-  /// Publishes what a study evaluates; must precede its requests. backend: "inproc" | "dds".
-  void publish_study(const std::string& study, const std::string& backend, const std::vector<std::string>& parameters,
+  /// Publishes what a study evaluates; must precede its requests.
+  void publish_study(const std::string& study, Backend backend, const std::vector<std::string>& parameters,
                      const std::string& scenario_json);
   /// The study is over: its spec is unregistered (workers forget it).
   void retire_study(const std::string& study);

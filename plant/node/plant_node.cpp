@@ -116,11 +116,11 @@ struct PlantNode::Impl {
         state_writer(node.make_writer(net::topics::kState)),
         ack_writer(node.make_writer(net::topics::kDisturbanceAck)),
         summary_writer(node.make_writer(net::topics::kSummary)),
-        health(node, "plant") {
+        health(node, msg::ROLE_PLANT) {
     command_reader = &node.make_reader(net::topics::kCommand, [this](const msg::Command& c) { on_command(c); });
     node.make_reader(net::topics::kDisturbance, [this](const msg::DisturbanceInjection& d) { on_disturbance(d); });
     node.make_reader(net::topics::kEpisode, [this](const msg::EpisodeControl& e) { on_episode(e); });
-    health.report("ready", options.runs.size() == 1 ? *options.runs.begin() : "");
+    health.report(runtime::ParticipantState::ready, options.runs.size() == 1 ? *options.runs.begin() : "");
   }
 
   ~Impl() {
@@ -292,7 +292,7 @@ struct PlantNode::Impl {
   static msg::EpisodeSummary failure_summary(const std::string& id, const std::string& message) {
     msg::EpisodeSummary s;
     s.run_id(id);
-    s.status("failed");
+    s.status(msg::RUN_FAILED);
     s.message(net::bounded(message, 256));
     return s;
   }
@@ -300,7 +300,7 @@ struct PlantNode::Impl {
   /// For a run whose thread could not start.
   void publish_failure(const std::string& id, const std::string& message) {
     if (!summary_writer.write(failure_summary(id, message))) spdlog::error("run {}: summary not written", id);
-    health.report("failed", id, message);
+    health.report(runtime::ParticipantState::failed, id, message);
   }
 
   void unregister_summary(const std::string& id) {
@@ -403,14 +403,14 @@ struct PlantNode::Impl {
       summary = failure_summary(run.id, ex.what());
     }
     if (!summary_writer.write(summary)) spdlog::error("run {}: summary not written", run.id);
-    const std::string status = summary.status().to_string();
+    const runtime::RunStatus status = net::from_msg(summary.status());
     const std::string message = summary.message().to_string();
-    spdlog::info("run {}: {} after {} steps, ISE {:.6e}{}", run.id, status, summary.steps(), summary.ise(),
-                 message.empty() ? "" : " (" + message + ")");
-    if (status == "failed") {
-      health.report("failed", run.id, message);
+    spdlog::info("run {}: {} after {} steps, ISE {:.6e}{}", run.id, runtime::to_string(status), summary.steps(),
+                 summary.ise(), message.empty() ? "" : " (" + message + ")");
+    if (status == runtime::RunStatus::failed) {
+      health.report(runtime::ParticipantState::failed, run.id, message);
     } else {
-      health.report("done", run.id, status);
+      health.report(runtime::ParticipantState::done, run.id, std::string(runtime::to_string(status)));
     }
     finish(run);
   }
@@ -420,7 +420,7 @@ struct PlantNode::Impl {
     const Scenario& s = run.scenario;
     const std::size_t dim = s.dim();
     const bool lockstep = run.control.mode() == msg::LOOP_LOCKSTEP;
-    health.report("running", run.id);
+    health.report(runtime::ParticipantState::running, run.id);
     spdlog::info("run {}: {} episode of {} steps (h = {})", run.id, lockstep ? "lockstep" : "real-time", s.steps, s.h);
     // Lockstep needs a controller before step 0 (TRANSIENT_LOCAL then covers any reader matching later).
     if (!state_writer.matches().wait_for(1, options.match_timeout) ||
@@ -613,7 +613,7 @@ struct PlantNode::Impl {
     const Metrics m = metrics.result();
     msg::EpisodeSummary summary;
     summary.run_id(run.id);
-    summary.status(status);
+    summary.status(net::to_msg(runtime::run_status_from_string(status)));
     summary.message(net::bounded(message, 256));
     summary.steps(static_cast<std::uint64_t>(k));
     summary.ise(m.ise);

@@ -19,3 +19,5 @@ pma_add_test(campaign_report_test
   DEPS pma::app)
 target_compile_definitions(campaign_report_test PRIVATE PMA_BINARY="$<TARGET_FILE:pma>")
 add_dependencies(campaign_report_test pma)
+
+pma_add_test(tuning_messages_test SOURCES tuning_messages_test.cpp DEPS pma::optimizer_node)

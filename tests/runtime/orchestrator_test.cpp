@@ -63,7 +63,7 @@ class FakeWaiter : public Orchestrator::Waiter {
 Orchestrator::Summary summary_of(const std::string& run_id, double ise) {
   Orchestrator::Summary s;
   s.run_id = run_id;
-  s.status = "ok";
+  s.status = RunStatus::ok;
   s.steps = 300;
   s.ise = ise;
   s.ise_axis = {ise / 4.0, 3.0 * ise / 4.0};
@@ -121,8 +121,8 @@ class OrchestratorTest : public ::testing::Test {
   /// Every participant of the first start ready at `t`, and the summary writer matched.
   void all_ready_at(Orchestrator& o, Clock::duration t) {
     clock.at(t, [&o] {
-      o.on_health(101, "ready", "");
-      o.on_health(102, "ready", "");
+      o.on_health(101, ParticipantState::ready, "");
+      o.on_health(102, ParticipantState::ready, "");
       o.on_summary_writer_matched(true);
     });
   }
@@ -144,14 +144,14 @@ Orchestrator::Run run_of(const std::string& id, Clock::duration summary_timeout 
 TEST_F(OrchestratorTest, HappyPathStartsWaitsForEveryoneSendsStartOnceThenStop) {
   with_monitor = true;
   Orchestrator o = make();
-  clock.at(1s, [&] { o.on_health(101, "ready", ""); });
+  clock.at(1s, [&] { o.on_health(101, ParticipantState::ready, ""); });
   clock.at(2s, [&] { o.on_summary_writer_matched(true); });
-  clock.at(3s, [&] { o.on_health(102, "ready", ""); });
-  clock.at(4s, [&] { o.on_health(103, "ready", "r1"); });  // the last one: START follows at once
+  clock.at(3s, [&] { o.on_health(102, ParticipantState::ready, ""); });
+  clock.at(4s, [&] { o.on_health(103, ParticipantState::ready, "r1"); });  // the last one: START follows at once
   on_publish_start = [&](const std::string& id) {
-    clock.after(500ms, [&o] { o.on_health(101, "running", "r1"); });
+    clock.after(500ms, [&o] { o.on_health(101, ParticipantState::running, "r1"); });
     clock.after(2s, [&o, id] { o.on_summary(summary_of(id, 3.125e-4)); });
-    clock.after(2500ms, [&o] { o.on_health(103, "done", "r1"); });
+    clock.after(2500ms, [&o] { o.on_health(103, ParticipantState::done, "r1"); });
   };
 
   const Orchestrator::Result r = o.run(run_of("r1", 60s, {"monitor"}));
@@ -173,8 +173,8 @@ TEST_F(OrchestratorTest, HappyPathStartsWaitsForEveryoneSendsStartOnceThenStop) 
 TEST_F(OrchestratorTest, StartWaitsForTheSummaryWriterToMatch) {
   Orchestrator o = make();
   clock.at(1s, [&] {
-    o.on_health(101, "ready", "");
-    o.on_health(102, "ready", "");
+    o.on_health(101, ParticipantState::ready, "");
+    o.on_health(102, ParticipantState::ready, "");
   });
   clock.at(7s, [&] { o.on_summary_writer_matched(true); });
   on_publish_start = [&](const std::string& id) { clock.after(1s, [&o, id] { o.on_summary(summary_of(id, 1.0)); }); };
@@ -186,11 +186,11 @@ TEST_F(OrchestratorTest, StartWaitsForTheSummaryWriterToMatch) {
 TEST_F(OrchestratorTest, ParticipantNeverReadyFailsNamingItAfterTheReadyTimeout) {
   Orchestrator o = make();
   clock.at(1s, [&] {
-    o.on_health(101, "ready", "");
+    o.on_health(101, ParticipantState::ready, "");
     o.on_summary_writer_matched(true);
   });
-  clock.at(2s, [&] { o.on_health(102, "running", "other"); });  // busy elsewhere: not ready
-  clock.at(3s, [&] { o.on_health(999, "ready", ""); });         // someone else's participant
+  clock.at(2s, [&] { o.on_health(102, ParticipantState::running, "other"); });  // busy elsewhere: not ready
+  clock.at(3s, [&] { o.on_health(999, ParticipantState::ready, ""); });         // someone else's participant
   const auto r = o.run(run_of("r1"));
   EXPECT_EQ(r.outcome, Outcome::not_ready);
   EXPECT_EQ(r.participant, "controller");
@@ -205,7 +205,7 @@ TEST_F(OrchestratorTest, SeveralParticipantsNotReadyAreAllNamed) {
   Orchestrator::Options options;
   options.ready_timeout = 2500ms;
   Orchestrator o = make(options);
-  clock.at(1s, [&] { o.on_health(101, "ready", ""); });
+  clock.at(1s, [&] { o.on_health(101, ParticipantState::ready, ""); });
   const auto r = o.run(run_of("r1"));
   EXPECT_EQ(r.outcome, Outcome::not_ready);
   EXPECT_EQ(r.participant, "controller");
@@ -216,8 +216,8 @@ TEST_F(OrchestratorTest, SeveralParticipantsNotReadyAreAllNamed) {
 TEST_F(OrchestratorTest, UnmatchedSummaryWriterFailsNamingThePlant) {
   Orchestrator o = make();
   clock.at(1s, [&] {
-    o.on_health(101, "ready", "");
-    o.on_health(102, "ready", "");
+    o.on_health(101, ParticipantState::ready, "");
+    o.on_health(102, ParticipantState::ready, "");
   });
   const auto r = o.run(run_of("r1"));
   EXPECT_EQ(r.outcome, Outcome::not_ready);
@@ -245,8 +245,8 @@ TEST_F(OrchestratorTest, StartIsSentExactlyOnceWhenReadyIsReportedAgainAndAgain)
   // Heartbeats repeat `ready` every second, before and during the run.
   for (int k = 1; k <= 8; ++k) {
     clock.at(std::chrono::seconds(k), [&] {
-      o.on_health(101, "ready", "");
-      o.on_health(102, "ready", "");
+      o.on_health(101, ParticipantState::ready, "");
+      o.on_health(102, ParticipantState::ready, "");
       o.on_summary_writer_matched(true);
     });
   }
@@ -283,7 +283,7 @@ TEST_F(OrchestratorTest, SummaryArrivingWhilePublishStartRunsIsKept) {
 
 TEST_F(OrchestratorTest, ParticipantExitingBeforeReadyFailsNamingItWithoutStart) {
   Orchestrator o = make();
-  clock.at(1s, [&] { o.on_health(101, "ready", ""); });
+  clock.at(1s, [&] { o.on_health(101, ParticipantState::ready, ""); });
   clock.at(2s, [&] { o.on_exited("controller"); });
   const auto r = o.run(run_of("r1"));
   EXPECT_EQ(r.outcome, Outcome::exited);
@@ -314,7 +314,7 @@ TEST_F(OrchestratorTest, StopIsAlwaysSentAtTheEndOfAStartedRun) {
       {"completed",
        [](Orchestrator& o, FakeWaiter& c) {
          c.after(1s, [&o] { o.on_summary(summary_of("r1", 1.0)); });
-         c.after(2s, [&o] { o.on_health(103, "done", "r1"); });
+         c.after(2s, [&o] { o.on_health(103, ParticipantState::done, "r1"); });
        },
        Outcome::completed},
   };
@@ -340,7 +340,7 @@ TEST_F(OrchestratorTest, StopIsAlwaysSentAtTheEndOfAStartedRun) {
     Orchestrator o({}, hooks, fresh);
     self = &o;
     fresh.at(1s, [&o] {
-      for (std::int64_t pid : {101, 102, 103}) o.on_health(pid, "ready", "");
+      for (std::int64_t pid : {101, 102, 103}) o.on_health(pid, ParticipantState::ready, "");
       o.on_summary_writer_matched(true);
     });
     const auto r = o.run(run_of("r1", 10s, {"monitor"}));
@@ -354,12 +354,13 @@ TEST_F(OrchestratorTest, AwaitedParticipantMustReportDoneForThisRun) {
   with_monitor = true;
   Orchestrator o = make();
   clock.at(1s, [&] {
-    for (std::int64_t pid : {101, 102, 103}) o.on_health(pid, "ready", "");
+    for (std::int64_t pid : {101, 102, 103}) o.on_health(pid, ParticipantState::ready, "");
     o.on_summary_writer_matched(true);
   });
   on_publish_start = [&](const std::string& id) {
     clock.after(1s, [&o, id] { o.on_summary(summary_of(id, 1.0)); });
-    clock.after(2s, [&o] { o.on_health(103, "done", "r0"); });  // an earlier run's files, not this one's
+    // An earlier run's files, not this one's.
+    clock.after(2s, [&o] { o.on_health(103, ParticipantState::done, "r0"); });
   };
   const auto r = o.run(run_of("r1", 10s, {"monitor"}));
   EXPECT_EQ(r.outcome, Outcome::not_done);
@@ -392,8 +393,8 @@ TEST_F(OrchestratorTest, ConsecutiveRunsReuseTheParticipantsUntilOneExits) {
   on_publish_start = [&](const std::string& id) { clock.after(1s, [&o, id] { o.on_summary(summary_of(id, 1.0)); }); };
   EXPECT_EQ(o.run(run_of("w-1")).outcome, Outcome::completed);
   // After a run the plant and controller report `done`, not `ready`: the next run does not wait for them again.
-  o.on_health(101, "done", "w-1");
-  o.on_health(102, "done", "w-1");
+  o.on_health(101, ParticipantState::done, "w-1");
+  o.on_health(102, ParticipantState::done, "w-1");
   EXPECT_EQ(o.run(run_of("w-2")).outcome, Outcome::completed);
   EXPECT_EQ(count("start"), 1);
 
@@ -401,8 +402,8 @@ TEST_F(OrchestratorTest, ConsecutiveRunsReuseTheParticipantsUntilOneExits) {
   o.on_exited("controller");
   on_start = [&] {
     clock.after(3s, [&o] {
-      o.on_health(111, "ready", "");
-      o.on_health(112, "ready", "");
+      o.on_health(111, ParticipantState::ready, "");
+      o.on_health(112, ParticipantState::ready, "");
     });
   };
   const double restarted_at = clock.elapsed();
@@ -421,8 +422,8 @@ TEST_F(OrchestratorTest, FailedBringUpIsRetriedByTheNextRun) {
   EXPECT_EQ(o.run(run_of("w-1")).outcome, Outcome::not_ready);
   on_start = [&] {
     clock.after(1s, [&o] {
-      o.on_health(111, "ready", "");
-      o.on_health(112, "ready", "");
+      o.on_health(111, ParticipantState::ready, "");
+      o.on_health(112, ParticipantState::ready, "");
       o.on_summary_writer_matched(true);
     });
   };

@@ -101,7 +101,7 @@ TEST(Monitor, ReadyAfterPlantWaitsForAPlantsWriters) {
   std::map<int, std::string> states;
   node.make_reader(net::topics::kHealth, [&](const msg::ParticipantHealth& h) {
                                                        std::lock_guard lock(m);
-                                                       states[h.pid()] = h.state().to_string();
+                                                       states[h.pid()] = std::string(net::to_string(h.state()));
                                                        cv.notify_all();
                                                      });
   auto monitor = start_pma({"monitor", "--domain", "142", "--run", "r1", "--ready-after-plant", "--no-status", "--out",

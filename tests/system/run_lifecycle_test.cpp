@@ -114,8 +114,9 @@ TEST(RunLifecycle, OnePlantAndControllerServe400ConsecutiveRuns) {
     const auto summary = orchestrator.wait_summary(id, 20s);
     ASSERT_TRUE(summary.has_value()) << id << ": no summary within 20 s\nplant log tail:\n"
                                      << tail(slurp(dir.path() / "plant.log"));
-    ASSERT_EQ(summary->status().to_string(), "ok") << id << ": " << summary->message().to_string()
-                                                   << "\nplant log tail:\n" << tail(slurp(dir.path() / "plant.log"));
+    ASSERT_EQ(std::string(net::to_string(summary->status())), "ok")
+        << id << ": " << summary->message().to_string() << "\nplant log tail:\n"
+        << tail(slurp(dir.path() / "plant.log"));
     ASSERT_EQ(summary->steps(), 5u) << id;
     ASSERT_EQ(summary->ise(), in_process_ise(s)) << id << ": differs from its in-process twin";
     EXPECT_TRUE(orchestrator.unregister(start)) << id;
@@ -158,7 +159,7 @@ TEST(RunLifecycle, RunPrefixServesOnlyRunsWithThatPrefix) {
     ASSERT_TRUE(summary.has_value()) << id << ":\n"
                                      << tail(slurp(dir.path() / "plant.log")) << "\ncontroller log tail:\n"
                                      << tail(slurp(dir.path() / "controller.log"));
-    EXPECT_EQ(summary->status().to_string(), "ok") << id;
+    EXPECT_EQ(std::string(net::to_string(summary->status())), "ok") << id;
     EXPECT_EQ(summary->ise(), in_process_ise(s)) << id;
   }
   EXPECT_FALSE(orchestrator.wait_summary("b-1", 1500ms).has_value()) << "the plant served b-1";

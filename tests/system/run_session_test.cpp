@@ -30,7 +30,7 @@ using Outcome = runtime::Orchestrator::Outcome;
 msg::EpisodeSummary distinct_summary(const std::string& run_id) {
   msg::EpisodeSummary s;
   s.run_id(run_id);
-  s.status("diverged");
+  s.status(msg::RUN_DIVERGED);
   s.message("every field differs");
   s.steps(301);
   s.ise(0.1 + 1e-17);
@@ -64,7 +64,7 @@ msg::EpisodeSummary distinct_summary(const std::string& run_id) {
 class FakePlant {
  public:
   explicit FakePlant(int domain, bool answers = true)
-      : node_(domain, "fake-plant", Transport::shm), health_(node_, "plant"), answers_(answers) {
+      : node_(domain, "fake-plant", Transport::shm), health_(node_, msg::ROLE_PLANT), answers_(answers) {
     summary_ = &node_.make_writer(topics::kSummary);
     node_.make_reader(topics::kEpisode, [this](const msg::EpisodeControl& c) {
       {
@@ -75,7 +75,7 @@ class FakePlant {
       changed_.notify_all();
       if (answers_ && c.command() == msg::EPISODE_START) summary_->write(distinct_summary(c.run_id().to_string()));
     });
-    health_.report("ready");
+    health_.report(runtime::ParticipantState::ready);
   }
   ~FakePlant() { node_.close_callbacks(); }
 
@@ -119,7 +119,7 @@ TEST(RunSession, RunsTheProtocolOverDdsAndConvertsEverySummaryField) {
   ASSERT_TRUE(r.summary.has_value());
   const runtime::Orchestrator::Summary& s = *r.summary;
   EXPECT_EQ(s.run_id, "rs-1");
-  EXPECT_EQ(s.status, "diverged");
+  EXPECT_EQ(s.status, runtime::RunStatus::diverged);
   EXPECT_EQ(s.message, "every field differs");
   EXPECT_EQ(s.steps, 301u);
   EXPECT_EQ(s.ise, 0.1 + 1e-17);  // bit for bit

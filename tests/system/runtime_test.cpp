@@ -189,7 +189,7 @@ TEST(Runtime, PlantRejectsBadSamplesWithAReasonAndACounter) {
   }
   std::unique_lock lock(m);
   ASSERT_TRUE(cv.wait_for(lock, 20s, [&] { return summary.has_value(); }));
-  EXPECT_EQ(summary->status().to_string(), "ok");
+  EXPECT_EQ(std::string(net::to_string(summary->status())), "ok");
   EXPECT_EQ(summary->rejected_samples(), 2u);
   EXPECT_EQ(summary->rejected_injections(), 1u);
   // Nothing bad was applied: with u = 0 the state follows the open loop exactly.
@@ -239,7 +239,7 @@ TEST(Runtime, LockstepRunFailsWhenTheControllerFallsSilent) {
     ASSERT_TRUE(command.write(c));
   }
   ASSERT_TRUE(cv.wait_for(lock, 20s, [&] { return summary.has_value(); }));
-  EXPECT_EQ(summary->status().to_string(), "failed");
+  EXPECT_EQ(std::string(net::to_string(summary->status())), "failed");
   EXPECT_EQ(summary->message().to_string(), "no command for step 3 within 400 ms");
   EXPECT_EQ(summary->steps(), 3u);
   ASSERT_EQ(states.count(3), 1u);

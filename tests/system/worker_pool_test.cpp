@@ -40,7 +40,7 @@ class FakeWorker {
         if (beating_.load()) {
           msg::WorkerStatus s;
           s.worker(name_);
-          s.state("ready");
+          s.state(msg::WORKER_READY);
           s.capacity(2);
           s.backends("inproc");
           s.heartbeat(++beats_);
@@ -81,7 +81,7 @@ class FakeWorker {
     out.evaluation(r.evaluation());
     out.attempt(r.attempt());
     out.x(r.x());
-    out.status(error_ ? "error" : "ok");
+    out.status(error_ ? msg::EVALUATION_ERROR : msg::EVALUATION_OK);
     out.message(error_ ? "cannot" : "");
     out.ise(2.0 * r.x().at(0));
     for (int i = 0; i < copies_; ++i) result_->write(out);
@@ -138,7 +138,7 @@ TEST(WorkerPool, EveryResultAcceptedExactlyOnceDuplicatesIgnored) {
   FakeWorker w(170, "twice");
   w.set_copies(2);  // every answer sent twice
   WorkerPool pool(options(170));
-  pool.publish_study("s", "inproc", {"kp"}, "{}");
+  pool.publish_study("s", optimizer::Backend::inproc, {"kp"}, "{}");
   Answers answers;
   constexpr int kN = 20;
   for (int i = 0; i < kN; ++i) pool.submit("s", i, {0.5 * i}, answers.callback(i));
@@ -160,7 +160,7 @@ TEST(WorkerPool, StalledRequestIsResentAndItsLateAnswerIgnored) {
   auto slow = std::make_unique<FakeWorker>(171, "slow");
   slow->set_hold(true);
   WorkerPool pool(options(171, 0.5));
-  pool.publish_study("s", "inproc", {"kp"}, "{}");
+  pool.publish_study("s", optimizer::Backend::inproc, {"kp"}, "{}");
   Answers answers;
   pool.submit("s", 0, {3.0}, answers.callback(0));
   ASSERT_TRUE(eventually([&] { return slow->received() == 1; }, 30s));
@@ -184,7 +184,7 @@ TEST(WorkerPool, SilentWorkersRequestsGoToAnother) {
   auto dying = std::make_unique<FakeWorker>(172, "dying");
   dying->set_hold(true);
   WorkerPool pool(options(172, 60.0, 0.5));
-  pool.publish_study("s", "inproc", {"kp"}, "{}");
+  pool.publish_study("s", optimizer::Backend::inproc, {"kp"}, "{}");
   Answers answers;
   pool.submit("s", 0, {1.0}, answers.callback(0));
   pool.submit("s", 1, {2.0}, answers.callback(1));
@@ -202,7 +202,7 @@ TEST(WorkerPool, WorkerErrorsAreRetriedThenFailTheRequest) {
   FakeWorker broken(173, "broken");
   broken.set_error(true);
   WorkerPool pool(options(173));
-  pool.publish_study("s", "inproc", {"kp"}, "{}");
+  pool.publish_study("s", optimizer::Backend::inproc, {"kp"}, "{}");
   Answers answers;
   pool.submit("s", 0, {1.0}, answers.callback(0));
   ASSERT_TRUE(eventually([&] { return answers.answered() == 1; }, 30s));
@@ -216,7 +216,7 @@ TEST(WorkerPool, CancelFailsEveryUnansweredRequestOnce) {
   FakeWorker holder(174, "holder");
   holder.set_hold(true);
   WorkerPool pool(options(174));
-  pool.publish_study("s", "inproc", {"kp"}, "{}");
+  pool.publish_study("s", optimizer::Backend::inproc, {"kp"}, "{}");
   Answers answers;
   for (int i = 0; i < 3; ++i) pool.submit("s", i, {1.0}, answers.callback(i));
   ASSERT_TRUE(eventually([&] { return holder.received() == 2; }, 30s));  // capacity 2: the third waits

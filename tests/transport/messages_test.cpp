@@ -1,0 +1,162 @@
+// The closed vocabularies of the topics (transport/messages.hpp, runtime/run_status.hpp,
+// runtime/participant_state.hpp): every value to its name and back, every IDL enum value to the core's enum and back,
+// unknown names refused naming what was expected, and what a value outside an IDL enum becomes. No DDS.
+#include "transport/messages.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+#include <vector>
+
+namespace pma::net {
+namespace {
+
+using runtime::ParticipantState;
+using runtime::RunStatus;
+
+/// The message of the std::invalid_argument `parse` throws; "accepted" when it throws nothing.
+std::string refusal(const std::function<void()>& parse) {
+  try {
+    parse();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+/// Names that no vocabulary spells, or that belong to another one.
+const std::vector<std::string> kForeignNames{"", "OK", "Ready", " ok", "done ", "pending", "?", "inproc"};
+
+TEST(RunStatusNames, EveryStatusRoundTripsThroughItsNameAndTheWire) {
+  const std::vector<std::tuple<RunStatus, msg::RunStatus, std::string>> all{
+      {RunStatus::ok, msg::RUN_OK, "ok"},
+      {RunStatus::diverged, msg::RUN_DIVERGED, "diverged"},
+      {RunStatus::failed, msg::RUN_FAILED, "failed"},
+      {RunStatus::stopped, msg::RUN_STOPPED, "stopped"}};
+  for (const auto& [core, wire, name] : all) {
+    EXPECT_EQ(runtime::to_string(core), name);
+    EXPECT_EQ(runtime::run_status_from_string(name), core) << name;
+    EXPECT_EQ(to_msg(core), wire) << name;
+    EXPECT_EQ(from_msg(wire), core) << name;
+    EXPECT_EQ(to_string(wire), name);
+  }
+}
+
+TEST(RunStatusNames, AnUnknownNameIsRefusedNamingTheStatuses) {
+  for (const std::string& name : kForeignNames) {
+    EXPECT_EQ(refusal([&] { runtime::run_status_from_string(name); }),
+              "run status: expected ok | diverged | failed | stopped, got '" + name + "'");
+  }
+  EXPECT_EQ(refusal([] { runtime::run_status_from_string("running"); }),
+            "run status: expected ok | diverged | failed | stopped, got 'running'");
+}
+
+TEST(RunStatusNames, AWireValueOutsideTheEnumCountsAsFailed) {
+  const auto foreign = static_cast<msg::RunStatus>(4);
+  EXPECT_EQ(from_msg(foreign), RunStatus::failed);
+  EXPECT_EQ(to_string(foreign), "failed");
+  EXPECT_EQ(runtime::to_string(static_cast<RunStatus>(4)), "?");
+}
+
+TEST(ParticipantStateNames, EveryStateRoundTripsThroughItsNameAndTheWire) {
+  const std::vector<std::tuple<ParticipantState, msg::ParticipantState, std::string>> all{
+      {ParticipantState::ready, msg::PARTICIPANT_READY, "ready"},
+      {ParticipantState::running, msg::PARTICIPANT_RUNNING, "running"},
+      {ParticipantState::done, msg::PARTICIPANT_DONE, "done"},
+      {ParticipantState::failed, msg::PARTICIPANT_FAILED, "failed"},
+      {ParticipantState::stopping, msg::PARTICIPANT_STOPPING, "stopping"}};
+  for (const auto& [core, wire, name] : all) {
+    EXPECT_EQ(runtime::to_string(core), name);
+    EXPECT_EQ(runtime::participant_state_from_string(name), core) << name;
+    EXPECT_EQ(to_msg(core), wire) << name;
+    EXPECT_EQ(from_msg(wire), core) << name;
+    EXPECT_EQ(to_string(wire), name);
+  }
+}
+
+TEST(ParticipantStateNames, AnUnknownNameIsRefusedNamingTheStates) {
+  for (const std::string& name : kForeignNames) {
+    EXPECT_EQ(refusal([&] { runtime::participant_state_from_string(name); }),
+              "participant state: expected ready | running | done | failed | stopping, got '" + name + "'");
+  }
+  EXPECT_EQ(refusal([] { runtime::participant_state_from_string("ok"); }),
+            "participant state: expected ready | running | done | failed | stopping, got 'ok'");
+}
+
+TEST(ParticipantStateNames, AWireValueOutsideTheEnumIsNeitherReadyNorDone) {
+  const auto foreign = static_cast<msg::ParticipantState>(5);
+  EXPECT_EQ(from_msg(foreign), ParticipantState::failed);
+  EXPECT_EQ(to_string(foreign), "failed");
+  EXPECT_EQ(runtime::to_string(static_cast<ParticipantState>(5)), "?");
+}
+
+TEST(ParticipantRoleNames, EveryRoleRoundTripsThroughItsName) {
+  const std::vector<std::pair<msg::ParticipantRole, std::string>> all{
+      {msg::ROLE_PLANT, "plant"}, {msg::ROLE_CONTROLLER, "controller"}, {msg::ROLE_MONITOR, "monitor"}};
+  for (const auto& [role, name] : all) {
+    EXPECT_EQ(to_string(role), name);
+    EXPECT_EQ(participant_role_from_string(name), role) << name;
+  }
+  for (const std::string& name : kForeignNames) {
+    EXPECT_EQ(refusal([&] { participant_role_from_string(name); }),
+              "participant role: expected plant | controller | monitor, got '" + name + "'");
+  }
+  EXPECT_EQ(refusal([] { participant_role_from_string("injector"); }),
+            "participant role: expected plant | controller | monitor, got 'injector'");
+  EXPECT_EQ(to_string(static_cast<msg::ParticipantRole>(3)), "?");
+}
+
+TEST(EvaluationStatusNames, EveryStatusRoundTripsThroughItsName) {
+  const std::vector<std::pair<msg::EvaluationStatus, std::string>> all{
+      {msg::EVALUATION_OK, "ok"}, {msg::EVALUATION_DIVERGED, "diverged"}, {msg::EVALUATION_ERROR, "error"}};
+  for (const auto& [status, name] : all) {
+    EXPECT_EQ(to_string(status), name);
+    EXPECT_EQ(evaluation_status_from_string(name), status) << name;
+  }
+  for (const std::string& name : kForeignNames) {
+    EXPECT_EQ(refusal([&] { evaluation_status_from_string(name); }),
+              "evaluation status: expected ok | diverged | error, got '" + name + "'");
+  }
+  EXPECT_EQ(refusal([] { evaluation_status_from_string("failed"); }),
+            "evaluation status: expected ok | diverged | error, got 'failed'");
+  EXPECT_EQ(to_string(static_cast<msg::EvaluationStatus>(3)), "?");
+}
+
+TEST(WorkerStateNames, EveryStateRoundTripsThroughItsName) {
+  const std::vector<std::pair<msg::WorkerState, std::string>> all{{msg::WORKER_READY, "ready"},
+                                                                  {msg::WORKER_LEAVING, "leaving"}};
+  for (const auto& [state, name] : all) {
+    EXPECT_EQ(to_string(state), name);
+    EXPECT_EQ(worker_state_from_string(name), state) << name;
+  }
+  for (const std::string& name : kForeignNames) {
+    EXPECT_EQ(refusal([&] { worker_state_from_string(name); }),
+              "worker state: expected ready | leaving, got '" + name + "'");
+  }
+  EXPECT_EQ(refusal([] { worker_state_from_string("stopping"); }),
+            "worker state: expected ready | leaving, got 'stopping'");
+  EXPECT_EQ(to_string(static_cast<msg::WorkerState>(2)), "?");
+}
+
+// XCDR1 writes an enum as its 32-bit ordinal: these numbers are what another vendor's reader decodes, so a reordered
+// IDL enum would silently change the meaning of every sample on the wire.
+TEST(WireEnums, KeepTheOrdinalsOfTheIdl) {
+  EXPECT_EQ(std::vector<std::uint32_t>({msg::RUN_OK, msg::RUN_DIVERGED, msg::RUN_FAILED, msg::RUN_STOPPED}),
+            std::vector<std::uint32_t>({0, 1, 2, 3}));
+  EXPECT_EQ(std::vector<std::uint32_t>({msg::PARTICIPANT_READY, msg::PARTICIPANT_RUNNING, msg::PARTICIPANT_DONE,
+                                        msg::PARTICIPANT_FAILED, msg::PARTICIPANT_STOPPING}),
+            std::vector<std::uint32_t>({0, 1, 2, 3, 4}));
+  EXPECT_EQ(std::vector<std::uint32_t>({msg::ROLE_PLANT, msg::ROLE_CONTROLLER, msg::ROLE_MONITOR}),
+            std::vector<std::uint32_t>({0, 1, 2}));
+  EXPECT_EQ(std::vector<std::uint32_t>({msg::BACKEND_INPROC, msg::BACKEND_DDS}), std::vector<std::uint32_t>({0, 1}));
+  EXPECT_EQ(std::vector<std::uint32_t>({msg::EVALUATION_OK, msg::EVALUATION_DIVERGED, msg::EVALUATION_ERROR}),
+            std::vector<std::uint32_t>({0, 1, 2}));
+  EXPECT_EQ(std::vector<std::uint32_t>({msg::WORKER_READY, msg::WORKER_LEAVING}), std::vector<std::uint32_t>({0, 1}));
+}
+
+}  // namespace
+}  // namespace pma::net
