@@ -8,6 +8,7 @@ target_link_libraries(episode_bench PRIVATE pma::episode pma::controller pma::pl
 # QoS profiles and SHM-only transport: the baseline the lockstep loop is compared with (run it with
 # scripts/bench_dds.sh). pma::transport gives it the topic table and the built-in profile text only.
 add_executable(dds_pingpong dds_pingpong.cpp)
+# pma::transport for the topic table, the shipped QoS profiles and the names of the summary's status.
 target_link_libraries(dds_pingpong PRIVATE pma::transport pma::idl fastrtps fastcdr CLI11::CLI11 pma_warnings)
 
 # tuning_bench: evaluations each tuning algorithm needs to come within 1% of a dense grid's best ISE (run it with

@@ -33,19 +33,6 @@ void require(bool ok, const std::string& what) {
 
 }  // namespace
 
-const char* to_string(RunStatus status) {
-  switch (status) {
-    case RunStatus::ok:
-      return "ok";
-    case RunStatus::diverged:
-      return "diverged";
-    case RunStatus::failed:
-      return "failed";
-    case RunStatus::stopped:
-      return "stopped";
-  }
-  return "failed";
-}
 
 RunSummary RunSummary::failure(std::string message) {
   RunSummary s;

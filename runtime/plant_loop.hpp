@@ -38,15 +38,13 @@
 #include "metrics/loop_statistics.hpp"
 #include "metrics/metrics.hpp"
 #include "plant/core/ds_plant.hpp"
+#include "runtime/run_status.hpp"
 
 namespace pma {
 
 enum class LoopMode { lockstep, realtime };
 
-enum class RunStatus { ok, diverged, failed, stopped };
-
-/// "ok", "diverged", "failed" or "stopped": the status of an EpisodeSummary.
-[[nodiscard]] const char* to_string(RunStatus status);
+using runtime::RunStatus;
 
 /// The end of a run as the plant saw it.
 struct RunSummary {

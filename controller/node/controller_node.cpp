@@ -75,7 +75,7 @@ struct ControllerNode::Impl {
         node(options.domain, "pma-controller", options.transport, options.partition),
         command_writer(node.make_writer(net::topics::kCommand)),
         ack_writer(node.make_writer(net::topics::kGainsAck)),
-        health(node, "controller"),
+        health(node, msg::ROLE_CONTROLLER),
         runs(RunFilter{options.runs, options.run_prefixes},
              RunTableLimits{.finished = kRememberedRuns, .early_runs = kMaxEarlyRuns,
                             .early_samples = kMaxEarlySamples}) {
@@ -94,7 +94,7 @@ struct ControllerNode::Impl {
                                                       std::lock_guard lock(mutex);
                                                       end_run(id);
                                                     });
-    health.report("ready", options.runs.size() == 1 ? *options.runs.begin() : "");
+    health.report(runtime::ParticipantState::ready, options.runs.size() == 1 ? *options.runs.begin() : "");
   }
 
   ~Impl() {
@@ -124,7 +124,7 @@ struct ControllerNode::Impl {
       std::lock_guard lock(mutex);
       if (--commands_held == 0) answer_held();
     });
-    health.report("done", id);
+    health.report(runtime::ParticipantState::done, id);
   }
 
   /// Answers what arrived while commands were held (under `mutex`).
@@ -159,14 +159,14 @@ struct ControllerNode::Impl {
       run.command.run_id(id);
       spdlog::info("run {}: {} controller, d = {}", id, run.controller->name(), run.scenario.dim());
       auto started = runs.start(id, std::move(run));
-      health.report("running", id);
+      health.report(runtime::ParticipantState::running, id);
       for (const EarlySample& sample : started.early) {
         accept(id, started.run, sample.step, sample.values, sample.is_reference);
       }
       if (started.run.complete()) end_run(id);
     } catch (const std::exception& ex) {
       spdlog::error("run {}: cannot build the controller: {}", id, ex.what());
-      health.report("failed", id, ex.what());
+      health.report(runtime::ParticipantState::failed, id, ex.what());
     }
   }
 

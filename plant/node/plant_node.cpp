@@ -25,7 +25,7 @@ using Clock = std::chrono::steady_clock;
 msg::EpisodeSummary to_message(const std::string& id, const RunSummary& s) {
   msg::EpisodeSummary m;
   m.run_id(id);
-  m.status(to_string(s.status));
+  m.status(net::to_msg(s.status));
   m.message(net::bounded(s.message, 256));
   m.steps(static_cast<std::uint64_t>(s.steps));
   m.ise(s.metrics.ise);
@@ -186,13 +186,13 @@ void PlantNode::Impl::Session::serve() {
     summary = RunSummary::failure(refused_);
     node_.write_summary(id_, summary);
   }
-  const std::string status = to_string(summary.status);
+  const std::string status(runtime::to_string(summary.status));
   spdlog::info("run {}: {} after {} steps, ISE {:.6e}{}", id_, status, summary.steps, summary.metrics.ise,
                summary.message.empty() ? "" : " (" + summary.message + ")");
   if (summary.status == RunStatus::failed) {
-    node_.health.report("failed", id_, summary.message);
+    node_.health.report(runtime::ParticipantState::failed, id_, summary.message);
   } else {
-    node_.health.report("done", id_, status);
+    node_.health.report(runtime::ParticipantState::done, id_, status);
   }
   node_.finish(*this);
 }
@@ -201,7 +201,7 @@ void PlantNode::Impl::Session::serve() {
 RunSummary PlantNode::Impl::Session::run() {
   const PlantLoopConfig& c = loop_->config();  // immutable: read without the lock
   const bool lockstep = c.mode == LoopMode::lockstep;
-  node_.health.report("running", id_);
+  node_.health.report(runtime::ParticipantState::running, id_);
   spdlog::info("run {}: {} episode of {} steps (h = {})", id_, lockstep ? "lockstep" : "real-time", c.steps, c.h);
   // A controller before step 0 (TRANSIENT_LOCAL then covers any reader matching later).
   const auto timeout = node_.options.match_timeout;
@@ -321,12 +321,12 @@ PlantNode::Impl::Impl(PlantNodeOptions o)
       state_writer(node.make_writer(net::topics::kState)),
       ack_writer(node.make_writer(net::topics::kDisturbanceAck)),
       summary_writer(node.make_writer(net::topics::kSummary)),
-      health(node, "plant"),
+      health(node, msg::ROLE_PLANT),
       runs(RunFilter{options.runs, options.run_prefixes}, RunTableLimits{.finished = kRememberedRuns}) {
   command_reader = &node.make_reader(net::topics::kCommand, [this](const msg::Command& c) { on_command(c); });
   node.make_reader(net::topics::kDisturbance, [this](const msg::DisturbanceInjection& d) { on_disturbance(d); });
   node.make_reader(net::topics::kEpisode, [this](const msg::EpisodeControl& e) { on_episode(e); });
-  health.report("ready", options.runs.size() == 1 ? *options.runs.begin() : "");
+  health.report(runtime::ParticipantState::ready, options.runs.size() == 1 ? *options.runs.begin() : "");
 }
 
 PlantNode::Impl::~Impl() {
@@ -384,7 +384,7 @@ void PlantNode::Impl::on_episode(const msg::EpisodeControl& e) {
     runs.finish(id);
     const std::string message = std::string("cannot start the run's thread: ") + ex.what();
     write_summary(id, RunSummary::failure(message));
-    health.report("failed", id, message);
+    health.report(runtime::ParticipantState::failed, id, message);
     unregisters.post([this, id] { unregister_summary(id); });
   }
 }

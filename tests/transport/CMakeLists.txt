@@ -1,3 +1,4 @@
-# The transport library's QoS: what each topic kind's writers and readers get from the shipped profiles, and a
-# user's profile file that redefines one.
+# The transport library: what each topic kind's writers and readers get from the shipped QoS profiles, and a user's
+# profile file that redefines one; the closed vocabularies of the topics (transport/messages.hpp), without DDS.
 pma_add_test(transport_qos_test SOURCES qos_test.cpp DEPS pma::transport)
+pma_add_test(messages_test SOURCES messages_test.cpp DEPS pma::transport)
