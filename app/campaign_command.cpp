@@ -59,8 +59,9 @@ void add_campaign_command(CLI::App& app) {
       "status, evaluations, failures, best ISE and gains, wall time) and the algorithms side by side on stdout; "
       "studies.csv, best_so_far.csv, report.txt and comparison.png (best ISE so far against evaluations, one line "
       "per study, one colour per algorithm) in --out.");
-  report->add_option("database", o->database,
-                     std::string("The campaign database (.sqlite), or a folder holding ") + kCampaignDatabaseName)
+  report
+      ->add_option("database", o->database,
+                   std::string("The campaign database (.sqlite), or a folder holding ") + kCampaignDatabaseName)
       ->required();
   report->add_option("--out,-o", o->out, "Output folder (default: the database's folder)");
   report->add_flag("!--no-plots", o->plots, "Skip comparison.png");

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "transport/transport_options.hpp"
 #include "transport/messages.hpp"
+#include "transport/transport_options.hpp"
 
 namespace pma {
 
@@ -44,8 +44,7 @@ inline void add_dds_options(CLI::App* cmd, DdsCliOptions& o, bool with_runs, boo
       ->check(CLI::IsMember({"shm", "loopback", "network"}))
       ->capture_default_str();
   cmd->add_option_function<long>(
-         "--emulate-latency",
-         [](const long& us) { net::set_emulated_latency(std::chrono::microseconds(us)); },
+         "--emulate-latency", [](const long& us) { net::set_emulated_latency(std::chrono::microseconds(us)); },
          "Emulate a network link: every DDS message this process and the ones it starts receive is handed on US "
          "microseconds late (lockstep numbers do not change, only the loop's timing; sets " +
              std::string(net::kEmulatedLatencyEnv) + ")")

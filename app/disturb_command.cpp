@@ -10,11 +10,11 @@
 
 #include "app/dds_options.hpp"
 #include "config/config_error.hpp"
-#include "transport/dds_node.hpp"
-#include "transport/messages.hpp"
-#include "scenario/scenario.hpp"
 #include "disturb/node/injector.hpp"
 #include "idl/pmaPubSubTypes.h"
+#include "scenario/scenario.hpp"
+#include "transport/dds_node.hpp"
+#include "transport/messages.hpp"
 
 namespace pma {
 namespace {
@@ -123,21 +123,21 @@ int run_gains(const GainsOptions& o) {
   std::optional<msg::GainsAck> ack;
   auto& writer = node.make_writer(net::topics::kGains);
   node.make_reader(net::topics::kGainsAck, [&](const msg::GainsAck& a) {
-                                              if (a.run_id().to_string() != o.run ||
-                                                  a.request_id() != update.request_id()) {
-                                                return;
-                                              }
-                                              std::lock_guard lock(mutex);
-                                              ack = a;
-                                              changed.notify_all();
-                                            });
+    if (a.run_id().to_string() != o.run || a.request_id() != update.request_id()) {
+      return;
+    }
+    std::lock_guard lock(mutex);
+    ack = a;
+    changed.notify_all();
+  });
   const auto timeout = std::chrono::milliseconds(o.timeout_ms);
-  if (!writer.matches().wait_for(1, timeout)) throw std::runtime_error("no controller on domain " + std::to_string(o.dds.domain));
+  if (!writer.matches().wait_for(1, timeout))
+    throw std::runtime_error("no controller on domain " + std::to_string(o.dds.domain));
   if (!writer.write(update)) throw std::runtime_error("the gains update could not be written");
   std::unique_lock lock(mutex);
   if (!changed.wait_for(lock, timeout, [&] { return ack.has_value(); })) {
-    throw std::runtime_error("no controller of run '" + o.run + "' acknowledged within " + std::to_string(o.timeout_ms) +
-                             " ms");
+    throw std::runtime_error("no controller of run '" + o.run + "' acknowledged within " +
+                             std::to_string(o.timeout_ms) + " ms");
   }
   if (ack->accepted()) {
     std::cout << "gains request " << update.request_id() << " accepted: applied from step " << ack->applied_from_step()

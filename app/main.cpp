@@ -12,8 +12,8 @@
 #include "app/run_command.hpp"
 #include "app/simulate_command.hpp"
 #include "app/worker_command.hpp"
-#include "process/child_process.hpp"
 #include "config/config_error.hpp"
+#include "process/child_process.hpp"
 
 int main(int argc, char** argv) {
   pma::exit_with_parent();

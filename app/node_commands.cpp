@@ -11,8 +11,9 @@ namespace pma {
 void add_node_commands(CLI::App& app) {
   auto plant = std::make_shared<DdsCliOptions>();
   auto command_timeout_ms = std::make_shared<int>(5000);
-  CLI::App* p = app.add_subcommand("plant", "Run the plant participant: simulates the DS robot for every run "
-                                            "started on the domain (lockstep or real time), until SIGTERM.");
+  CLI::App* p = app.add_subcommand("plant",
+                                   "Run the plant participant: simulates the DS robot for every run "
+                                   "started on the domain (lockstep or real time), until SIGTERM.");
   add_dds_options(p, *plant, true, true);
   p->add_option("--command-timeout-ms", *command_timeout_ms, "Lockstep: longest wait for one command")
       ->check(CLI::PositiveNumber)
@@ -29,8 +30,9 @@ void add_node_commands(CLI::App& app) {
   });
 
   auto controller = std::make_shared<DdsCliOptions>();
-  CLI::App* c = app.add_subcommand("controller", "Run the controller participant (the scenario's PMA or "
-                                                 "baseline law) for every run started on the domain, until SIGTERM.");
+  CLI::App* c = app.add_subcommand("controller",
+                                   "Run the controller participant (the scenario's PMA or "
+                                   "baseline law) for every run started on the domain, until SIGTERM.");
   add_dds_options(c, *controller, true, true);
   c->callback([controller] {
     ControllerNodeOptions o;

@@ -17,11 +17,11 @@
 #include <vector>
 
 #include "app/campaign_command.hpp"
-#include "process/child_process.hpp"
 #include "config/config_error.hpp"
-#include "transport/health.hpp"
 #include "optimizer/node/campaign.hpp"
 #include "optimizer/output/campaign_report.hpp"
+#include "process/child_process.hpp"
+#include "transport/health.hpp"
 
 namespace pma {
 namespace {
@@ -72,8 +72,7 @@ class ProgressBoard {
       if (!quiet_ && !tty_) {
         std::cerr << fmt::format("study {}: started ({} on {}, seed {}, {} backend, {} evaluations{})\n", s.id,
                                  to_string(s.tuning.options.algorithm), s.scenario.name, s.tuning.options.seed,
-                                 to_string(s.backend), r.budget,
-                                 stored > 0 ? fmt::format(", {} stored", stored) : "");
+                                 to_string(s.backend), r.budget, stored > 0 ? fmt::format(", {} stored", stored) : "");
       }
     };
     o.evaluation = [this](const std::string& id, const EvaluationRecord& e) {
@@ -116,11 +115,13 @@ class ProgressBoard {
 
   [[nodiscard]] std::string line(const std::string& id, const Row& r) const {
     double rate = 0.0;
-    if (r.fresh > 1) rate = static_cast<double>(r.fresh - 1) / std::chrono::duration<double>(r.last_fresh - r.first_fresh).count();
+    if (r.fresh > 1)
+      rate = static_cast<double>(r.fresh - 1) / std::chrono::duration<double>(r.last_fresh - r.first_fresh).count();
     const double eta = rate > 0 ? static_cast<double>(r.budget - r.done) / rate : -1;
     const int width = 20;
-    const auto filled = static_cast<int>(width * std::min<double>(1.0, static_cast<double>(r.done) /
-                                                                          static_cast<double>(std::max<std::int64_t>(r.budget, 1))));
+    const auto filled =
+        static_cast<int>(width * std::min<double>(1.0, static_cast<double>(r.done) /
+                                                           static_cast<double>(std::max<std::int64_t>(r.budget, 1))));
     return fmt::format("{:<28} [{}{}] {:>5}/{:<5} best {:>10}  {:>8} ev/s  ETA {:>6}  {}", id, std::string(filled, '#'),
                        std::string(width - filled, '.'), r.done, r.budget,
                        std::isnan(r.best) ? "-" : fmt::format("{:.4e}", r.best),
@@ -134,9 +135,10 @@ class ProgressBoard {
     std::string out;
     if (lines_ > 0) out += fmt::format("\x1b[{}A", lines_);
     std::vector<std::string> text;
-    text.push_back(fmt::format("workers {}  in flight {}  waiting {}  accepted {}  re-sent {}  duplicates ignored {}  "
-                               "workers lost {}",
-                               p.workers, p.in_flight, p.pending, p.accepted, p.resent, p.duplicates, p.lost_workers));
+    text.push_back(
+        fmt::format("workers {}  in flight {}  waiting {}  accepted {}  re-sent {}  duplicates ignored {}  "
+                    "workers lost {}",
+                    p.workers, p.in_flight, p.pending, p.accepted, p.resent, p.duplicates, p.lost_workers));
     std::size_t shown = 0;
     std::size_t hidden_done = 0;
     std::size_t hidden_pending = 0;
@@ -218,8 +220,9 @@ Resolved resolve(const CampaignCliOptions& o) {
   } else if (o.resume) {
     r.dir = resolve_campaign_database(o.file).parent_path();
   } else {
-    throw ConfigError(o.file + ": expected a campaign YAML file (a file with `studies:`), or --resume with a "
-                               "campaign's folder or campaign.sqlite");
+    throw ConfigError(o.file +
+                      ": expected a campaign YAML file (a file with `studies:`), or --resume with a "
+                      "campaign's folder or campaign.sqlite");
   }
   const std::filesystem::path db = r.dir / kCampaignDatabaseName;
   try {
@@ -280,9 +283,9 @@ int run_campaign_command(const CampaignCliOptions& o) {
   if (static_cast<std::size_t>(workers) != cpus.size()) cpus.clear();
   for (int i = 0; i < workers; ++i) {
     const std::string name = fmt::format("{}-{}-w{}", settings.name.substr(0, 24), ::getpid(), i);
-    std::vector<std::string> args{"worker", "--domain", std::to_string(o.dds.domain), "--transport", o.dds.transport,
-                                  "--name", name, "--capacity", std::to_string(settings.capacity), "--log-dir",
-                                  logs.string()};
+    std::vector<std::string> args{
+        "worker", "--domain",   std::to_string(o.dds.domain),      "--transport", o.dds.transport, "--name",
+        name,     "--capacity", std::to_string(settings.capacity), "--log-dir",   logs.string()};
     if (!cpus.empty()) {
       args.push_back("--cpu");
       args.push_back(std::to_string(cpus[static_cast<std::size_t>(i) % cpus.size()]));
@@ -290,8 +293,10 @@ int run_campaign_command(const CampaignCliOptions& o) {
     local.push_back(std::make_unique<ChildProcess>(self_executable(), args, logs / (name + ".log")));
   }
   if (workers == 0) {
-    std::cerr << fmt::format("waiting for workers: start `pma worker --domain {} --transport {}` on any machine of "
-                             "the domain\n", o.dds.domain, o.dds.transport);
+    std::cerr << fmt::format(
+        "waiting for workers: start `pma worker --domain {} --transport {}` on any machine of "
+        "the domain\n",
+        o.dds.domain, o.dds.transport);
   }
 
   const auto started = Clock::now();
@@ -299,7 +304,8 @@ int run_campaign_command(const CampaignCliOptions& o) {
   std::exception_ptr error;
   std::atomic<bool> finished{false};
   {
-    ProgressBoard board(r.config, [&pool] { return pool.stats(); }, o.quiet);
+    ProgressBoard board(
+        r.config, [&pool] { return pool.stats(); }, o.quiet);
     std::thread runner([&] {
       try {
         outcome = run_campaign(r.config, *r.store, pool, board.observer());
@@ -321,12 +327,12 @@ int run_campaign_command(const CampaignCliOptions& o) {
 
   print_campaign_table(std::cout, *r.store);
   write_campaign_report(*r.store, r.dir, o.plots);
-  std::cout << fmt::format("{} evaluations in {:.1f} s ({:.1f}/s){}; re-sent {}, duplicates ignored {}, workers lost "
-                           "{}\n  -> {}\n",
-                           outcome.evaluated, wall, static_cast<double>(outcome.evaluated) / std::max(wall, 1e-9),
-                           outcome.replayed > 0 ? fmt::format(", {} replayed from the database", outcome.replayed)
-                                                : "",
-                           p.resent, p.duplicates, p.lost_workers, r.dir.string());
+  std::cout << fmt::format(
+      "{} evaluations in {:.1f} s ({:.1f}/s){}; re-sent {}, duplicates ignored {}, workers lost "
+      "{}\n  -> {}\n",
+      outcome.evaluated, wall, static_cast<double>(outcome.evaluated) / std::max(wall, 1e-9),
+      outcome.replayed > 0 ? fmt::format(", {} replayed from the database", outcome.replayed) : "", p.resent,
+      p.duplicates, p.lost_workers, r.dir.string());
   if (outcome.interrupted) {
     std::cerr << "interrupted: continue with `pma optimize --resume " << r.dir.string() << "`\n";
     return 130;

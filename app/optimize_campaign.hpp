@@ -11,9 +11,9 @@
 namespace pma {
 
 struct CampaignCliOptions {
-  std::string file;        ///< the campaign YAML; with --resume also its output folder or campaign.sqlite
+  std::string file;  ///< the campaign YAML; with --resume also its output folder or campaign.sqlite
   bool resume = false;
-  int workers = -2;        ///< -2: the campaign's setting; -1: one per core; 0: external workers only
+  int workers = -2;  ///< -2: the campaign's setting; -1: one per core; 0: external workers only
   DdsCliOptions dds;
   std::string out = "out";
   bool plots = true;

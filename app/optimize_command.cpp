@@ -16,16 +16,16 @@
 #include <vector>
 
 #include "app/optimize_campaign.hpp"
-#include "config/config_error.hpp"
-#include "scenario/scenario.hpp"
-#include "output/report.hpp"
 #include "app/run_files.hpp"
-#include "optimizer/tuning/campaign_config.hpp"
+#include "config/config_error.hpp"
+#include "episode/episode.hpp"
 #include "optimizer/core/optimize.hpp"
+#include "optimizer/output/tuning_report.hpp"
+#include "optimizer/tuning/campaign_config.hpp"
 #include "optimizer/tuning/pma_objective.hpp"
 #include "optimizer/tuning/tuning_config.hpp"
-#include "optimizer/output/tuning_report.hpp"
-#include "episode/episode.hpp"
+#include "output/report.hpp"
+#include "scenario/scenario.hpp"
 
 namespace pma {
 namespace {
@@ -166,7 +166,8 @@ class Progress {
 
 nlohmann::json gains_to_json(const std::vector<PmaGains>& gains) {
   nlohmann::json axes = nlohmann::json::array();
-  for (const PmaGains& g : gains) axes.push_back({{"kp", g.kp}, {"ki", g.ki}, {"k_alpha", g.k_alpha}, {"k_beta", g.k_beta}});
+  for (const PmaGains& g : gains)
+    axes.push_back({{"kp", g.kp}, {"ki", g.ki}, {"k_alpha", g.k_alpha}, {"k_beta", g.k_beta}});
   return axes;
 }
 
@@ -210,9 +211,8 @@ void run_optimize(const OptimizeOptions& o) {
                              config.options.seed, config.options.stop.max_evaluations, bounds);
   }
   Progress progress(label, config.options.stop.max_evaluations, o.quiet);
-  const OptimizationResult result =
-      optimize(space, objective->objective(), config.options, start,
-               [&progress](const EvaluationRecord& r) { progress.update(r); });
+  const OptimizationResult result = optimize(space, objective->objective(), config.options, start,
+                                             [&progress](const EvaluationRecord& r) { progress.update(r); });
   progress.finish();
 
   const Scenario best = objective->with_gains(result.best_x);
@@ -244,8 +244,8 @@ void run_optimize(const OptimizeOptions& o) {
       {"start",
        {{"gains", tuned_to_json(config.parameters, start)},
         {"ise", std::isfinite(start_ise) ? nlohmann::json(start_ise) : nlohmann::json()}}},
-      {"improvement", std::isfinite(start_ise) && result.best_f > 0.0 ? nlohmann::json(start_ise / result.best_f)
-                                                                      : nlohmann::json()},
+      {"improvement",
+       std::isfinite(start_ise) && result.best_f > 0.0 ? nlohmann::json(start_ise / result.best_f) : nlohmann::json()},
       {"evaluations", result.evaluations},
       {"failures", result.failures},
       {"wall_time_s", result.wall_time_s},
@@ -270,11 +270,11 @@ void run_optimize(const OptimizeOptions& o) {
   std::filesystem::remove_all(dest / "best");
   staged.commit();
 
-  std::cout << fmt::format("{}: best ISE {:.6e} ({:.2f}x below the scenario's gains, ISE {:.6e}) after {} evaluations "
-                           "({} failed), {:.2f} s, stopped by {}\n",
-                           scenario.name, result.best_f, result.best_f > 0.0 ? start_ise / result.best_f : 0.0,
-                           start_ise, result.evaluations, result.failures, result.wall_time_s,
-                           to_string(result.stop_reason));
+  std::cout << fmt::format(
+      "{}: best ISE {:.6e} ({:.2f}x below the scenario's gains, ISE {:.6e}) after {} evaluations "
+      "({} failed), {:.2f} s, stopped by {}\n",
+      scenario.name, result.best_f, result.best_f > 0.0 ? start_ise / result.best_f : 0.0, start_ise,
+      result.evaluations, result.failures, result.wall_time_s, to_string(result.stop_reason));
   for (std::size_t i = 0; i < config.parameters.size(); ++i) {
     std::cout << fmt::format("  {:<8} {:.6g}   (scenario {:.6g})\n", config.parameters[i].name, result.best_x[i],
                              start[i]);
@@ -303,8 +303,8 @@ void add_optimize_command(CLI::App& app) {
   cmd->add_option("--config,-c", o->config,
                   "YAML file with an `optimizer:` section (algorithm, bounds, budgets, solver options)")
       ->check(CLI::ExistingFile);
-  o->algorithm_opt = cmd->add_option("--algorithm,-a", o->algorithm, "Solver: " + algorithm_list() +
-                                                                         " (default multistart_bfo)");
+  o->algorithm_opt =
+      cmd->add_option("--algorithm,-a", o->algorithm, "Solver: " + algorithm_list() + " (default multistart_bfo)");
   o->local_algorithm_opt =
       cmd->add_option("--local-algorithm", o->local_algorithm, "G_MLSL_LDS's local solver (default LN_SBPLX)");
   cmd->add_option("--param,-p", o->params,
@@ -334,8 +334,8 @@ void add_optimize_command(CLI::App& app) {
   add_dds_options(cmd, o->campaign.dds, false);
   cmd->callback([o] {
     if (o->scenario.empty()) throw ConfigError("optimize: expected a scenario or campaign file (see --help)");
-    const bool campaign = o->campaign.resume || (std::filesystem::is_regular_file(o->scenario) &&
-                                                 is_campaign_file(o->scenario));
+    const bool campaign =
+        o->campaign.resume || (std::filesystem::is_regular_file(o->scenario) && is_campaign_file(o->scenario));
     if (!campaign) {
       for (const CLI::Option* opt : {o->workers_opt, o->no_pin_opt}) {
         if (opt->count() > 0) throw ConfigError(opt->get_name() + ": applies to a campaign file, not a scenario");
@@ -343,8 +343,8 @@ void add_optimize_command(CLI::App& app) {
       run_optimize(*o);
       return;
     }
-    for (const CLI::Option* opt : {o->algorithm_opt, o->local_algorithm_opt, o->max_evals_opt, o->max_time_opt,
-                                   o->seed_opt, o->starts_opt}) {
+    for (const CLI::Option* opt :
+         {o->algorithm_opt, o->local_algorithm_opt, o->max_evals_opt, o->max_time_opt, o->seed_opt, o->starts_opt}) {
       if (opt->count() > 0) {
         throw ConfigError(opt->get_name() + ": applies to a scenario; a campaign sets it per study in its file");
       }

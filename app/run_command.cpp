@@ -8,13 +8,13 @@
 #include <map>
 #include <optional>
 
-#include "process/child_process.hpp"
 #include "app/dds_options.hpp"
 #include "config/config_error.hpp"
+#include "process/child_process.hpp"
 #include "runtime/orchestrator.hpp"
+#include "scenario/scenario.hpp"
 #include "transport/messages.hpp"
 #include "transport/run_session.hpp"
-#include "scenario/scenario.hpp"
 
 namespace pma {
 namespace {
@@ -61,8 +61,8 @@ int run_episode_over_dds(const RunOptions& o) {
   const std::filesystem::path logs = std::filesystem::path(o.out) / run_id / "logs";
   std::filesystem::remove_all(logs);
   const std::filesystem::path self = self_executable();
-  std::vector<std::string> common{"--domain", std::to_string(o.dds.domain), "--transport", o.dds.transport,
-                                  "--run", run_id};
+  std::vector<std::string> common{"--domain", std::to_string(o.dds.domain), "--transport", o.dds.transport, "--run",
+                                  run_id};
   auto with = [&](std::string role, std::vector<std::string> extra) {
     std::vector<std::string> args{std::move(role)};
     args.insert(args.end(), common.begin(), common.end());
@@ -79,8 +79,8 @@ int run_episode_over_dds(const RunOptions& o) {
       if (!o.plots) extra.emplace_back("--no-plots");
       children["monitor"] = std::make_unique<ChildProcess>(self, with("monitor", extra), logs / "monitor.log");
     }
-    std::cerr << fmt::format("run {}: domain {}, transport {}, {} mode, {} steps; participants:", run_id,
-                             o.dds.domain, o.dds.transport, o.mode, s.steps);
+    std::cerr << fmt::format("run {}: domain {}, transport {}, {} mode, {} steps; participants:", run_id, o.dds.domain,
+                             o.dds.transport, o.mode, s.steps);
     std::vector<runtime::Orchestrator::Participant> started;
     for (auto& [role, child] : children) {
       std::cerr << ' ' << role << '=' << child->pid();
@@ -105,8 +105,8 @@ int run_episode_over_dds(const RunOptions& o) {
   if (realtime) expected_s = static_cast<double>(s.steps) * s.h * o.time_scale;
   if (o.pace > 0.0) expected_s = static_cast<double>(s.steps) / o.pace;
   const double timeout_s = o.timeout_s > 0.0 ? o.timeout_s : 60.0 + 2.0 * expected_s;
-  const auto timeout = std::chrono::duration_cast<runtime::Orchestrator::Duration>(
-      std::chrono::duration<double>(timeout_s));
+  const auto timeout =
+      std::chrono::duration_cast<runtime::Orchestrator::Duration>(std::chrono::duration<double>(timeout_s));
   std::vector<std::string> await_done;
   if (o.monitor) await_done.emplace_back("monitor");  // its files written
   const auto result =
@@ -134,11 +134,11 @@ int run_episode_over_dds(const RunOptions& o) {
                            o.mode, r.steps, r.ise, r.final_error, r.max_error, static_cast<double>(r.steps) / wall,
                            r.loop.period_p99_us, runtime::to_string(r.status));
   if (realtime) {
-    std::cout << fmt::format("loop period mean {:.1f} us p99 {:.1f} max {:.1f}; jitter mean {:.1f} p99 {:.1f} max {:.1f}; "
-                             "controller exec mean {:.1f} us p99 {:.1f}; late {} missing {}\n",
-                             r.loop.period_mean_us, r.loop.period_p99_us, r.loop.period_max_us, r.loop.jitter_mean_us,
-                             r.loop.jitter_p99_us, r.loop.jitter_max_us, r.loop.exec_mean_us, r.loop.exec_p99_us,
-                             r.loop.late_commands, r.loop.missing_commands);
+    std::cout << fmt::format(
+        "loop period mean {:.1f} us p99 {:.1f} max {:.1f}; jitter mean {:.1f} p99 {:.1f} max {:.1f}; "
+        "controller exec mean {:.1f} us p99 {:.1f}; late {} missing {}\n",
+        r.loop.period_mean_us, r.loop.period_p99_us, r.loop.period_max_us, r.loop.jitter_mean_us, r.loop.jitter_p99_us,
+        r.loop.jitter_max_us, r.loop.exec_mean_us, r.loop.exec_p99_us, r.loop.late_commands, r.loop.missing_commands);
   }
   if (!r.message.empty()) std::cout << "message: " << r.message << '\n';
   if (o.monitor) std::cerr << "outputs: " << (std::filesystem::path(o.out) / run_id).string() << '\n';

@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <string>
 
-#include "scenario/scenario.hpp"
 #include "episode/episode.hpp"
+#include "scenario/scenario.hpp"
 
 namespace pma {
 

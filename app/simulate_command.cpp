@@ -8,12 +8,12 @@
 #include <iostream>
 #include <memory>
 
-#include "config/config_error.hpp"
-#include "scenario/scenario.hpp"
-#include "output/report.hpp"
 #include "app/run_files.hpp"
+#include "config/config_error.hpp"
 #include "episode/episode.hpp"
+#include "output/report.hpp"
 #include "runtime/run_status.hpp"
+#include "scenario/scenario.hpp"
 
 namespace pma {
 namespace {

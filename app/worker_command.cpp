@@ -4,10 +4,10 @@
 #include <sstream>
 
 #include "app/dds_options.hpp"
-#include "process/child_process.hpp"
 #include "config/config_error.hpp"
 #include "optimizer/node/worker_node.hpp"
 #include "optimizer/tuning/campaign_config.hpp"
+#include "process/child_process.hpp"
 
 namespace pma {
 namespace {
@@ -45,10 +45,11 @@ void add_worker_command(CLI::App& app) {
   cmd->add_option("--episode-timeout", o->worker.episode_timeout_s, "dds: longest wait for one episode (s)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd->add_option("--cpu", o->cpu,
-                  "Pin this worker and its dds backend's plant and controller to this CPU (a lockstep loop on one "
-                  "core wakes its processes without crossing cores; `pma optimize` pins its local workers when they are "
-                  "one per CPU; default: not pinned)")
+  cmd->add_option(
+         "--cpu", o->cpu,
+         "Pin this worker and its dds backend's plant and controller to this CPU (a lockstep loop on one "
+         "core wakes its processes without crossing cores; `pma optimize` pins its local workers when they are "
+         "one per CPU; default: not pinned)")
       ->check(CLI::NonNegativeNumber);
   cmd->callback([o] {
     o->worker.domain = o->dds.domain;

@@ -30,6 +30,7 @@
 /// StatefulWriter::add_gaps_for_holes_in_history_ and the new reader in StatefulReader::processGapMsg, and the
 /// echoes stall (measured; scripts/bench_dds.sh starts a fresh pong on its own domain for every repetition).
 
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/log/Log.hpp>
@@ -42,7 +43,6 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include <CLI/CLI.hpp>
 
@@ -407,7 +407,8 @@ class PingLoop final : public fdds::DataReaderListener {
     return out;
   }
   [[nodiscard]] double rate() const {
-    return o_.samples / std::chrono::duration<double>(echoed_.back() - sent_[static_cast<std::size_t>(o_.warmup)]).count();
+    return o_.samples /
+           std::chrono::duration<double>(echoed_.back() - sent_[static_cast<std::size_t>(o_.warmup)]).count();
   }
   [[nodiscard]] std::int64_t last_echo() {
     std::lock_guard lock(mutex_);
@@ -494,8 +495,8 @@ int run_ping(const PingOptions& o) {
   const std::chrono::milliseconds match_timeout(o.match_timeout_ms);
   if (!ping_matches.matches.wait_for_match(match_timeout) || !loop.matches.wait_for_match(match_timeout) ||
       (o.extra_writes > 0 && !extra_matches.matches.wait_for_match(match_timeout))) {
-    fail_now("no pong matched on domain " + std::to_string(o.domain) + " within " +
-                 std::to_string(o.match_timeout_ms) + " ms",
+    fail_now("no pong matched on domain " + std::to_string(o.domain) + " within " + std::to_string(o.match_timeout_ms) +
+                 " ms",
              2);
   }
   if (!loop.run()) {
@@ -598,7 +599,9 @@ int main(int argc, char** argv) {
   PingOptions o;
   CLI::App* ping = app.add_subcommand("ping", "Send samples one at a time and time their echoes");
   ping->add_option("--domain,-d", o.domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
-  ping->add_option("--samples,-n", o.samples, "Measured round trips")->check(CLI::PositiveNumber)->capture_default_str();
+  ping->add_option("--samples,-n", o.samples, "Measured round trips")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   ping->add_option("--warmup,-w", o.warmup, "Round trips before measuring")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
@@ -608,9 +611,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   ping->add_option("--extra-at", o.extra_at,
                    "Experiment: write the extra samples before the ping (as the plant), after it, or after its echo")
-      ->transform(CLI::CheckedTransformer(
-          std::map<std::string, ExtraAt>{{"before", ExtraAt::before}, {"after", ExtraAt::after},
-                                         {"echoed", ExtraAt::echoed}}))
+      ->transform(CLI::CheckedTransformer(std::map<std::string, ExtraAt>{
+          {"before", ExtraAt::before}, {"after", ExtraAt::after}, {"echoed", ExtraAt::echoed}}))
       ->capture_default_str();
   ping->add_option("--send-from", o.send_from,
                    "Experiment: the main thread sends each ping, woken by the echo listener (as the plant), or the "

@@ -25,12 +25,12 @@
 
 #include "controller/core/pma.hpp"
 #include "disturb/core/disturbance_schedule.hpp"
+#include "episode/episode.hpp"
 #include "plant/core/demonstration.hpp"
 #include "plant/core/ds_plant.hpp"
 #include "plant/core/gmr_ds.hpp"
 #include "plant/core/linear_ds.hpp"
 #include "reference/reference.hpp"
-#include "episode/episode.hpp"
 
 namespace pma {
 namespace {
@@ -198,8 +198,8 @@ StraightGmr straight_gmr_tables(const GaussianMixture& joint) {
     g.s_inv[k * 3] = p00;
     g.s_inv[k * 3 + 1] = p01;
     g.s_inv[k * 3 + 2] = p11;
-    g.log_norm[k] = std::log(joint.weights[k]) - 0.5 * std::log(det) - 0.5 * static_cast<double>(kDim) *
-                                                                           std::log(2.0 * std::numbers::pi);
+    g.log_norm[k] = std::log(joint.weights[k]) - 0.5 * std::log(det) -
+                    0.5 * static_cast<double>(kDim) * std::log(2.0 * std::numbers::pi);
     // A_k = S_dx S_x^-1, S_dx the lower-left block (row i of xi_dot, column j of xi).
     for (Eigen::Index i = 0; i < d; ++i) {
       const double c0 = cov(d + i, 0), c1 = cov(d + i, 1);
@@ -233,8 +233,8 @@ std::string relative_mismatch(const char* what, double library, double straight,
   const double scale = std::max(std::abs(library), std::numeric_limits<double>::min());
   if (std::abs(library - straight) <= tolerance * scale) return {};
   char text[160];
-  std::snprintf(text, sizeof text, "%s: library %.17g, straight %.17g (relative tolerance %g)", what, library,
-                straight, tolerance);
+  std::snprintf(text, sizeof text, "%s: library %.17g, straight %.17g (relative tolerance %g)", what, library, straight,
+                tolerance);
   return text;
 }
 
@@ -262,8 +262,8 @@ void init_case(Case& c, std::shared_ptr<const DynamicalSystem> model) {
   params.gains = {kGains};
   params.h = kH;
   c.controller = std::make_unique<PmaController>(kDim, params);
-  c.reference = exact_ds_reference(LinearDs(-2.0 * Eigen::MatrixXd::Identity(2, 2), target), Eigen::Vector2d::Zero(),
-                                   kH, kSteps);
+  c.reference =
+      exact_ds_reference(LinearDs(-2.0 * Eigen::MatrixXd::Identity(2, 2), target), Eigen::Vector2d::Zero(), kH, kSteps);
   c.target = target;
   for (std::size_t i = 0; i < kDim; ++i) {
     c.common.kp[i] = kGains.kp;
@@ -309,10 +309,9 @@ GmrCase& gmr_case() {
     Eigen::Matrix2d a;
     a << -2.0, 1.0, -1.0, -3.0;
     const LinearDs demo_ds(a, Eigen::Vector2d(0.6, 0.2));
-    const std::vector<Eigen::VectorXd> starts = {Eigen::Vector2d(0.0, 0.0),  Eigen::Vector2d(1.0, 0.6),
-                                                 Eigen::Vector2d(-0.2, 0.4), Eigen::Vector2d(0.4, -0.3),
-                                                 Eigen::Vector2d(1.2, 0.0),  Eigen::Vector2d(0.5, 0.9),
-                                                 Eigen::Vector2d(-0.3, -0.2), Eigen::Vector2d(0.9, -0.2)};
+    const std::vector<Eigen::VectorXd> starts = {
+        Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(1.0, 0.6), Eigen::Vector2d(-0.2, 0.4),  Eigen::Vector2d(0.4, -0.3),
+        Eigen::Vector2d(1.2, 0.0), Eigen::Vector2d(0.5, 0.9), Eigen::Vector2d(-0.3, -0.2), Eigen::Vector2d(0.9, -0.2)};
     GmmFitOptions fit;
     fit.components = static_cast<int>(kGmrComponents);
     fit.seed = 1;
@@ -331,9 +330,8 @@ GmrCase& gmr_case() {
 }
 
 void set_rate(benchmark::State& state) {
-  state.counters["steps_per_s"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(kSteps),
-                         benchmark::Counter::kIsRate);
+  state.counters["steps_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * static_cast<double>(kSteps), benchmark::Counter::kIsRate);
 }
 
 template <typename C>
@@ -424,8 +422,8 @@ void print_ratios(const RateRecorder& recorder, std::FILE* out) {
     const char* library;
     const char* straight;
   };
-  constexpr std::array<Pair, 2> pairs{{{"linear", "BM_LibraryPmaLinear", "BM_StraightPmaLinear"},
-                                       {"gmr", "BM_LibraryPmaGmr", "BM_StraightPmaGmr"}}};
+  constexpr std::array<Pair, 2> pairs{
+      {{"linear", "BM_LibraryPmaLinear", "BM_StraightPmaLinear"}, {"gmr", "BM_LibraryPmaGmr", "BM_StraightPmaGmr"}}};
   std::fprintf(out, "\nratio library/straight (median steps/s)\n");
   std::fprintf(out, "%-8s %16s %16s %8s\n", "plant", "library", "straight", "ratio");
   for (const Pair& p : pairs) {

@@ -1,10 +1,10 @@
 // Tuning quality benchmark (not a test): the best ISE of a dense log-spaced grid over the tuning box, then, for every
 // algorithm and several seeds, how many evaluations it needs to come within 1% of that grid best, starting from the
-// scenario's own gains (the paper's (1, 20, 100, 0.1)) or --start. In-process, as the `inproc` backend evaluates: the numbers do
-// not depend on the workers (see tests/system/campaign_test.cpp). Run it with scripts/bench_campaign.sh.
-#include <CLI/CLI.hpp>
+// scenario's own gains (the paper's (1, 20, 100, 0.1)) or --start. In-process, as the `inproc` backend evaluates: the
+// numbers do not depend on the workers (see tests/system/campaign_test.cpp). Run it with scripts/bench_campaign.sh.
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -14,10 +14,10 @@
 #include <thread>
 #include <vector>
 
-#include "scenario/scenario.hpp"
 #include "optimizer/core/optimize.hpp"
 #include "optimizer/tuning/pma_objective.hpp"
 #include "optimizer/tuning/tuning_config.hpp"
+#include "scenario/scenario.hpp"
 
 using namespace pma;
 using namespace pma::optimizer;
@@ -99,7 +99,9 @@ int main(int argc, char** argv) {
   app.add_option("--budget", budget, "Evaluations per run")->capture_default_str();
   app.add_option("--tolerance", tolerance, "Relative distance to the grid best")->capture_default_str();
   app.add_option("--threads", threads, "Threads for the grid")->capture_default_str();
-  app.add_option("--start", start, "Start gains kp,ki,k_alpha,k_beta (default: the scenario's)")->delimiter(',')->expected(4);
+  app.add_option("--start", start, "Start gains kp,ki,k_alpha,k_beta (default: the scenario's)")
+      ->delimiter(',')
+      ->expected(4);
   CLI11_PARSE(app, argc, argv);
 
   const Scenario scenario = load_scenario(scenario_file);
@@ -110,17 +112,19 @@ int main(int argc, char** argv) {
   std::cout << fmt::format("scenario {}: dense grid {}^{} = {} episodes ({} diverged) in {:.1f} s: best ISE {:.6e} at",
                            scenario.name, g, defaults.parameters.size(), grid.points, grid.failed, grid.seconds,
                            grid.best);
-  for (std::size_t i = 0; i < grid.x.size(); ++i) std::cout << fmt::format(" {}={:.4g}", defaults.parameters[i].name, grid.x[i]);
+  for (std::size_t i = 0; i < grid.x.size(); ++i)
+    std::cout << fmt::format(" {}={:.4g}", defaults.parameters[i].name, grid.x[i]);
   const double target = grid.best * (1.0 + tolerance);
-  std::cout << fmt::format("\ntarget: ISE <= {:.6e} ({:.0f}% above the grid best); start gains ({}); budget {} "
-                           "evaluations, seeds 1..{}\n\n",
-                           target, 100 * tolerance, fmt::join(start, ", "), budget, seeds);
+  std::cout << fmt::format(
+      "\ntarget: ISE <= {:.6e} ({:.0f}% above the grid best); start gains ({}); budget {} "
+      "evaluations, seeds 1..{}\n\n",
+      target, 100 * tolerance, fmt::join(start, ", "), budget, seeds);
 
   std::cout << "| algorithm | runs reaching the target | evaluations to the target (median, min-max) | within 300 | "
                "best ISE after 300 (median) | best / grid best after 1000 (median) |\n|---|---|---|---|---|---|\n";
-  const std::vector<Algorithm> algorithms{Algorithm::multistart_bfo, Algorithm::bfo,         Algorithm::ln_sbplx,
-                                          Algorithm::ln_bobyqa,      Algorithm::ln_cobyla,   Algorithm::ln_neldermead,
-                                          Algorithm::gn_direct_l,    Algorithm::gn_crs2_lm,  Algorithm::g_mlsl_lds};
+  const std::vector<Algorithm> algorithms{Algorithm::multistart_bfo, Algorithm::bfo,        Algorithm::ln_sbplx,
+                                          Algorithm::ln_bobyqa,      Algorithm::ln_cobyla,  Algorithm::ln_neldermead,
+                                          Algorithm::gn_direct_l,    Algorithm::gn_crs2_lm, Algorithm::g_mlsl_lds};
   for (const Algorithm a : algorithms) {
     std::vector<std::int64_t> reached;
     std::vector<double> at300;
@@ -131,8 +135,7 @@ int main(int argc, char** argv) {
       o.algorithm = a;
       o.seed = static_cast<std::uint64_t>(seed);
       o.stop.max_evaluations = budget;
-      const OptimizationResult r =
-          optimize(SearchSpace(defaults.parameters), objective.objective(), o, start);
+      const OptimizationResult r = optimize(SearchSpace(defaults.parameters), objective.objective(), o, start);
       std::int64_t first = -1;
       double best300 = std::numeric_limits<double>::infinity();
       for (const EvaluationRecord& e : r.history) {
@@ -147,9 +150,8 @@ int main(int argc, char** argv) {
     std::sort(reached.begin(), reached.end());
     std::sort(at300.begin(), at300.end());
     std::sort(final_ratio.begin(), final_ratio.end());
-    const std::string evals = reached.empty() ? "-"
-                                              : fmt::format("{} ({}-{})", reached[reached.size() / 2], reached.front(),
-                                                            reached.back());
+    const std::string evals =
+        reached.empty() ? "-" : fmt::format("{} ({}-{})", reached[reached.size() / 2], reached.front(), reached.back());
     std::cout << fmt::format("| {} | {}/{} | {} | {}/{} | {:.4e} | {:.3f} |\n", to_string(a), reached.size(), seeds,
                              evals, within300, seeds, at300[at300.size() / 2], final_ratio[final_ratio.size() / 2]);
   }

@@ -139,8 +139,8 @@ YAML::Node ConfigMap::node_at(std::string_view key) {
 void ConfigMap::fail(std::string_view key, std::string_view expected) const {
   const YAML::Node n = node_[std::string(key)];
   const std::string k = full_key(key);
-  std::string message = source_->locate(k, n.IsDefined() ? n : node_) + ": " + k + ": expected " +
-                        std::string(expected);
+  std::string message =
+      source_->locate(k, n.IsDefined() ? n : node_) + ": " + k + ": expected " + std::string(expected);
   if (n.IsDefined()) message += ", got " + describe(n);
   throw ConfigError(message);
 }
@@ -212,8 +212,8 @@ std::optional<Eigen::VectorXd> ConfigMap::optional_vector(std::string_view key, 
 
 Eigen::VectorXd ConfigMap::vector(std::string_view key, std::optional<std::size_t> size) {
   const YAML::Node n = node_at(key);
-  const std::string expected =
-      size ? "a list of " + std::to_string(*size) + " finite numbers" : std::string("a non-empty list of finite numbers");
+  const std::string expected = size ? "a list of " + std::to_string(*size) + " finite numbers"
+                                    : std::string("a non-empty list of finite numbers");
   if (!n.IsDefined() || n.IsNull()) fail(key, expected + " (required)");
   if (!n.IsSequence() || n.size() == 0 || (size && n.size() != *size)) fail(key, expected);
   Eigen::VectorXd v(static_cast<Eigen::Index>(n.size()));

@@ -22,8 +22,8 @@ namespace pma {
 
 /// Where configuration values come from: a file, plus `--set key=value` overrides applied on top of it.
 struct ConfigSource {
-  std::string file;                               ///< as given by the user, for messages
-  std::map<std::string, std::string> overrides;   ///< dotted key -> the "--set key=value" text
+  std::string file;                              ///< as given by the user, for messages
+  std::map<std::string, std::string> overrides;  ///< dotted key -> the "--set key=value" text
   /// "file:line" for a node from the file, or "--set k=v" when key (or a parent of it) was overridden.
   [[nodiscard]] std::string locate(const std::string& key, const YAML::Node& node) const;
 };

@@ -50,7 +50,8 @@ CsvTable read_csv_table(const std::filesystem::path& file) {
     std::vector<std::string> cells = split(line);
     if (table.columns.empty()) {
       for (const auto& c : cells) {
-        if (c.empty()) throw ConfigError(file.string() + ":" + std::to_string(number) + ": expected a header line of column names");
+        if (c.empty())
+          throw ConfigError(file.string() + ":" + std::to_string(number) + ": expected a header line of column names");
       }
       table.columns = std::move(cells);
       continue;

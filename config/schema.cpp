@@ -135,8 +135,8 @@ void markdown(std::ostringstream& out, const TableDoc& t, int level) {
     for (const FieldDoc& f : t.fields) {
       out << "| " << code(f.key) << " | " << cell(f.type) << " | "
           << (f.required ? std::string("required") : cell(f.default_is_value ? code(f.default_text) : f.default_text))
-          << " | " << cell(f.allowed) << " | "
-          << cell(f.unit) << " | " << (f.tunable ? "yes" : "") << " | " << cell(f.description) << " |\n";
+          << " | " << cell(f.allowed) << " | " << cell(f.unit) << " | " << (f.tunable ? "yes" : "") << " | "
+          << cell(f.description) << " |\n";
     }
     out << '\n';
   }

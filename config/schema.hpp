@@ -85,10 +85,10 @@ struct Length {
 /// One key, as the documentation shows it.
 struct FieldDoc {
   std::string key;
-  std::string type;          ///< "number", "integer", "list of d numbers", "d x d matrix", "choice", ...
-  std::string default_text;  ///< "" for a required key (or one without a default to show)
+  std::string type;               ///< "number", "integer", "list of d numbers", "d x d matrix", "choice", ...
+  std::string default_text;       ///< "" for a required key (or one without a default to show)
   bool default_is_value = false;  ///< default_text is a value as a file writes it (else prose, e.g. "t_final")
-  std::string allowed;       ///< "in [0, 1]", "> 0", "pma, clf, ipi", ...
+  std::string allowed;            ///< "in [0, 1]", "> 0", "pma, clf, ipi", ...
   std::string unit;
   std::string description;
   bool tunable = false;
@@ -97,8 +97,8 @@ struct FieldDoc {
 
 /// A table's documentation: its keys, then its nested tables (a variant's alternatives, a mapping, list entries).
 struct TableDoc {
-  std::string title;     ///< e.g. "controller (type: pma)"
-  std::string prefix;    ///< the dotted path of its keys, e.g. "controller." (for --help)
+  std::string title;   ///< e.g. "controller (type: pma)"
+  std::string prefix;  ///< the dotted path of its keys, e.g. "controller." (for --help)
   std::string description;
   std::vector<FieldDoc> fields;
   std::vector<TableDoc> sections;
@@ -157,13 +157,13 @@ struct Options {
   std::string description;
   std::string unit;
   bool tunable = false;
-  Range range;                   ///< number, integer
-  std::string expected;          ///< replaces the expectation made from the range, the choices or the kind
-  std::string default_text;      ///< documents a default the table's prototype does not show ("t_final")
-  bool required = false;         ///< no default
-  Length length;                 ///< vector, matrix, list
-  bool defines_dim = false;      ///< vector: its length becomes the context's d for the keys after it
-  std::vector<Check<T>> checks;  ///< run right after the key is read, and by validate()
+  Range range;                            ///< number, integer
+  std::string expected;                   ///< replaces the expectation made from the range, the choices or the kind
+  std::string default_text;               ///< documents a default the table's prototype does not show ("t_final")
+  bool required = false;                  ///< no default
+  Length length;                          ///< vector, matrix, list
+  bool defines_dim = false;               ///< vector: its length becomes the context's d for the keys after it
+  std::vector<Check<T>> checks;           ///< run right after the key is read, and by validate()
   std::function<bool(const T&)> written;  ///< the key is written to JSON only when this holds (default: always)
   std::function<bool(const T&)> applies;  ///< the key exists only when this holds (e.g. one profile's key)
   std::string applies_text;               ///< documents `applies`
@@ -180,16 +180,34 @@ class Declared {
  public:
   explicit Declared(std::shared_ptr<Options<T>> o) : o_(std::move(o)) {}
 
-  Declared& describe(std::string text) { return set([&](Options<T>& o) { o.description = std::move(text); }); }
-  Declared& unit(std::string unit) { return set([&](Options<T>& o) { o.unit = std::move(unit); }); }
+  Declared& describe(std::string text) {
+    return set([&](Options<T>& o) { o.description = std::move(text); });
+  }
+  Declared& unit(std::string unit) {
+    return set([&](Options<T>& o) { o.unit = std::move(unit); });
+  }
   /// Changeable while running (e.g. the PMA gains, `pma gains`), and what the optimizer tunes.
-  Declared& tunable() { return set([](Options<T>& o) { o.tunable = true; }); }
-  Declared& range(Range r) { return set([&](Options<T>& o) { o.range = r; }); }
-  Declared& expected(std::string text) { return set([&](Options<T>& o) { o.expected = std::move(text); }); }
-  Declared& default_text(std::string text) { return set([&](Options<T>& o) { o.default_text = std::move(text); }); }
-  Declared& required() { return set([](Options<T>& o) { o.required = true; }); }
-  Declared& length(Length n) { return set([&](Options<T>& o) { o.length = n; }); }
-  Declared& defines_dim() { return set([](Options<T>& o) { o.defines_dim = true; }); }
+  Declared& tunable() {
+    return set([](Options<T>& o) { o.tunable = true; });
+  }
+  Declared& range(Range r) {
+    return set([&](Options<T>& o) { o.range = r; });
+  }
+  Declared& expected(std::string text) {
+    return set([&](Options<T>& o) { o.expected = std::move(text); });
+  }
+  Declared& default_text(std::string text) {
+    return set([&](Options<T>& o) { o.default_text = std::move(text); });
+  }
+  Declared& required() {
+    return set([](Options<T>& o) { o.required = true; });
+  }
+  Declared& length(Length n) {
+    return set([&](Options<T>& o) { o.length = n; });
+  }
+  Declared& defines_dim() {
+    return set([](Options<T>& o) { o.defines_dim = true; });
+  }
   /// ok(object) must hold once the key is read; else "<key>: expected <expected>", reported at `at` if given.
   Declared& check(std::function<bool(const T&)> ok, std::string expected, std::string at = "") {
     return check(
@@ -918,9 +936,7 @@ Declared<T> Table<T>::variant(std::string key, Access<T, V> access, std::vector<
 
 template <class T>
 void Table<T>::section(std::string key, std::string type, std::string description) {
-  Field<T>& f = add(key, [type = std::move(type)](FieldDoc& d, const Options<T>&) {
-    d.type = type;
-  });
+  Field<T>& f = add(key, [type = std::move(type)](FieldDoc& d, const Options<T>&) { d.type = type; });
   f.options->description = std::move(description);
   f.read = [](ConfigMap&, T&, Context&) {};
   f.write = [](const T&, nlohmann::json&) {};

@@ -66,7 +66,12 @@ std::int64_t with_shape(bool record, bool disturbed, F&& f) {
 class GenericPolicy {
  public:
   GenericPolicy(DsPlant& plant, Controller& controller, MetricsAccumulator& metrics, double bound)
-      : plant_(plant), controller_(controller), metrics_(metrics), bound_(bound), n_(plant.dim()), u_(n_, 0.0),
+      : plant_(plant),
+        controller_(controller),
+        metrics_(metrics),
+        bound_(bound),
+        n_(plant.dim()),
+        u_(n_, 0.0),
         dist_(n_, 0.0) {}
 
   [[nodiscard]] std::size_t dim() const { return n_; }
@@ -259,8 +264,7 @@ EpisodeResult run_episode(DsPlant& plant, Controller& controller, const Eigen::M
                           const EpisodeOptions& options) {
   const std::size_t n = plant.dim();
   const auto d = static_cast<Eigen::Index>(n);
-  if (controller.dim() != n || reference.rows() != d || disturbances.dim() != n ||
-      target.size() != d) {
+  if (controller.dim() != n || reference.rows() != d || disturbances.dim() != n || target.size() != d) {
     throw std::invalid_argument("run_episode: dimension mismatch (plant " + std::to_string(n) + ", controller " +
                                 std::to_string(controller.dim()) + ", reference " + std::to_string(reference.rows()) +
                                 ", disturbances " + std::to_string(disturbances.dim()) + ", target " +

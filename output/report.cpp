@@ -5,13 +5,13 @@
 
 #include <csignal>
 
+#include <sys/wait.h>
 #include <array>
 #include <charconv>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
-#include <sys/wait.h>
 
 namespace pma {
 void write_number(std::ostream& out, double x) {
@@ -23,8 +23,10 @@ void write_number(std::ostream& out, double x) {
 std::string gnuplot_quoted(const std::filesystem::path& p) {
   std::string s = "'";
   for (const char c : p.string()) {
-    if (c == '\'') s += "''";  // gnuplot single-quote escaping
-    else s += c;
+    if (c == '\'')
+      s += "''";  // gnuplot single-quote escaping
+    else
+      s += c;
   }
   return s + "'";
 }
@@ -114,14 +116,14 @@ void write_trajectory_csv(std::ostream& out, const Trajectory& tr, double h) {
   const auto d = static_cast<std::size_t>(tr.xi.rows());
   write_trajectory_header(out, d);
   for (Eigen::Index k = 0; k < tr.samples(); ++k) {
-    write_trajectory_row(out, k, h, {tr.xi.col(k).data(), d}, {tr.reference.col(k).data(), d},
-                         {tr.u.col(k).data(), d}, {tr.d.col(k).data(), d});
+    write_trajectory_row(out, k, h, {tr.xi.col(k).data(), d}, {tr.reference.col(k).data(), d}, {tr.u.col(k).data(), d},
+                         {tr.d.col(k).data(), d});
   }
 }
 
 nlohmann::json metrics_to_json(const Metrics& m) {
-  return {{"ise", m.ise},   {"ise_axis", m.ise_axis},         {"iae", m.iae},
-          {"itae", m.itae}, {"final_error", m.final_error}, {"max_error", m.max_error},
+  return {{"ise", m.ise},        {"ise_axis", m.ise_axis},       {"iae", m.iae},
+          {"itae", m.itae},      {"final_error", m.final_error}, {"max_error", m.max_error},
           {"samples", m.samples}};
 }
 
@@ -132,7 +134,8 @@ void render_plots(const PlotRequest& r) {
   s << "set terminal pngcairo size 1000,600 noenhanced font 'sans,10'\n";
   // Column numbers: 1 k, 2 t, then xi_i at 3+i, ref_i at 3+d+i.
   s << "set output " << gnuplot_quoted(r.out_dir / "time.png") << "\n";
-  s << "set title " << gnuplot_quoted(r.title + ": xi and xi* against time") << "\nset xlabel 't [s]'\nset ylabel 'xi'\n";
+  s << "set title " << gnuplot_quoted(r.title + ": xi and xi* against time")
+    << "\nset xlabel 't [s]'\nset ylabel 'xi'\n";
   for (const auto& [t0, t1] : r.shaded_windows) {
     s << "set object rect from " << t0 << ", graph 0 to " << t1
       << ", graph 1 fc rgb '#f4cccc' fs solid 0.6 noborder behind\n";
@@ -149,8 +152,7 @@ void render_plots(const PlotRequest& r) {
     s << "set output " << gnuplot_quoted(r.out_dir / "phase.png") << "\n";
     s << "set title " << gnuplot_quoted(r.title + ": phase plane") << "\nset xlabel 'xi_0'\nset ylabel 'xi_1'\n";
     s << "set size ratio -1\n";
-    s << "$marks << EOD\n" << r.xi0[0] << ',' << r.xi0[1] << "\n\n\n" << r.target[0] << ',' << r.target[1]
-      << "\nEOD\n";
+    s << "$marks << EOD\n" << r.xi0[0] << ',' << r.xi0[1] << "\n\n\n" << r.target[0] << ',' << r.target[1] << "\nEOD\n";
     s << "plot " << gnuplot_quoted(r.csv) << " using 3:4 skip 1 with lines lw 2 lc rgb '#1f77b4' title 'xi', "
       << gnuplot_quoted(r.csv) << " using " << 3 + d << ':' << 4 + d
       << " skip 1 with lines lw 1.5 dt 2 lc rgb '#d62728' title 'xi*', "

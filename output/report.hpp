@@ -29,7 +29,7 @@ void write_trajectory_row(std::ostream& out, std::int64_t k, double h, std::span
 nlohmann::json metrics_to_json(const Metrics& metrics);
 
 struct PlotRequest {
-  std::filesystem::path csv;        ///< written by write_trajectory_csv
+  std::filesystem::path csv;  ///< written by write_trajectory_csv
   std::filesystem::path out_dir;
   std::string title;
   std::size_t dim = 2;

@@ -120,8 +120,8 @@ void pin_to_cpu(int cpu) {
   if (std::find(allowed.begin(), allowed.end(), cpu) == allowed.end()) {
     std::ostringstream list;
     for (std::size_t i = 0; i < allowed.size(); ++i) list << (i > 0 ? "," : "") << allowed[i];
-    throw std::invalid_argument("--cpu: CPU " + std::to_string(cpu) + " is not one this process may use (allowed: " +
-                                list.str() + ")");
+    throw std::invalid_argument("--cpu: CPU " + std::to_string(cpu) +
+                                " is not one this process may use (allowed: " + list.str() + ")");
   }
   cpu_set_t set;
   CPU_ZERO(&set);

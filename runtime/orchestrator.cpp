@@ -32,8 +32,9 @@ std::string roles_text(const std::vector<std::string>& roles) {
 Orchestrator::Orchestrator(Options options, Hooks hooks, Waiter& waiter)
     : options_(std::move(options)), hooks_(std::move(hooks)), waiter_(waiter) {
   if (!hooks_.start_participants || !hooks_.publish_start || !hooks_.publish_stop) {
-    throw std::invalid_argument("Orchestrator: expected the three hooks start_participants, publish_start and "
-                                "publish_stop");
+    throw std::invalid_argument(
+        "Orchestrator: expected the three hooks start_participants, publish_start and "
+        "publish_stop");
   }
 }
 
@@ -95,9 +96,7 @@ bool Orchestrator::bring_up(Result& result) {
   }
   switch (wait(waiter_.now() + options_.ready_timeout,
                [this] { return all_in_state_locked(ParticipantState::ready) && summary_writer_matched_; })) {
-    case Wait::done:
-      up_ = true;
-      return true;
+    case Wait::done: up_ = true; return true;
     case Wait::exited: {
       std::lock_guard lock(mutex_);
       result.outcome = Outcome::exited;
@@ -115,8 +114,8 @@ bool Orchestrator::bring_up(Result& result) {
       result.outcome = Outcome::not_ready;
       if (!missing.empty()) {
         result.participant = missing.front();
-        result.reason = roles_text(missing) + " did not report ready within " +
-                        seconds_text(options_.ready_timeout) + " s";
+        result.reason =
+            roles_text(missing) + " did not report ready within " + seconds_text(options_.ready_timeout) + " s";
       } else {
         result.participant = options_.summary_writer;
         result.reason = "the " + options_.summary_writer + "'s summary writer was not matched within " +

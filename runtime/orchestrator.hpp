@@ -119,9 +119,9 @@ class Orchestrator {
 
   struct Result {
     Outcome outcome = Outcome::completed;
-    std::string participant;  ///< the role the failure concerns (the first one, when several did not get ready)
-    std::string reason;       ///< what failed, naming the wait and its timeout; empty when completed
-    bool started = false;     ///< START was published (STOP then followed)
+    std::string participant;         ///< the role the failure concerns (the first one, when several did not get ready)
+    std::string reason;              ///< what failed, naming the wait and its timeout; empty when completed
+    bool started = false;            ///< START was published (STOP then followed)
     std::optional<Summary> summary;  ///< the run's summary if it arrived, even when a later wait failed
   };
 

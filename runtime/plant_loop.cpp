@@ -33,7 +33,6 @@ void require(bool ok, const std::string& what) {
 
 }  // namespace
 
-
 RunSummary RunSummary::failure(std::string message) {
   RunSummary s;
   s.status = RunStatus::failed;
@@ -132,8 +131,8 @@ InjectionAck PlantLoop::inject(const PlantInjection& in) {
   } else {
     for (std::size_t i = 0; i < in.values.size() && reason.empty(); ++i) {
       if (!std::isfinite(in.values[i])) {
-        reason = "value for step " + std::to_string(in.first_step + static_cast<std::int64_t>(i / dim_)) +
-                 ", axis " + std::to_string(i % dim_) + " is not finite";
+        reason = "value for step " + std::to_string(in.first_step + static_cast<std::int64_t>(i / dim_)) + ", axis " +
+                 std::to_string(i % dim_) + " is not finite";
       }
     }
   }

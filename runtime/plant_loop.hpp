@@ -49,7 +49,7 @@ using runtime::RunStatus;
 /// The end of a run as the plant saw it.
 struct RunSummary {
   RunStatus status = RunStatus::ok;
-  std::string message;    ///< why it ended, when it is not ok
+  std::string message;     ///< why it ended, when it is not ok
   std::int64_t steps = 0;  ///< the last step whose state was published
   Metrics metrics;         ///< over the published states 0..steps
   SeriesSummary period;    ///< us: one step (lockstep: with the round trip), one tick (real time)
@@ -69,10 +69,10 @@ struct RunSummary {
 struct PlantLoopConfig {
   std::string run_id;  ///< names the run in the reasons given to injections
   LoopMode mode = LoopMode::lockstep;
-  double h = 0.01;           ///< must be the plant's
-  std::int64_t steps = 0;    ///< N >= 1: states 0..N
-  double divergence_bound = 1e6;  ///< a state with some |xi_j| above it ends the run diverged (docs/math.md §6)
-  double time_scale = 1.0;        ///< real time: a tick every h * time_scale seconds
+  double h = 0.01;                 ///< must be the plant's
+  std::int64_t steps = 0;          ///< N >= 1: states 0..N
+  double divergence_bound = 1e6;   ///< a state with some |xi_j| above it ends the run diverged (docs/math.md §6)
+  double time_scale = 1.0;         ///< real time: a tick every h * time_scale seconds
   double deadline_fraction = 1.0;  ///< real time: a command later than this share of the tick is late
   double pace_steps_per_s = 0.0;   ///< lockstep: at most this many steps a second; 0: as fast as the commands come
   std::chrono::milliseconds command_timeout{5000};  ///< lockstep: the longest wait for one command
@@ -223,9 +223,9 @@ class PlantLoop {
   Clock::duration tick_{};      // real time: h * time_scale
   Clock::duration deadline_{};  // real time: deadline_fraction * tick_
 
-  std::int64_t k_ = -1;          // the plant's state is xi_k
-  std::int64_t published_ = -1;  // the last step whose state was published
-  std::vector<double> u_, d_;    // u_k (held), d_k
+  std::int64_t k_ = -1;                        // the plant's state is xi_k
+  std::int64_t published_ = -1;                // the last step whose state was published
+  std::vector<double> u_, d_;                  // u_k (held), d_k
   std::vector<double> u_applied_, d_applied_;  // what reached xi_k; empty at k = 0
   std::map<std::int64_t, QueuedCommand> commands_;
   std::vector<Injection> injections_;
@@ -234,9 +234,9 @@ class PlantLoop {
   bool over_ = false;
   bool finished_ = false;
   bool stop_requested_ = false;
-  TimePoint t0_{};            // begin(): xi_0 goes out; real-time ticks at t0 + k tick
-  TimePoint last_tick_{};     // the previous step (for the period)
-  TimePoint published_at_{};  // when xi_k went out (the deadline counts from it)
+  TimePoint t0_{};             // begin(): xi_0 goes out; real-time ticks at t0 + k tick
+  TimePoint last_tick_{};      // the previous step (for the period)
+  TimePoint published_at_{};   // when xi_k went out (the deadline counts from it)
   TimePoint waiting_since_{};  // lockstep: when the wait for u_k began (the timeout counts from it)
 
   DurationSeries period_, jitter_, exec_;

@@ -11,8 +11,7 @@ namespace {
 /// Why a received vector must be rejected ("" when it is fine); the texts of the plant's own checks.
 std::string check_values(const std::vector<double>& values, std::size_t dim, const char* what) {
   if (values.size() != dim) {
-    return std::string(what) + " has dimension " + std::to_string(values.size()) + ", expected " +
-           std::to_string(dim);
+    return std::string(what) + " has dimension " + std::to_string(values.size()) + ", expected " + std::to_string(dim);
   }
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (!std::isfinite(values[i])) {
@@ -37,9 +36,8 @@ const RunRecorderSetup& validated(const RunRecorderSetup& s, const RunRecorderEv
     throw std::invalid_argument("run recorder: the target must have " + std::to_string(s.dim) +
                                 " finite entries, got " + std::to_string(s.target.size()));
   }
-  if (s.reference.size() != 0 &&
-      (static_cast<std::size_t>(s.reference.rows()) != s.dim || s.reference.cols() != s.steps + 1 ||
-       !s.reference.allFinite())) {
+  if (s.reference.size() != 0 && (static_cast<std::size_t>(s.reference.rows()) != s.dim ||
+                                  s.reference.cols() != s.steps + 1 || !s.reference.allFinite())) {
     throw std::invalid_argument("run recorder: the reference must be a finite " + std::to_string(s.dim) + " x " +
                                 std::to_string(s.steps + 1) + " matrix, got " + std::to_string(s.reference.rows()) +
                                 " x " + std::to_string(s.reference.cols()));

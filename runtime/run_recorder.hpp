@@ -80,9 +80,9 @@ enum class RunEnd {
 /// How a run ended and what it recorded.
 struct RunClosed {
   RunEnd end = RunEnd::complete;
-  std::int64_t rows = 0;                      ///< rows 0..rows-1 were emitted
+  std::int64_t rows = 0;                       ///< rows 0..rows-1 were emitted
   std::optional<std::int64_t> reported_steps;  ///< the summary's step count, if a summary arrived
-  std::int64_t last_step = 0;                 ///< the row the run should end with: min(reported_steps, N), else N
+  std::int64_t last_step = 0;                  ///< the row the run should end with: min(reported_steps, N), else N
   /// Steps rows..last_step whose state (resp. reference) never arrived, ascending: why the rows stop where they do.
   std::vector<std::int64_t> missing_states, missing_references;
   Metrics metrics;  ///< over the emitted rows
@@ -146,8 +146,8 @@ class RunRecorder {
   void reject(SampleKind kind, std::int64_t k, std::string reason);
   [[nodiscard]] std::optional<std::span<const double>> reference_at(std::int64_t k) const;
   [[nodiscard]] std::int64_t last_step() const;
-  void emit(std::int64_t k, std::span<const double> xi, std::span<const double> reference,
-            std::span<const double> u, std::span<const double> d);
+  void emit(std::int64_t k, std::span<const double> xi, std::span<const double> reference, std::span<const double> u,
+            std::span<const double> d);
   void advance();
   void finish(RunEnd end);
 
@@ -160,8 +160,8 @@ class RunRecorder {
   std::function<Clock::time_point()> clock_;
 
   MetricsAccumulator metrics_;
-  std::map<std::int64_t, StateValues> states_;                 // by step, until their row is emitted
-  std::map<std::int64_t, std::vector<double>> references_;     // the same, when not from the setup
+  std::map<std::int64_t, StateValues> states_;              // by step, until their row is emitted
+  std::map<std::int64_t, std::vector<double>> references_;  // the same, when not from the setup
   std::int64_t next_row_ = 0;
   std::optional<std::int64_t> reported_steps_;
   Clock::time_point summary_arrival_{};

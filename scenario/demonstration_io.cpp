@@ -101,8 +101,8 @@ Eigen::MatrixXd finite_difference_velocities(const Eigen::MatrixXd& pos, const E
   for (Index j = 1; j + 1 < n; ++j) {
     const double h1 = t[j] - t[j - 1];
     const double h2 = t[j + 1] - t[j];
-    vel.col(j) = (h1 * h1 * (pos.col(j + 1) - pos.col(j)) + h2 * h2 * (pos.col(j) - pos.col(j - 1))) /
-                 (h1 * h2 * (h1 + h2));
+    vel.col(j) =
+        (h1 * h1 * (pos.col(j + 1) - pos.col(j)) + h2 * h2 * (pos.col(j) - pos.col(j - 1))) / (h1 * h2 * (h1 + h2));
   }
   return vel;
 }
@@ -189,8 +189,8 @@ class LasaDemoReader {
     if (!demo.t.allFinite()) fail(".t: expected finite values, found NaN or infinity");
     for (Index j = 1; j < cols; ++j) {
       if (!(demo.t[j] > demo.t[j - 1])) {
-        fail(".t: expected strictly increasing times, but t(" + std::to_string(j + 1) + ") = " +
-             format_double(demo.t[j]) + " <= t(" + std::to_string(j) + ") = " + format_double(demo.t[j - 1]));
+        fail(".t: expected strictly increasing times, but t(" + std::to_string(j + 1) +
+             ") = " + format_double(demo.t[j]) + " <= t(" + std::to_string(j) + ") = " + format_double(demo.t[j - 1]));
       }
     }
     return demo;
@@ -233,8 +233,8 @@ std::vector<Demonstration> load_demonstrations_csv(const std::filesystem::path& 
   bool has_vel = false;
   const std::vector<std::string> columns = parse_header(line, d, has_vel);
   if (columns.empty()) {
-    error.at_line(1, "bad header '" + line +
-                         "'; expected 'demo,t,x0,...,x{d-1}' optionally followed by ',v0,...,v{d-1}'");
+    error.at_line(1,
+                  "bad header '" + line + "'; expected 'demo,t,x0,...,x{d-1}' optionally followed by ',v0,...,v{d-1}'");
   }
 
   std::vector<DemoRows> demos;
@@ -260,8 +260,8 @@ std::vector<Demonstration> load_demonstrations_csv(const std::filesystem::path& 
         error.at_line(line_no, "column '" + columns[c] + "': expected a number, got '" + std::string(fields[c]) + "'");
       }
       if (ec == std::errc::result_out_of_range || !std::isfinite(v)) {
-        error.at_line(line_no, "column '" + columns[c] + "': expected a finite number, got '" +
-                                   std::string(fields[c]) + "'");
+        error.at_line(line_no,
+                      "column '" + columns[c] + "': expected a finite number, got '" + std::string(fields[c]) + "'");
       }
       values[c] = v;
     }
@@ -339,8 +339,9 @@ std::vector<Demonstration> load_lasa_mat(const std::filesystem::path& path) {
   if (!mat) throw std::runtime_error(file + ": cannot open as a MATLAB MAT file (missing, unreadable or not MAT)");
   const std::unique_ptr<matvar_t, MatVarFreer> demos(Mat_VarRead(mat.get(), "demos"));
   if (!demos) {
-    throw std::runtime_error(file + ": no variable 'demos'; expected the LASA layout, a 1xN cell array of structs "
-                                    "with fields pos, vel, t, dt");
+    throw std::runtime_error(file +
+                             ": no variable 'demos'; expected the LASA layout, a 1xN cell array of structs "
+                             "with fields pos, vel, t, dt");
   }
   if (demos->class_type != MAT_C_CELL) {
     throw std::runtime_error(file + ": variable 'demos' is " + class_name(demos->class_type) +

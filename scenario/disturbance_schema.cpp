@@ -90,9 +90,9 @@ schema::Table<DisturbanceSpec> make_disturbance_table() {
   t.choice("window_mode", &DisturbanceSpec::window_mode,
            {{"strict", WindowMode::strict}, {"inclusive", WindowMode::inclusive}})
       .describe("strict: t_alpha < t_k < t_beta; inclusive: t_alpha <= t_k <= t_beta");
-  t.axes("axes", &DisturbanceSpec::axes)
-      .describe("the axes disturbed")
-      .written_when([](const DisturbanceSpec& d) { return !d.axes.empty(); });
+  t.axes("axes", &DisturbanceSpec::axes).describe("the axes disturbed").written_when([](const DisturbanceSpec& d) {
+    return !d.axes.empty();
+  });
   t.path("path", &DisturbanceSpec::values_file)
       .describe("a CSV with 1 column (every axis) or d columns")
       .only_when([](const DisturbanceSpec& d) { return std::holds_alternative<ValuesProfile>(d.profile); },

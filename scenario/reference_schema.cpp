@@ -70,8 +70,6 @@ const schema::Table<ReferenceSpec>& reference_table() {
   return table;
 }
 
-std::string reference_type(const ReferenceSpec& reference) {
-  return std::string(kReferenceTypes[reference.index()]);
-}
+std::string reference_type(const ReferenceSpec& reference) { return std::string(kReferenceTypes[reference.index()]); }
 
 }  // namespace pma

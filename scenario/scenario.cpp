@@ -6,10 +6,10 @@
 #include "config/config_reader.hpp"
 #include "config/csv_table.hpp"
 #include "controller/core/open_loop.hpp"
-#include "scenario/demonstration_io.hpp"
 #include "plant/core/gmr_ds.hpp"
 #include "plant/core/linear_ds.hpp"
 #include "reference/reference.hpp"
+#include "scenario/demonstration_io.hpp"
 #include "scenario/schemas.hpp"
 
 namespace pma {
@@ -52,8 +52,7 @@ void build_model(ConfigMap& p, Scenario& s) {
                           try {
                             s.model = std::make_shared<const GmrDs>(GmrDs::fit(demos, gmr.fit));
                           } catch (const std::invalid_argument& e) {
-                            p.fail("demonstrations",
-                                   std::string("demonstrations a GMM can be fitted to: ") + e.what());
+                            p.fail("demonstrations", std::string("demonstrations a GMM can be fitted to: ") + e.what());
                           }
                         }},
              s.plant.model);
@@ -116,8 +115,7 @@ void build_reference(ConfigMap& r, Scenario& s) {
 
 /// A section read through its table; an absent section is an empty mapping (every key at its default).
 template <class Read>
-void read_section(ConfigMap& top, std::string_view key, const std::shared_ptr<const ConfigSource>& source,
-                  Read read) {
+void read_section(ConfigMap& top, std::string_view key, const std::shared_ptr<const ConfigSource>& source, Read read) {
   if (auto m = top.optional_map(key)) {
     read(*m);
   } else {

@@ -1,21 +1,21 @@
 #include "transport/dds_node.hpp"
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/rtps/transport/ChainingTransport.h>
 #include <fastdds/rtps/transport/ChainingTransportDescriptor.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <tinyxml2.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/log/Log.hpp>
 
 #include <charconv>
-#include <cstring>
 #include <condition_variable>
-#include <deque>
-#include <mutex>
 #include <cstdlib>
+#include <cstring>
+#include <deque>
 #include <iomanip>
+#include <mutex>
 #include <sstream>
 #include <thread>
 
@@ -102,9 +102,8 @@ class DelayedTransport final : public rtps::ChainingTransport {
 
   rtps::TransportDescriptorInterface* get_configuration() override { return &descriptor_; }
 
-  bool send(eprosima::fastrtps::rtps::SenderResource* low, const eprosima::fastrtps::rtps::octet* buffer,
-            uint32_t size, eprosima::fastrtps::rtps::LocatorsIterator* begin,
-            eprosima::fastrtps::rtps::LocatorsIterator* end,
+  bool send(eprosima::fastrtps::rtps::SenderResource* low, const eprosima::fastrtps::rtps::octet* buffer, uint32_t size,
+            eprosima::fastrtps::rtps::LocatorsIterator* begin, eprosima::fastrtps::rtps::LocatorsIterator* end,
             const std::chrono::steady_clock::time_point& timeout) override {
     return low->send(buffer, size, begin, end, timeout);
   }
@@ -325,7 +324,8 @@ DdsNode::~DdsNode() {
 
 std::string DdsNode::guid() const {
   std::ostringstream s;
-  for (const auto b : participant_->guid().guidPrefix.value) s << std::hex << std::setw(2) << std::setfill('0') << int(b);
+  for (const auto b : participant_->guid().guidPrefix.value)
+    s << std::hex << std::setw(2) << std::setfill('0') << int(b);
   return s.str();
 }
 

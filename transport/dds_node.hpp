@@ -271,7 +271,7 @@ class Writer final : public eprosima::fastdds::dds::DataWriterListener {
   friend class DdsNode;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
   MatchCounter matches_;
-  std::mutex write_mutex_;       // no write between "all acknowledged" and the unregister
+  std::mutex write_mutex_;  // no write between "all acknowledged" and the unregister
   std::atomic<bool> writes_held_{false};
   std::mutex unregister_mutex_;  // one unregister at a time (each must find the previous one acknowledged)
   std::deque<T> pending_;        // under unregister_mutex_; registered instances only, so at most max_instances

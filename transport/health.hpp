@@ -5,9 +5,9 @@
 #include <string>
 #include <thread>
 
-#include "transport/dds_node.hpp"
 #include "idl/pmaPubSubTypes.h"
 #include "runtime/participant_state.hpp"
+#include "transport/dds_node.hpp"
 
 namespace pma::net {
 

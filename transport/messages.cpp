@@ -27,8 +27,7 @@ void validate_run_id(std::string_view run_id) {
   }
 }
 
-bool serves_run(const std::set<std::string>& runs, const std::vector<std::string>& prefixes,
-                const std::string& id) {
+bool serves_run(const std::set<std::string>& runs, const std::vector<std::string>& prefixes, const std::string& id) {
   if (runs.empty() && prefixes.empty()) return true;
   if (runs.count(id) != 0) return true;
   for (const std::string& prefix : prefixes) {
@@ -60,8 +59,7 @@ void to_sequence(std::span<const double> values, std::vector<double>& out, std::
 
 std::string check_sample(const std::vector<double>& values, std::size_t dim, std::string_view what) {
   if (values.size() != dim) {
-    return std::string(what) + " has dimension " + std::to_string(values.size()) + ", expected " +
-           std::to_string(dim);
+    return std::string(what) + " has dimension " + std::to_string(values.size()) + ", expected " + std::to_string(dim);
   }
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (!std::isfinite(values[i])) {
@@ -71,9 +69,7 @@ std::string check_sample(const std::vector<double>& values, std::size_t dim, std
   return {};
 }
 
-std::string bounded(std::string_view text, std::size_t bound) {
-  return std::string(text.substr(0, bound));
-}
+std::string bounded(std::string_view text, std::size_t bound) { return std::string(text.substr(0, bound)); }
 
 msg::RunStatus to_msg(runtime::RunStatus status) {
   switch (status) {

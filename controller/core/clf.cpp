@@ -12,8 +12,8 @@ ClfController::ClfController(std::shared_ptr<const DynamicalSystem> model, ClfPa
   if (!model_) throw std::invalid_argument("CLF: no model f_hat given");
   const auto d = static_cast<Eigen::Index>(model_->dim());
   if (params_.target.size() != d) {
-    throw std::invalid_argument("CLF: target has dimension " + std::to_string(params_.target.size()) +
-                                ", expected " + std::to_string(d));
+    throw std::invalid_argument("CLF: target has dimension " + std::to_string(params_.target.size()) + ", expected " +
+                                std::to_string(d));
   }
   if (params_.p.size() == 0) params_.p = Eigen::MatrixXd::Identity(d, d);
   if (params_.p.rows() != d || params_.p.cols() != d) {

@@ -12,8 +12,8 @@ void Controller::reset() {
   reset_state();
 }
 
-UpdateStatus Controller::update(std::int64_t k, std::span<const double> reference,
-                                std::span<const double> measurement, std::span<double> u) {
+UpdateStatus Controller::update(std::int64_t k, std::span<const double> reference, std::span<const double> measurement,
+                                std::span<double> u) {
   compute(k, reference, measurement, u);
   bool held = false;
   for (std::size_t i = 0; i < u.size(); ++i) held = hold_non_finite(u[i], last_finite_[i]) || held;

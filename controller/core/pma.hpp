@@ -54,9 +54,7 @@ struct PmaAxisState {
 };
 
 /// s_k of exp(-k_beta s_k): the step index k, or t_k = k h (PmaDecayClock).
-inline double pma_decay_clock(const PmaStepConfig& c, std::int64_t k) {
-  return static_cast<double>(k) * c.clock_scale;
-}
+inline double pma_decay_clock(const PmaStepConfig& c, std::int64_t k) { return static_cast<double>(k) * c.clock_scale; }
 
 /// The decay term exp(-k_beta s_k) of one axis (docs/math.md §2), the input `decay` of pma_axis_step. Kept apart
 /// so that a caller can make every axis's libm call first and then run the arithmetic with nothing to spill.

@@ -9,12 +9,12 @@
 #include <optional>
 #include <set>
 
-#include "transport/health.hpp"
-#include "transport/messages.hpp"
-#include "scenario/scenario.hpp"
 #include "controller/core/pma.hpp"
 #include "idl/pmaPubSubTypes.h"
 #include "runtime/run_table.hpp"
+#include "scenario/scenario.hpp"
+#include "transport/health.hpp"
+#include "transport/messages.hpp"
 
 namespace pma {
 namespace {
@@ -34,7 +34,7 @@ struct ControllerRun {
   std::vector<PendingGains> pending;  // accepted, waiting for their step
   std::vector<double> u;
   msg::Command command;
-  bool local_reference = false;  // lockstep: xi*_k from the scenario, not from pma/reference
+  bool local_reference = false;            // lockstep: xi*_k from the scenario, not from pma/reference
   std::set<std::uint32_t> acked_requests;  // each ack is an instance of pma/gains_ack, unregistered at the end
   [[nodiscard]] bool complete() const { return next_step > scenario.steps; }  // every state 0..N answered
 };
@@ -77,23 +77,23 @@ struct ControllerNode::Impl {
         ack_writer(node.make_writer(net::topics::kGainsAck)),
         health(node, msg::ROLE_CONTROLLER),
         runs(RunFilter{options.runs, options.run_prefixes},
-             RunTableLimits{.finished = kRememberedRuns, .early_runs = kMaxEarlyRuns,
-                            .early_samples = kMaxEarlySamples}) {
+             RunTableLimits{
+                 .finished = kRememberedRuns, .early_runs = kMaxEarlyRuns, .early_samples = kMaxEarlySamples}) {
     node.make_reader(net::topics::kEpisode, [this](const msg::EpisodeControl& e) { on_episode(e); });
     node.make_reader(net::topics::kReference, [this](const msg::ReferenceSample& r) {
-          on_sample(r.run_id().to_string(), static_cast<std::int64_t>(r.step()), r.xi_ref(), true);
-        });
+      on_sample(r.run_id().to_string(), static_cast<std::int64_t>(r.step()), r.xi_ref(), true);
+    });
     node.make_reader(net::topics::kState, [this](const msg::PlantState& s) {
-          on_sample(s.run_id().to_string(), static_cast<std::int64_t>(s.step()), s.xi(), false);
-        });
+      on_sample(s.run_id().to_string(), static_cast<std::int64_t>(s.step()), s.xi(), false);
+    });
     node.make_reader(net::topics::kGains, [this](const msg::GainsUpdate& g) { on_gains(g); });
     // The plant's summary ends a run it finished early (failed, stopped, diverged) or whose last state never came.
     node.make_reader(net::topics::kSummary, [this](const msg::EpisodeSummary& s) {
-                                                      const std::string id = s.run_id().to_string();
-                                                      if (!serves(id)) return;
-                                                      std::lock_guard lock(mutex);
-                                                      end_run(id);
-                                                    });
+      const std::string id = s.run_id().to_string();
+      if (!serves(id)) return;
+      std::lock_guard lock(mutex);
+      end_run(id);
+    });
     health.report(runtime::ParticipantState::ready, options.runs.size() == 1 ? *options.runs.begin() : "");
   }
 
@@ -258,7 +258,8 @@ struct ControllerNode::Impl {
       std::vector<PmaGains> gains;
       for (const auto& set : g.gains()) gains.push_back(PmaGains{set.kp(), set.ki(), set.k_alpha(), set.k_beta()});
       if (from < run.next_step) {
-        reason = "step " + std::to_string(from) + " has passed (the next step is " + std::to_string(run.next_step) + ")";
+        reason =
+            "step " + std::to_string(from) + " has passed (the next step is " + std::to_string(run.next_step) + ")";
       } else if (from > run.scenario.steps) {
         reason = "step " + std::to_string(from) + " is after the run's last step " + std::to_string(run.scenario.steps);
       } else {

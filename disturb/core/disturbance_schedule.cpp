@@ -132,9 +132,9 @@ struct BlockFiller {
 
   void operator()(const ValuesProfile& p) const {
     if (p.rows.size() < steps) {
-      refuse(std::to_string(p.rows.size()) + " rows for a window of " + std::to_string(steps) + " steps (k = " +
-                 std::to_string(first) + ".." + std::to_string(step(steps - 1)) + "), expected at least " +
-                 std::to_string(steps),
+      refuse(std::to_string(p.rows.size()) + " rows for a window of " + std::to_string(steps) +
+                 " steps (k = " + std::to_string(first) + ".." + std::to_string(step(steps - 1)) +
+                 "), expected at least " + std::to_string(steps),
              first);
     }
     for (std::size_t j = 0; j < p.rows.size(); ++j) {
@@ -207,8 +207,8 @@ void DisturbanceSchedule::add(DisturbanceEvent event) {
 
 void DisturbanceSchedule::value(std::int64_t k, std::span<double> d) const {
   if (d.size() != dim_) {
-    throw std::invalid_argument("DisturbanceSchedule::value: d has size " + std::to_string(d.size()) +
-                                ", expected " + std::to_string(dim_));
+    throw std::invalid_argument("DisturbanceSchedule::value: d has size " + std::to_string(d.size()) + ", expected " +
+                                std::to_string(dim_));
   }
   std::fill(d.begin(), d.end(), 0.0);
   if (k < first_ || k > last_) return;

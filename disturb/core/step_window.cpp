@@ -9,8 +9,8 @@
 namespace pma {
 
 namespace {
-constexpr double kTolerance = 1e-9;         // in units of h (docs/math.md §5)
-constexpr double kMaxStepIndex = 0x1p53;    // beyond it not every integer is a double
+constexpr double kTolerance = 1e-9;       // in units of h (docs/math.md §5)
+constexpr double kMaxStepIndex = 0x1p53;  // beyond it not every integer is a double
 }  // namespace
 
 StepWindow step_window(double t_alpha, double t_beta, double h, WindowMode mode) {

@@ -10,10 +10,10 @@
 
 #include "config/config_error.hpp"
 #include "config/config_reader.hpp"
+#include "idl/pmaPubSubTypes.h"
+#include "scenario/scenario.hpp"
 #include "transport/dds_node.hpp"
 #include "transport/messages.hpp"
-#include "scenario/scenario.hpp"
-#include "idl/pmaPubSubTypes.h"
 
 namespace pma {
 
@@ -32,30 +32,30 @@ std::vector<InjectionResult> inject_disturbances(const InjectorOptions& o, const
 
   auto& writer = node.make_writer(net::topics::kDisturbance);
   auto& episode_reader = node.make_reader(net::topics::kEpisode, [&](const msg::EpisodeControl& e) {
-                                                    if (e.run_id().to_string() != o.run_id) return;
-                                                    std::lock_guard lock(mutex);
-                                                    if (e.command() == msg::EPISODE_START) {
-                                                      scenario_json = e.scenario_json().to_string();
-                                                    }
-                                                    changed.notify_all();
-                                                  });
+    if (e.run_id().to_string() != o.run_id) return;
+    std::lock_guard lock(mutex);
+    if (e.command() == msg::EPISODE_START) {
+      scenario_json = e.scenario_json().to_string();
+    }
+    changed.notify_all();
+  });
   auto& state_reader = node.make_reader(net::topics::kState, [&](const msg::PlantState& s) {
-                                                if (s.run_id().to_string() != o.run_id) return;
-                                                std::lock_guard lock(mutex);
-                                                current_step = std::max(current_step, static_cast<std::int64_t>(s.step()));
-                                                changed.notify_all();
-                                              });
+    if (s.run_id().to_string() != o.run_id) return;
+    std::lock_guard lock(mutex);
+    current_step = std::max(current_step, static_cast<std::int64_t>(s.step()));
+    changed.notify_all();
+  });
   node.make_reader(net::topics::kDisturbanceAck, [&](const msg::DisturbanceAck& a) {
-                                                    if (a.run_id().to_string() != o.run_id) return;
-                                                    std::lock_guard lock(mutex);
-                                                    acks[a.injection_id()] = a;
-                                                    changed.notify_all();
-                                                  });
+    if (a.run_id().to_string() != o.run_id) return;
+    std::lock_guard lock(mutex);
+    acks[a.injection_id()] = a;
+    changed.notify_all();
+  });
 
   std::unique_lock lock(mutex);
   if (!changed.wait_for(lock, o.timeout, [&] { return scenario_json.has_value(); })) {
-    throw std::runtime_error("run '" + o.run_id + "' was not found on domain " + std::to_string(o.domain) +
-                             " within " + std::to_string(o.timeout.count()) + " ms (" +
+    throw std::runtime_error("run '" + o.run_id + "' was not found on domain " + std::to_string(o.domain) + " within " +
+                             std::to_string(o.timeout.count()) + " ms (" +
                              std::to_string(episode_reader.matches().count()) + " episode publishers matched)");
   }
   const Scenario s = load_scenario_text(*scenario_json, o.run_id);
@@ -94,13 +94,15 @@ std::vector<InjectionResult> inject_disturbances(const InjectorOptions& o, const
     const std::int64_t now = current_step;
     lock.unlock();
     if (event.window.first <= now) {
-      throw ConfigError(label + ": disturbances." + std::to_string(i) + ".window: expected a window in the future: it starts at step " +
+      throw ConfigError(label + ": disturbances." + std::to_string(i) +
+                        ".window: expected a window in the future: it starts at step " +
                         std::to_string(event.window.first) + " (t = " + std::to_string(specs[i].t_alpha) +
                         ") but the run is already at step " + std::to_string(now));
     }
     if (event.window.first > s.steps) {
-      throw ConfigError(label + ": disturbances." + std::to_string(i) + ".window: expected a window before the run's end at step " +
-                        std::to_string(s.steps) + ", it starts at step " + std::to_string(event.window.first));
+      throw ConfigError(label + ": disturbances." + std::to_string(i) +
+                        ".window: expected a window before the run's end at step " + std::to_string(s.steps) +
+                        ", it starts at step " + std::to_string(event.window.first));
     }
     DisturbanceSchedule one(s.dim(), s.h);
     one.add(event);

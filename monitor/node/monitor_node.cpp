@@ -123,7 +123,8 @@ struct MonitorNode::Impl {
     node->make_reader(net::topics::kEpisode, [this](const msg::EpisodeControl& e) { on_episode(e); });
     auto& state_reader = node->make_reader(net::topics::kState, [this](const msg::PlantState& s) { on_state(s); });
     node->make_reader(net::topics::kReference, [this](const msg::ReferenceSample& r) { on_reference(r); });
-    auto& summary_reader = node->make_reader(net::topics::kSummary, [this](const msg::EpisodeSummary& s) { on_summary(s); });
+    auto& summary_reader =
+        node->make_reader(net::topics::kSummary, [this](const msg::EpisodeSummary& s) { on_summary(s); });
     node->make_reader(net::topics::kGainsAck, [this](const msg::GainsAck& a) { on_gains_ack(a); });
     node->make_reader(net::topics::kDisturbanceAck, [this](const msg::DisturbanceAck& a) { on_disturbance_ack(a); });
     // Threads last: nothing below can throw, so a failed construction never leaves a joinable thread behind.
@@ -131,9 +132,10 @@ struct MonitorNode::Impl {
     finisher = std::thread([this] { finish_loop(); });
     if (options.ready_after_plant && !(state_reader.matches().wait_for(1, kPlantMatchWait) &&
                                        summary_reader.matches().wait_for(1, kPlantMatchWait))) {
-      spdlog::warn("monitor: no plant matched within {} s; ready anyway (a run that ends before one matches is not "
-                   "recorded)",
-                   kPlantMatchWait.count() / 1000);
+      spdlog::warn(
+          "monitor: no plant matched within {} s; ready anyway (a run that ends before one matches is not "
+          "recorded)",
+          kPlantMatchWait.count() / 1000);
     }
     health->report(runtime::ParticipantState::ready, options.runs.size() == 1 ? *options.runs.begin() : "");
   }
@@ -201,7 +203,8 @@ struct MonitorNode::Impl {
       if (stopping) return;
       MonitorRun& run = run_for_locked(id);
       if (run.phase != Phase::pending) {
-        status.log(spdlog::level::warn, fmt::format("run {}: a second START ignored (the run is already recorded)", id));
+        status.log(spdlog::level::warn,
+                   fmt::format("run {}: a second START ignored (the run is already recorded)", id));
         return;
       }
       run.phase = Phase::starting;  // samples keep being buffered while the scenario is built
@@ -383,8 +386,8 @@ struct MonitorNode::Impl {
     run.phase = Phase::closed;
     if (!run.summary) {
       status.log(spdlog::level::warn,
-                 fmt::format("run {}: no summary arrived before shutdown: {} keeps rows 0..{}, no summary.json",
-                             run.id, csv_path.string(), closed.rows - 1));
+                 fmt::format("run {}: no summary arrived before shutdown: {} keeps rows 0..{}, no summary.json", run.id,
+                             csv_path.string(), closed.rows - 1));
       run.scenario.reset();
       return;
     }
@@ -393,8 +396,8 @@ struct MonitorNode::Impl {
       std::string missing;
       if (!closed.missing_states.empty()) missing += "states " + describe_steps(closed.missing_states);
       if (!closed.missing_references.empty()) {
-        missing += (missing.empty() ? "" : "; ") + std::string("references ") +
-                   describe_steps(closed.missing_references);
+        missing +=
+            (missing.empty() ? "" : "; ") + std::string("references ") + describe_steps(closed.missing_references);
       }
       status.log(
           spdlog::level::warn,

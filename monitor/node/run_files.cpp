@@ -133,10 +133,11 @@ bool append_runs_csv(const std::filesystem::path& path, const FinishedRun& run) 
                              "missing_commands,rejected_samples\n"
                            : "";
   // Shortest round-trip numbers, like trajectory.csv.
-  text += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_field(run.id),
-                      csv_field(std::string(net::to_string(run.plant.status()))),
-                      csv_field(controller_type(run.scenario->controller)), run.plant.steps(), m.ise, m.iae, m.itae, m.final_error,
-                      m.max_error, l.late_commands(), l.missing_commands(), run.plant.rejected_samples());
+  text +=
+      fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_field(run.id),
+                  csv_field(std::string(net::to_string(run.plant.status()))),
+                  csv_field(controller_type(run.scenario->controller)), run.plant.steps(), m.ise, m.iae, m.itae,
+                  m.final_error, m.max_error, l.late_commands(), l.missing_commands(), run.plant.rejected_samples());
   std::ofstream out(path, std::ios::app);
   out << text;
   return static_cast<bool>(out.flush());
@@ -153,9 +154,9 @@ std::string ResultsTable::next(const FinishedRun& run) {
   const Metrics& m = run.metrics;
   const msg::LoopStatistics& l = run.plant.loop();
   text += fmt::format("{:<28} {:<9} {:<10} {:>7} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>6} {:>7} {:>8}\n",
-                      run.id, std::string(net::to_string(run.plant.status())), controller_type(run.scenario->controller),
-                      run.plant.steps(), m.ise, m.iae, m.itae, m.final_error, m.max_error, l.late_commands(),
-                      l.missing_commands(), run.plant.rejected_samples());
+                      run.id, std::string(net::to_string(run.plant.status())),
+                      controller_type(run.scenario->controller), run.plant.steps(), m.ise, m.iae, m.itae, m.final_error,
+                      m.max_error, l.late_commands(), l.missing_commands(), run.plant.rejected_samples());
   return text;
 }
 

@@ -45,7 +45,7 @@ struct FinishedRun {
   std::shared_ptr<const Scenario> scenario;
   std::filesystem::path dir;
   msg::EpisodeSummary plant;
-  Metrics metrics;    ///< the monitor's, over the rows of trajectory.csv
+  Metrics metrics;  ///< the monitor's, over the rows of trajectory.csv
   std::int64_t rows = 0;
   std::uint64_t gains_acks = 0;
   std::uint64_t disturbance_acks = 0;

@@ -11,8 +11,8 @@ namespace pma {
 std::string StatusLine::format(const std::vector<RunProgress>& runs) {
   std::string text;
   for (const RunProgress& r : runs) {
-    text += fmt::format("{}{}: step {}/{}  ISE so far {:.4e}", text.empty() ? "" : "   ", r.run_id, r.rows, r.steps,
-                        r.ise);
+    text +=
+        fmt::format("{}{}: step {}/{}  ISE so far {:.4e}", text.empty() ? "" : "   ", r.run_id, r.rows, r.steps, r.ise);
   }
   return text;
 }

@@ -22,9 +22,9 @@ std::string_view to_string(Algorithm a) {
 }
 
 const std::vector<Algorithm>& all_algorithms() {
-  static const std::vector<Algorithm> all{Algorithm::multistart_bfo, Algorithm::bfo,         Algorithm::ln_sbplx,
-                                          Algorithm::ln_bobyqa,      Algorithm::ln_cobyla,   Algorithm::ln_neldermead,
-                                          Algorithm::gn_direct_l,    Algorithm::gn_crs2_lm,  Algorithm::g_mlsl_lds};
+  static const std::vector<Algorithm> all{Algorithm::multistart_bfo, Algorithm::bfo,        Algorithm::ln_sbplx,
+                                          Algorithm::ln_bobyqa,      Algorithm::ln_cobyla,  Algorithm::ln_neldermead,
+                                          Algorithm::gn_direct_l,    Algorithm::gn_crs2_lm, Algorithm::g_mlsl_lds};
   return all;
 }
 

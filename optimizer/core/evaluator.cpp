@@ -91,7 +91,8 @@ double Evaluator::evaluate(std::span<const double> u) {
   } else {
     const std::vector<std::vector<double>> xs{x};
     const std::vector<double> values = batch_(static_cast<std::int64_t>(history_.size()), xs);
-    if (values.size() != 1) throw std::runtime_error("optimizer: the batch objective returned a wrong number of values");
+    if (values.size() != 1)
+      throw std::runtime_error("optimizer: the batch objective returned a wrong number of values");
     value = values[0];
   }
   record(std::move(x), value);

@@ -52,7 +52,8 @@ void multistart_bfo(Evaluator& evaluator, const std::optional<std::vector<double
   const auto values = evaluator.evaluate_batch(points);
   for (std::size_t i = 0; i < points.size(); ++i) candidates.push_back({points[i], values[i]});
   // Stable: equal values keep the order of evaluation, so the run is reproducible.
-  std::stable_sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) { return a.f < b.f; });
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Candidate& a, const Candidate& b) { return a.f < b.f; });
 
   // 2. Starts.
   std::vector<std::unique_ptr<BfoSearch>> racing;

@@ -49,7 +49,7 @@ std::size_t exploration_samples(const MultistartOptions& options, std::size_t n,
 /// 4. while budget is left, restarts a search from the best point, its first step shrunk (x shrink) each time a
 ///    restart finds nothing better, down to the tolerance.
 /// Ends by BudgetExhausted when the budget runs out, or returns when the restarts' step reaches the tolerance.
-void multistart_bfo(Evaluator& evaluator, const std::optional<std::vector<double>>& u0, const MultistartOptions& options,
-                    SeededRandom& random);
+void multistart_bfo(Evaluator& evaluator, const std::optional<std::vector<double>>& u0,
+                    const MultistartOptions& options, SeededRandom& random);
 
 }  // namespace pma::optimizer

@@ -62,8 +62,10 @@ void configure_local(nlopt::opt& opt, const Evaluator& evaluator, double initial
 
 void validate(const NloptOptions& o) {
   if (!is_nlopt_local(o.local_algorithm)) {
-    throw std::invalid_argument("local_algorithm: expected a local NLopt solver (LN_SBPLX, LN_BOBYQA, LN_COBYLA, "
-                                "LN_NELDERMEAD), got " + std::string(to_string(o.local_algorithm)));
+    throw std::invalid_argument(
+        "local_algorithm: expected a local NLopt solver (LN_SBPLX, LN_BOBYQA, LN_COBYLA, "
+        "LN_NELDERMEAD), got " +
+        std::string(to_string(o.local_algorithm)));
   }
   if (!(std::isfinite(o.initial_step) && o.initial_step > 0.0 && o.initial_step <= 1.0)) {
     throw std::invalid_argument("initial_step: expected a number in (0, 1]");
@@ -87,9 +89,9 @@ StopReason run_nlopt(Algorithm algorithm, Evaluator& evaluator, std::span<const 
     nlopt::opt local(to_nlopt(o.local_algorithm), n_u);
     configure_local(local, evaluator, o.initial_step);
     const std::int64_t per_search =
-        o.local_max_evaluations > 0 ? o.local_max_evaluations
-                                    : std::max<std::int64_t>(20 * static_cast<std::int64_t>(n),
-                                                             evaluator.stop().max_evaluations / 10);
+        o.local_max_evaluations > 0
+            ? o.local_max_evaluations
+            : std::max<std::int64_t>(20 * static_cast<std::int64_t>(n), evaluator.stop().max_evaluations / 10);
     local.set_maxeval(static_cast<int>(std::min<std::int64_t>(per_search, 1 << 30)));
     opt.set_local_optimizer(local);
   }

@@ -38,15 +38,11 @@ OptimizationResult run(Evaluator& evaluator, const OptimizerOptions& options,
   result.seed = options.seed;
   try {
     switch (options.algorithm) {
-      case Algorithm::multistart_bfo:
-        multistart_bfo(evaluator, u0, options.multistart, random);
-        break;
+      case Algorithm::multistart_bfo: multistart_bfo(evaluator, u0, options.multistart, random); break;
       case Algorithm::bfo:
         (void)bfo_search(evaluator, start, std::nullopt, options.bfo, random.fork(), options.stop.max_evaluations);
         break;
-      default:
-        result.stop_reason = run_nlopt(options.algorithm, evaluator, start, options.nlopt, options.seed);
-        break;
+      default: result.stop_reason = run_nlopt(options.algorithm, evaluator, start, options.nlopt, options.seed); break;
     }
   } catch (const BudgetExhausted& e) {
     result.stop_reason = e.reason();
@@ -77,9 +73,8 @@ OptimizationResult optimize(const SearchSpace& space, const Objective& objective
   return run(evaluator, options, x0);
 }
 
-OptimizationResult optimize(const SearchSpace& space, const BatchObjective& objective,
-                            const OptimizerOptions& options, const std::optional<std::vector<double>>& x0,
-                            const Evaluator::Observer& observer) {
+OptimizationResult optimize(const SearchSpace& space, const BatchObjective& objective, const OptimizerOptions& options,
+                            const std::optional<std::vector<double>>& x0, const Evaluator::Observer& observer) {
   check(space, options, x0);
   Evaluator evaluator(space, objective, options.stop, options.failure_penalty, observer);
   return run(evaluator, options, x0);

@@ -27,9 +27,9 @@ struct OptimizerOptions {
   std::uint64_t seed = 1;
   StopCriteria stop;
   double failure_penalty = kDefaultFailurePenalty;
-  BfoOptions bfo;                 ///< algorithm bfo
-  MultistartOptions multistart;   ///< algorithm multistart_bfo
-  NloptOptions nlopt;             ///< the NLopt algorithms
+  BfoOptions bfo;                ///< algorithm bfo
+  MultistartOptions multistart;  ///< algorithm multistart_bfo
+  NloptOptions nlopt;            ///< the NLopt algorithms
 };
 
 /// Throws std::invalid_argument naming the field of the first invalid option.
@@ -40,7 +40,7 @@ struct OptimizationResult {
   std::uint64_t seed = 0;
   std::vector<double> best_x;  ///< problem units
   double best_f = 0.0;
-  bool best_failed = false;    ///< even the best evaluation failed (every one did)
+  bool best_failed = false;  ///< even the best evaluation failed (every one did)
   std::int64_t evaluations = 0;
   std::int64_t failures = 0;
   double wall_time_s = 0.0;
@@ -56,8 +56,8 @@ OptimizationResult optimize(const SearchSpace& space, const Objective& objective
                             const Evaluator::Observer& observer = {});
 /// The same through a batch objective (e.g. a pool of workers): independent points are evaluated concurrently,
 /// and the result is the same as with the equivalent Objective, whatever order the answers come in.
-OptimizationResult optimize(const SearchSpace& space, const BatchObjective& objective,
-                            const OptimizerOptions& options, const std::optional<std::vector<double>>& x0 = std::nullopt,
+OptimizationResult optimize(const SearchSpace& space, const BatchObjective& objective, const OptimizerOptions& options,
+                            const std::optional<std::vector<double>>& x0 = std::nullopt,
                             const Evaluator::Observer& observer = {});
 
 }  // namespace pma::optimizer

@@ -122,9 +122,8 @@ std::vector<RequestId> Scheduler::cancel_all() {
 
 SchedulerStats Scheduler::stats() const {
   SchedulerStats s = stats_;
-  s.workers = static_cast<int>(std::count_if(workers_.begin(), workers_.end(), [](const auto& w) {
-    return w.second.beat.state == WorkerState::ready;
-  }));
+  s.workers = static_cast<int>(std::count_if(workers_.begin(), workers_.end(),
+                                             [](const auto& w) { return w.second.beat.state == WorkerState::ready; }));
   s.pending = static_cast<std::int64_t>(pending_.size());
   s.in_flight =
       std::count_if(requests_.begin(), requests_.end(), [](const auto& q) { return !q.second.copies.empty(); });

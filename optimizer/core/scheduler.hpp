@@ -68,13 +68,13 @@ struct WorkerResult {
   ResultStatus status = ResultStatus::ok;
   double ise = 0.0;
   double seconds = 0.0;
-  std::string message;    ///< why, for an error
+  std::string message;  ///< why, for an error
 };
 
 /// An accepted answer.
 struct EvaluationOutcome {
-  double ise = 0.0;           ///< +infinity when the episode diverged
-  bool failed = false;        ///< the episode diverged
+  double ise = 0.0;     ///< +infinity when the episode diverged
+  bool failed = false;  ///< the episode diverged
   std::string worker;
   std::uint32_t attempt = 0;  ///< of the accepted answer
   double seconds = 0.0;       ///< the worker's time for the episode
@@ -122,12 +122,12 @@ struct TickActions {
 };
 
 struct SchedulerStats {
-  int workers = 0;               ///< live, ready
-  std::int64_t pending = 0;      ///< waiting for a worker
-  std::int64_t in_flight = 0;    ///< sent, not answered
+  int workers = 0;             ///< live, ready
+  std::int64_t pending = 0;    ///< waiting for a worker
+  std::int64_t in_flight = 0;  ///< sent, not answered
   std::int64_t accepted = 0;
-  std::int64_t resent = 0;       ///< re-sends after a timeout, a lost worker or a worker error
-  std::int64_t duplicates = 0;   ///< results ignored because the request was already answered
+  std::int64_t resent = 0;      ///< re-sends after a timeout, a lost worker or a worker error
+  std::int64_t duplicates = 0;  ///< results ignored because the request was already answered
   std::int64_t lost_workers = 0;
 };
 
@@ -184,7 +184,7 @@ class Scheduler {
     std::vector<Copy> copies;  // live copies, oldest first
     std::uint32_t next_attempt = 0;
     int errors = 0;
-    bool queued = false;       // in pending_
+    bool queued = false;  // in pending_
     std::string last_error;
   };
   struct Worker {

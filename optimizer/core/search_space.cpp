@@ -43,8 +43,9 @@ SearchSpace::SearchSpace(std::vector<Parameter> parameters) : parameters_(std::m
 }
 
 std::vector<double> SearchSpace::to_unit(std::span<const double> x) const {
-  if (x.size() != dim()) throw std::invalid_argument("search space: expected a point of " + std::to_string(dim()) +
-                                                     " values, got " + std::to_string(x.size()));
+  if (x.size() != dim())
+    throw std::invalid_argument("search space: expected a point of " + std::to_string(dim()) + " values, got " +
+                                std::to_string(x.size()));
   std::vector<double> u(dim());
   for (std::size_t i = 0; i < dim(); ++i) {
     const Parameter& p = parameters_[i];

@@ -17,10 +17,10 @@
 #include <string>
 #include <vector>
 
-#include "optimizer/tuning/campaign_config.hpp"
-#include "optimizer/output/campaign_store.hpp"
 #include "optimizer/core/evaluator.hpp"
 #include "optimizer/node/worker_pool.hpp"
+#include "optimizer/output/campaign_store.hpp"
+#include "optimizer/tuning/campaign_config.hpp"
 
 namespace pma::optimizer {
 

@@ -14,15 +14,15 @@
 #include <thread>
 #include <vector>
 
-#include "process/child_process.hpp"
-#include "runtime/orchestrator.hpp"
-#include "transport/health.hpp"
-#include "transport/messages.hpp"
-#include "transport/run_session.hpp"
-#include "scenario/scenario.hpp"
 #include "idl/pmaPubSubTypes.h"
 #include "optimizer/node/tuning_messages.hpp"
 #include "optimizer/tuning/pma_objective.hpp"
+#include "process/child_process.hpp"
+#include "runtime/orchestrator.hpp"
+#include "scenario/scenario.hpp"
+#include "transport/health.hpp"
+#include "transport/messages.hpp"
+#include "transport/run_session.hpp"
 
 namespace pma::optimizer {
 namespace {
@@ -101,9 +101,10 @@ class DdsEpisodes {
   /// Replaces the plant and controller (on first use, and after one of them exited or did not get ready).
   std::vector<runtime::Orchestrator::Participant> start_children() {
     stop_children();
-    const std::vector<std::string> common{"--domain", std::to_string(options_.domain), "--transport",
-                                          std::string(net::transport_name(options_.transport)), "--run-prefix",
-                                          options_.name + "-", "--partition", partition(options_)};
+    const std::vector<std::string> common{"--domain",     std::to_string(options_.domain),
+                                          "--transport",  std::string(net::transport_name(options_.transport)),
+                                          "--run-prefix", options_.name + "-",
+                                          "--partition",  partition(options_)};
     auto args = [&](const char* role) {
       std::vector<std::string> a{role};
       a.insert(a.end(), common.begin(), common.end());
@@ -181,8 +182,7 @@ struct WorkerNode::Impl {
       : options(std::move(o)),
         node(options.domain, "pma-worker-" + options.name, options.transport),
         status_writer(node.make_writer(net::topics::kWorkerStatus)),
-        result_writer(
-            node.make_writer(net::topics::kEvaluationResult)) {
+        result_writer(node.make_writer(net::topics::kEvaluationResult)) {
     if (options.dds) dds = std::make_unique<DdsEpisodes>(options);
     node.make_reader(net::topics::kStudy, [this](const msg::StudySpec& s) { on_spec(s); });
     node.make_reader(net::topics::kEvaluationRequest, [this](const msg::EvaluationRequest& r) { on_request(r); });
@@ -281,8 +281,8 @@ struct WorkerNode::Impl {
           if (!g) throw std::invalid_argument("unknown parameter " + p);
           tuned.push_back(*g);
         }
-        spec.objective = std::make_shared<const PmaTuningObjective>(
-            load_scenario_text(spec.scenario_json, key.second), std::move(tuned));
+        spec.objective = std::make_shared<const PmaTuningObjective>(load_scenario_text(spec.scenario_json, key.second),
+                                                                    std::move(tuned));
       } catch (const std::exception& e) {
         spec.error = std::string("invalid study: ") + e.what();
       }

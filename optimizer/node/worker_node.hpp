@@ -30,9 +30,9 @@ namespace pma::optimizer {
 struct WorkerOptions {
   int domain = 0;
   net::Transport transport = net::Transport::shm;
-  std::string name;            ///< unique on the domain, 1..40 of [A-Za-z0-9_.-] (run ids are <name>-<n>)
-  int capacity = 2;            ///< requests held at once (one running, the rest queued), 1..16
-  bool inproc = true;          ///< backends offered
+  std::string name;    ///< unique on the domain, 1..40 of [A-Za-z0-9_.-] (run ids are <name>-<n>)
+  int capacity = 2;    ///< requests held at once (one running, the rest queued), 1..16
+  bool inproc = true;  ///< backends offered
   bool dds = true;
   std::filesystem::path log_dir = "out/workers";  ///< the dds backend's plant and controller logs: <log_dir>/<name>/
   double episode_timeout_s = 120.0;               ///< dds: longest wait for one episode's summary

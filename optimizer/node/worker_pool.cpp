@@ -248,15 +248,13 @@ void WorkerPool::Impl::apply(const WorkerResult& r, std::vector<std::function<vo
       return;
     }
     case ResultVerdict::Kind::retry:
-    case ResultVerdict::Kind::failed:
-      break;
+    case ResultVerdict::Kind::failed: break;
   }
   spdlog::warn("worker {} could not evaluate {} #{}: {}", r.worker, r.request.study, r.request.evaluation, r.message);
   if (v.kind == ResultVerdict::Kind::failed) {
     auto it = done.find(r.request);
-    calls.push_back([call = std::move(it->second), error = std::make_exception_ptr(EvaluationError(v.error))] {
-      call(error, {});
-    });
+    calls.push_back(
+        [call = std::move(it->second), error = std::make_exception_ptr(EvaluationError(v.error))] { call(error, {}); });
     done.erase(it);
   }
 }
@@ -276,8 +274,8 @@ void WorkerPool::Impl::run() {
       info.erase(w.name);
     }
     for (const OverdueRequest& o : actions.overdue) {
-      spdlog::warn("{} evaluation {} unanswered by {} for {:.0f} s: re-sending", o.request.study,
-                   o.request.evaluation, o.worker, options.request_timeout_s);
+      spdlog::warn("{} evaluation {} unanswered by {} for {:.0f} s: re-sending", o.request.study, o.request.evaluation,
+                   o.worker, options.request_timeout_s);
     }
     if (!calls.empty() || !actions.sends.empty()) {
       std::vector<msg::EvaluationRequest> requests;

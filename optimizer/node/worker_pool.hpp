@@ -42,11 +42,11 @@ namespace pma::optimizer {
 struct PoolOptions {
   int domain = 0;
   net::Transport transport = net::Transport::shm;
-  std::string session;             ///< unique on the domain (1..64 of [A-Za-z0-9_.-]): results of others are ignored
+  std::string session;  ///< unique on the domain (1..64 of [A-Za-z0-9_.-]): results of others are ignored
   double request_timeout_s = 30.0;
   double worker_timeout_s = 3.0;
-  int capacity = 2;                ///< requests in flight per worker, at most (also bounded by the worker's own)
-  int max_attempts = 5;            ///< worker errors after which a request fails
+  int capacity = 2;      ///< requests in flight per worker, at most (also bounded by the worker's own)
+  int max_attempts = 5;  ///< worker errors after which a request fails
 };
 
 /// Throws std::invalid_argument naming the field.
@@ -64,7 +64,7 @@ struct WorkerView {
   long pid = 0;
   WorkerState state = WorkerState::ready;
   int capacity = 0;
-  int in_flight = 0;      ///< our requests it holds
+  int in_flight = 0;  ///< our requests it holds
   std::int64_t answered = 0;
 };
 

@@ -16,7 +16,7 @@ namespace pma::optimizer {
 namespace {
 
 const std::array<const char*, 10> kAlgorithmColors{"1f77b4", "d62728", "2ca02c", "9467bd", "ff7f0e",
-                                                    "17becf", "8c564b", "e377c2", "7f7f7f", "bcbd22"};
+                                                   "17becf", "8c564b", "e377c2", "7f7f7f", "bcbd22"};
 
 /// A string or a number of the spec as text; "" when absent or of another type.
 std::string field_text(const nlohmann::json& j, const char* key) {
@@ -101,7 +101,6 @@ void print_aligned(std::ostream& out, const std::vector<std::string>& header, co
 
 std::string ise_text(const std::optional<double>& f) { return f ? fmt::format("{:.4e}", *f) : "-"; }
 
-
 }  // namespace
 
 std::vector<CampaignRow> campaign_rows(const CampaignStore& store) {
@@ -143,8 +142,8 @@ std::vector<AlgorithmSummary> summarize_algorithms(const std::vector<CampaignRow
   std::vector<AlgorithmSummary> out;
   std::vector<std::vector<double>> values;
   for (const CampaignRow& row : rows) {
-    auto it = std::find_if(out.begin(), out.end(),
-                           [&](const AlgorithmSummary& a) { return a.algorithm == row.algorithm; });
+    auto it =
+        std::find_if(out.begin(), out.end(), [&](const AlgorithmSummary& a) { return a.algorithm == row.algorithm; });
     if (it == out.end()) {
       out.push_back({row.algorithm, 0, 0, std::nullopt, std::nullopt});
       values.emplace_back();
@@ -245,8 +244,8 @@ void write_studies_csv(std::ostream& out, const std::vector<CampaignRow>& rows) 
         << csv_field(r.seed) << ',' << csv_field(r.backend) << ',' << csv_field(std::string(to_string(r.status))) << ','
         << r.evaluations << ',' << r.failures << ',' << optional_number(r.best_f);
     for (const std::string& name : names) {
-      const auto it = std::find_if(r.best_gains.begin(), r.best_gains.end(),
-                                   [&](const auto& g) { return g.first == name; });
+      const auto it =
+          std::find_if(r.best_gains.begin(), r.best_gains.end(), [&](const auto& g) { return g.first == name; });
       out << ',' << (it != r.best_gains.end() ? number(it->second) : "");
     }
     out << ',' << optional_number(r.wall_time_s) << ',' << csv_field(r.stop_reason) << ',' << csv_field(r.message)
@@ -276,8 +275,8 @@ std::string comparison_plot_script(const std::vector<BestSoFarCurve>& curves, co
     }
   }
   const auto color = [&](const std::string& algorithm) {
-    const auto i = static_cast<std::size_t>(std::find(algorithms.begin(), algorithms.end(), algorithm) -
-                                            algorithms.begin());
+    const auto i =
+        static_cast<std::size_t>(std::find(algorithms.begin(), algorithms.end(), algorithm) - algorithms.begin());
     return kAlgorithmColors[i % kAlgorithmColors.size()];
   };
 
@@ -306,8 +305,8 @@ std::string comparison_plot_script(const std::vector<BestSoFarCurve>& curves, co
   for (std::size_t a = 0; a < algorithms.size(); ++a) {
     const std::string label =
         fmt::format("{} ({} {})", or_dash(algorithms[a]), counts[a], counts[a] == 1 ? "study" : "studies");
-    plots.push_back(fmt::format("keyentry with lines lw 3 lc rgb '#{}' title {}", color(algorithms[a]),
-                                gnuplot_quoted(label)));
+    plots.push_back(
+        fmt::format("keyentry with lines lw 3 lc rgb '#{}' title {}", color(algorithms[a]), gnuplot_quoted(label)));
   }
   s << "plot ";
   for (std::size_t i = 0; i < plots.size(); ++i) s << (i > 0 ? ", \\\n  " : "") << plots[i];

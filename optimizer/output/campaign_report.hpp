@@ -45,7 +45,7 @@ std::vector<CampaignRow> campaign_rows(const CampaignStore& store);
 struct AlgorithmSummary {
   std::string algorithm;
   std::int64_t studies = 0;
-  std::int64_t with_result = 0;  ///< studies with a best value
+  std::int64_t with_result = 0;       ///< studies with a best value
   std::optional<double> median_best;  ///< median over those studies (mean of the middle two for an even count)
   std::optional<double> best;
 };

@@ -72,9 +72,7 @@ bool is_study_status(StudyStatus s) {
   return s == StudyStatus::pending || s == StudyStatus::running || s == StudyStatus::done || s == StudyStatus::failed;
 }
 
-double now_unix() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
+double now_unix() { return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count(); }
 
 /// Little-endian IEEE-754 bytes, whatever the host's byte order, so that a file moves between machines.
 std::vector<unsigned char> encode_doubles(std::span<const double> values) {
@@ -117,8 +115,10 @@ class Statement {
   void bind_doubles(int i, std::span<const double> values) {
     const std::vector<unsigned char> bytes = encode_doubles(values);
     // A null pointer would bind NULL, not an empty BLOB.
-    if (bytes.empty()) check(sqlite3_bind_zeroblob(stmt_, i, 0));
-    else check(sqlite3_bind_blob64(stmt_, i, bytes.data(), bytes.size(), SQLITE_TRANSIENT));
+    if (bytes.empty())
+      check(sqlite3_bind_zeroblob(stmt_, i, 0));
+    else
+      check(sqlite3_bind_blob64(stmt_, i, bytes.data(), bytes.size(), SQLITE_TRANSIENT));
   }
 
   /// The raw result code of one step (SQLITE_ROW, SQLITE_DONE or an error).
@@ -261,8 +261,8 @@ struct CampaignStore::Impl {
   void check_schema() const {
     // The first statement reads the file's header: this is where a file that is not SQLite shows.
     sqlite3_stmt* raw = nullptr;
-    const int rc = sqlite3_prepare_v2(
-        db, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'meta'", -1, &raw, nullptr);
+    const int rc = sqlite3_prepare_v2(db, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'meta'",
+                                      -1, &raw, nullptr);
     const int step = rc == SQLITE_OK ? sqlite3_step(raw) : rc;
     const std::int64_t tables = step == SQLITE_ROW ? sqlite3_column_int64(raw, 0) : 0;
     sqlite3_finalize(raw);
@@ -452,14 +452,18 @@ void CampaignStore::finish_study(const StudyRecord& r) {
   s.bind(1, to_string(r.status));
   s.bind(2, r.evaluations);
   s.bind(3, r.failures);
-  if (r.best_f) s.bind(4, *r.best_f);
-  else s.bind_null(4);
+  if (r.best_f)
+    s.bind(4, *r.best_f);
+  else
+    s.bind_null(4);
   s.bind_doubles(5, r.best_x);
   s.bind(6, r.wall_time_s);
   s.bind(7, r.stop_reason);
   s.bind(8, r.message);
-  if (r.status == StudyStatus::done || r.status == StudyStatus::failed) s.bind(9, now_unix());
-  else s.bind_null(9);
+  if (r.status == StudyStatus::done || r.status == StudyStatus::failed)
+    s.bind(9, now_unix());
+  else
+    s.bind_null(9);
   s.bind(10, r.id);
   s.step();
   if (sqlite3_changes(impl_->db) == 0) throw StoreError(impl_->file.string() + ": unknown study '" + r.id + "'");

@@ -59,9 +59,9 @@ StudyStatus study_status_from_string(std::string_view name);
 
 struct StoredEvaluation {
   std::string study;
-  std::int64_t id = 0;         ///< 0, 1, ... within its study
-  std::vector<double> x;       ///< the point in the problem's units, stored bit for bit
-  double f = 0.0;              ///< the value (the failure penalty when failed), stored bit for bit; not NaN
+  std::int64_t id = 0;    ///< 0, 1, ... within its study
+  std::vector<double> x;  ///< the point in the problem's units, stored bit for bit
+  double f = 0.0;         ///< the value (the failure penalty when failed), stored bit for bit; not NaN
   bool failed = false;
   std::string worker;          ///< who computed it ("" if replayed or unknown)
   std::int64_t attempt = 0;    ///< 0 = first try; > 0 after re-sends

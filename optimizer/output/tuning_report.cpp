@@ -45,8 +45,8 @@ std::string convergence_plot_script(const ConvergencePlot& p, std::int64_t failu
   s << "set xlabel 'evaluation'\nset ylabel " << gnuplot_quoted(p.value_name) << "\n";
   s << "plot " << gnuplot_quoted(p.csv) << " using 1:(column(" << failed << ") == 0 ? column(" << value
     << ") : 1/0) skip 1 with points pt 7 ps 0.4 lc rgb '#9ecae1' title "
-    << gnuplot_quoted("evaluations (" + std::to_string(failures) + " failed, not shown)") << ", " << gnuplot_quoted(p.csv)
-    << " using 1:" << best << " skip 1 with steps lw 2 lc rgb '#d62728' title 'best so far'\n";
+    << gnuplot_quoted("evaluations (" + std::to_string(failures) + " failed, not shown)") << ", "
+    << gnuplot_quoted(p.csv) << " using 1:" << best << " skip 1 with steps lw 2 lc rgb '#d62728' title 'best so far'\n";
   return s.str();
 }
 

@@ -76,7 +76,8 @@ std::optional<Choices<T>> read_choices(ConfigMap& m, const YAML::Node& node, con
     c.items.push_back({parse(v, full), full, v});
     return c;
   }
-  if (!v.IsSequence() || v.size() == 0) fail_at(source, full, v, std::string(expected) + " or a non-empty list of them");
+  if (!v.IsSequence() || v.size() == 0)
+    fail_at(source, full, v, std::string(expected) + " or a non-empty list of them");
   c.list = true;
   for (std::size_t i = 0; i < v.size(); ++i) {
     const std::string k = full + "." + std::to_string(i);
@@ -107,7 +108,7 @@ struct Entry {
 };
 
 std::optional<Item<std::vector<std::string>>> read_set(ConfigMap& m, const YAML::Node& node,
-                                                        const ConfigSource& source) {
+                                                       const ConfigSource& source) {
   m.allow("set");
   const YAML::Node v = node["set"];
   if (!v.IsDefined() || v.IsNull()) return std::nullopt;
@@ -146,28 +147,29 @@ Entry read_entry(ConfigMap& m, const YAML::Node& node, const ConfigSource& sourc
   }
 
   const fs::path folder = fs::path(source.file).parent_path();
-  e.scenario = read_choices<ScenarioRef>(
-      m, node, source, "scenario", "a scenario file path", [&](const YAML::Node& n, const std::string& key) {
-        const std::string text = n.Scalar();
-        if (text.empty()) fail_at(source, key, n, "a scenario file path");
-        fs::path p(text);
-        if (p.is_relative()) p = folder / p;
-        return ScenarioRef{text, p.lexically_normal()};
-      });
-  e.algorithm = read_choices<Algorithm>(
-      m, node, source, "algorithm", "an algorithm name", [&](const YAML::Node& n, const std::string& key) {
-        try {
-          return parse_algorithm(n.Scalar());
-        } catch (const std::invalid_argument&) {
-          fail_at(source, key, n, "one of " + algorithm_list());
-        }
-      });
-  e.seed = read_choices<std::uint64_t>(
-      m, node, source, "seed", "an integer seed >= 0", [&](const YAML::Node& n, const std::string& key) {
-        long long seed = 0;
-        if (!YAML::convert<long long>::decode(n, seed) || seed < 0) fail_at(source, key, n, "an integer seed >= 0");
-        return static_cast<std::uint64_t>(seed);
-      });
+  e.scenario = read_choices<ScenarioRef>(m, node, source, "scenario", "a scenario file path",
+                                         [&](const YAML::Node& n, const std::string& key) {
+                                           const std::string text = n.Scalar();
+                                           if (text.empty()) fail_at(source, key, n, "a scenario file path");
+                                           fs::path p(text);
+                                           if (p.is_relative()) p = folder / p;
+                                           return ScenarioRef{text, p.lexically_normal()};
+                                         });
+  e.algorithm = read_choices<Algorithm>(m, node, source, "algorithm", "an algorithm name",
+                                        [&](const YAML::Node& n, const std::string& key) {
+                                          try {
+                                            return parse_algorithm(n.Scalar());
+                                          } catch (const std::invalid_argument&) {
+                                            fail_at(source, key, n, "one of " + algorithm_list());
+                                          }
+                                        });
+  e.seed = read_choices<std::uint64_t>(m, node, source, "seed", "an integer seed >= 0",
+                                       [&](const YAML::Node& n, const std::string& key) {
+                                         long long seed = 0;
+                                         if (!YAML::convert<long long>::decode(n, seed) || seed < 0)
+                                           fail_at(source, key, n, "an integer seed >= 0");
+                                         return static_cast<std::uint64_t>(seed);
+                                       });
   e.backend = read_choices<Backend>(m, node, source, "backend", "a backend (inproc | dds)",
                                     [&](const YAML::Node& n, const std::string& key) {
                                       const auto b = parse_backend(n.Scalar());
@@ -242,9 +244,9 @@ class CampaignReader {
                            : single(e.tuning.options.algorithm, child(e.path, "optimizer.algorithm"), e.node));
     const Choices<std::uint64_t> seeds =
         e.seed ? *e.seed
-               : (!e.optimizer_gives_seed && d && d->seed ? *d->seed
-                                                          : single(e.tuning.options.seed,
-                                                                   child(e.path, "optimizer.seed"), e.node));
+               : (!e.optimizer_gives_seed && d && d->seed
+                      ? *d->seed
+                      : single(e.tuning.options.seed, child(e.path, "optimizer.seed"), e.node));
     const Choices<Backend> backends =
         e.backend ? *e.backend
                   : (d && d->backend ? *d->backend : single(Backend::inproc, child(e.path, "backend"), e.node));
@@ -450,7 +452,9 @@ StudyConfig study_from_json(const nlohmann::json& j, const std::string& label) {
 nlohmann::json to_json(const CampaignConfig& c) {
   nlohmann::json studies = nlohmann::json::array();
   for (const StudyConfig& s : c.studies) studies.push_back(to_json(s));
-  return {{"name", c.settings.name}, {"settings", settings_json(c.settings)}, {"studies", studies},
+  return {{"name", c.settings.name},
+          {"settings", settings_json(c.settings)},
+          {"studies", studies},
           {"file", c.file.string()}};
 }
 

@@ -52,8 +52,8 @@
 #include <string_view>
 #include <vector>
 
-#include "scenario/scenario.hpp"
 #include "optimizer/tuning/tuning_config.hpp"
+#include "scenario/scenario.hpp"
 
 namespace pma::optimizer {
 

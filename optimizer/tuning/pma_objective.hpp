@@ -8,9 +8,9 @@
 #include <string_view>
 #include <vector>
 
-#include "scenario/scenario.hpp"
-#include "optimizer/core/evaluator.hpp"
 #include "episode/episode.hpp"
+#include "optimizer/core/evaluator.hpp"
+#include "scenario/scenario.hpp"
 
 namespace pma::optimizer {
 

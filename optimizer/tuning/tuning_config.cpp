@@ -41,10 +41,8 @@ std::vector<std::string> split(const std::string& text, char sep) {
 TuningConfig default_tuning_config() {
   TuningConfig c;
   c.options.stop.max_evaluations = 1000;
-  c.parameters = {{"kp", 0.01, 100.0, true},
-                  {"ki", 0.1, 2000.0, true},
-                  {"k_alpha", 1.0, 1e4, true},
-                  {"k_beta", 1e-3, 10.0, true}};
+  c.parameters = {
+      {"kp", 0.01, 100.0, true}, {"ki", 0.1, 2000.0, true}, {"k_alpha", 1.0, 1e4, true}, {"k_beta", 1e-3, 10.0, true}};
   return c;
 }
 

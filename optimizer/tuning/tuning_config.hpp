@@ -33,8 +33,8 @@
 
 #include "config/config_reader.hpp"
 #include "optimizer/core/optimize.hpp"
-#include "optimizer/tuning/pma_objective.hpp"
 #include "optimizer/core/search_space.hpp"
+#include "optimizer/tuning/pma_objective.hpp"
 
 namespace pma::optimizer {
 

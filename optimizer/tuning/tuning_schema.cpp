@@ -52,8 +52,7 @@ schema::Table<StopCriteria> stop_table() {
 
 schema::Table<Parameter> parameter_table() {
   schema::Table<Parameter> t("a tuned gain", "Its name and bounds; the gains not listed keep the scenario's values.");
-  t.choice("name", &Parameter::name,
-           {{"kp", "kp"}, {"ki", "ki"}, {"k_alpha", "k_alpha"}, {"k_beta", "k_beta"}})
+  t.choice("name", &Parameter::name, {{"kp", "kp"}, {"ki", "ki"}, {"k_alpha", "k_alpha"}, {"k_beta", "k_beta"}})
       .describe("the PMA gain (a tunable key of the controller)")
       .required();
   t.number("min", &Parameter::lower).describe("the lower bound").required();

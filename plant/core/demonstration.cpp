@@ -36,9 +36,8 @@ void validate_demonstration(const Demonstration& demo) {
   }
 }
 
-std::vector<Demonstration> rollout_demonstrations(const DynamicalSystem& ds,
-                                                  const std::vector<Eigen::VectorXd>& starts, double dt,
-                                                  std::size_t samples) {
+std::vector<Demonstration> rollout_demonstrations(const DynamicalSystem& ds, const std::vector<Eigen::VectorXd>& starts,
+                                                  double dt, std::size_t samples) {
   if (!(std::isfinite(dt) && dt > 0.0)) {
     throw std::invalid_argument("rollout_demonstrations: dt must be finite and > 0, got " + std::to_string(dt));
   }

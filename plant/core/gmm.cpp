@@ -59,9 +59,9 @@ void validate_inputs(const Eigen::MatrixXd& data, const GmmFitOptions& options) 
   }
   if (data.rows() < 1) throw std::invalid_argument("fit_gmm: data must have at least one row (dimension D >= 1)");
   if (data.cols() < options.components) {
-    throw std::invalid_argument("fit_gmm: data has " + std::to_string(data.cols()) +
-                                " samples, expected at least GmmFitOptions::components = " +
-                                std::to_string(options.components));
+    throw std::invalid_argument(
+        "fit_gmm: data has " + std::to_string(data.cols()) +
+        " samples, expected at least GmmFitOptions::components = " + std::to_string(options.components));
   }
   if (!data.allFinite()) throw std::invalid_argument("fit_gmm: data must be finite (found NaN or infinity)");
 }
@@ -241,8 +241,9 @@ double gmm_regularization(const Eigen::MatrixXd& data, double relative) {
 Eigen::MatrixXd gmm_responsibilities(const GaussianMixture& mixture, const Eigen::MatrixXd& data) {
   const std::size_t k = mixture.weights.size();
   if (k == 0 || mixture.means.size() != k || mixture.covariances.size() != k) {
-    throw std::invalid_argument("gmm_responsibilities: expected a non-empty mixture with as many means and "
-                                "covariances as weights");
+    throw std::invalid_argument(
+        "gmm_responsibilities: expected a non-empty mixture with as many means and "
+        "covariances as weights");
   }
   for (std::size_t c = 0; c < k; ++c) {
     if (mixture.means[c].size() != data.rows() || mixture.covariances[c].rows() != data.rows() ||
@@ -280,8 +281,7 @@ GaussianMixture fit_gmm(const Eigen::MatrixXd& data, const GmmFitOptions& option
   for (int it = 0; it < options.max_iterations; ++it) {
     if (const auto bad = log_weighted_densities(mixture, data, r)) throw_not_spd(*bad, it);
     const double mean_log_likelihood = normalise_responsibilities(r);
-    if (std::isfinite(previous) &&
-        std::abs(mean_log_likelihood - previous) <= options.tolerance * std::abs(previous)) {
+    if (std::isfinite(previous) && std::abs(mean_log_likelihood - previous) <= options.tolerance * std::abs(previous)) {
       break;
     }
     previous = mean_log_likelihood;

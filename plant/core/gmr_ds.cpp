@@ -23,8 +23,7 @@ constexpr double kMinComponentMass = 1e-6;
 
 /// The last M-step of GmrDs::fit: moments of the responsibilities of `fitted`, lambda only where it does not bias
 /// the regression (see GmrDs::fit).
-GaussianMixture regression_moments(const GaussianMixture& fitted, const Eigen::MatrixXd& data, Index d,
-                                   double lambda) {
+GaussianMixture regression_moments(const GaussianMixture& fitted, const Eigen::MatrixXd& data, Index d, double lambda) {
   const Eigen::MatrixXd r = gmm_responsibilities(fitted, data);
   GaussianMixture out;
   double total_mass = 0.0;

@@ -139,10 +139,10 @@ class PlantNode::Impl::Session final : public PlantLoopOutput {
   std::string refused_;  // START refused: the thread only reports it
   std::mutex mutex_;
   std::condition_variable wake_;
-  std::unique_ptr<PlantLoop> loop_;     // under mutex_
-  std::set<std::uint32_t> acked_;       // under mutex_: each ack is an instance of pma/disturbance_ack
-  bool closed_ = false;                 // under mutex_
-  msg::PlantState state_;               // reused: no allocation per step
+  std::unique_ptr<PlantLoop> loop_;  // under mutex_
+  std::set<std::uint32_t> acked_;    // under mutex_: each ack is an instance of pma/disturbance_ack
+  bool closed_ = false;              // under mutex_
+  msg::PlantState state_;            // reused: no allocation per step
   msg::ReferenceSample reference_;
 };
 

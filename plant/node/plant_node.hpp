@@ -44,8 +44,8 @@ namespace pma {
 struct PlantNodeOptions {
   int domain = 0;
   net::Transport transport = net::Transport::shm;
-  std::string partition;  ///< DDS partition of every endpoint ("": the default partition)
-  std::set<std::string> runs;  ///< run ids to serve; with run_prefixes also empty: every run
+  std::string partition;                  ///< DDS partition of every endpoint ("": the default partition)
+  std::set<std::string> runs;             ///< run ids to serve; with run_prefixes also empty: every run
   std::vector<std::string> run_prefixes;  ///< also serve every run whose id starts with one of these
   std::chrono::milliseconds match_timeout{15000};
   std::chrono::milliseconds command_timeout{5000};  ///< lockstep: longest wait for one command

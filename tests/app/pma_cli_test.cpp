@@ -1,9 +1,9 @@
 // End-to-end tests of the `pma simulate` program: outputs, exit codes, and that bad input loses nothing.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <cstdlib>
 #include <filesystem>
@@ -73,7 +73,7 @@ TEST_F(PmaCli, SimulateWritesCsvSummaryAndPlots) {
   const auto summary = nlohmann::json::parse(slurp(run / "summary.json"));
   EXPECT_EQ(summary["status"], "ok");
   EXPECT_NEAR(summary["metrics"]["ise"].get<double>(), 3.1e-4, 0.05e-4);  // docs/math.md §2 sanity figure
-  EXPECT_EQ(summary["config"]["controller"]["k_alpha"], 100.0);         // the resolved config, defaults included
+  EXPECT_EQ(summary["config"]["controller"]["k_alpha"], 100.0);           // the resolved config, defaults included
   EXPECT_THAT(r.out, HasSubstr("sanity"));
   // no staging folder is left behind
   for (const auto& e : fs::directory_iterator(dir_ / "out")) EXPECT_EQ(e.path().filename().string()[0] != '.', true);

@@ -71,8 +71,7 @@ TEST(ConfigReader, OverridesReplaceCreateAndAreNamedInErrors) {
 TEST(ConfigReader, FileErrors) {
   TempDir dir;
   EXPECT_THAT(error_of([&] { root_of(dir.path() / "none.yaml"); }), HasSubstr("none.yaml: expected a readable"));
-  EXPECT_THAT(error_of([&] { root_of(dir.write("bad.yaml", "a: [1, 2\nb: 3\n")); }),
-              HasSubstr("bad.yaml:"));
+  EXPECT_THAT(error_of([&] { root_of(dir.write("bad.yaml", "a: [1, 2\nb: 3\n")); }), HasSubstr("bad.yaml:"));
   EXPECT_THAT(error_of([&] { root_of(dir.write("list.yaml", "- 1\n- 2\n")); }),
               HasSubstr("list.yaml: expected a YAML mapping at the top level"));
 }

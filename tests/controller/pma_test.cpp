@@ -50,8 +50,8 @@ TEST(Pma, TrapezoidalIntegral) {
   p.integral = IntegralRule::trapezoidal;
   PmaController c(1, p);
   const auto u = two_steps(c);
-  EXPECT_NEAR(u[0], 0.04 * 99.9, 1e-13);               // S = h K_i (0.4 + 0) / 2
-  EXPECT_NEAR(u[1], 22.822049016431517, 1e-12);        // S = 0.04 + h K_i (0.4 + 0.4) / 2 = 0.12
+  EXPECT_NEAR(u[0], 0.04 * 99.9, 1e-13);         // S = h K_i (0.4 + 0) / 2
+  EXPECT_NEAR(u[1], 22.822049016431517, 1e-12);  // S = 0.04 + h K_i (0.4 + 0.4) / 2 = 0.12
 }
 
 TEST(Pma, MeasurementDelayOneUsesPreviousSample) {
@@ -59,7 +59,7 @@ TEST(Pma, MeasurementDelayOneUsesPreviousSample) {
   p.measurement_delay = 1;
   PmaController c(1, p);
   const auto u = two_steps(c);
-  EXPECT_EQ(u[0], 0.0);                                // u_0 = 0: no earlier measurement
+  EXPECT_EQ(u[0], 0.0);  // u_0 = 0: no earlier measurement
   // k=1 from y_0 = 0.1 and y*_1 = 0.6: S = 0.01*20*0.5 = 0.1, U = 100 e^-0.1 - 0.1
   EXPECT_NEAR(u[1], 9.038374180359595, 1e-12);
 }

@@ -279,8 +279,7 @@ TEST(NoiseProfile, RejectsNegativeOrNonFiniteStddev) {
 }
 
 TEST(ValuesProfile, BroadcastRowsToTheMaskedAxes) {
-  const DisturbanceSchedule s =
-      schedule_of(ValuesProfile{{{1.5}, {-2.0}, {0.25}}}, 3, StepWindow{20, 22}, {0, 2});
+  const DisturbanceSchedule s = schedule_of(ValuesProfile{{{1.5}, {-2.0}, {0.25}}}, 3, StepWindow{20, 22}, {0, 2});
   EXPECT_EQ(at(s, 20), (std::vector<double>{1.5, 0.0, 1.5}));
   EXPECT_EQ(at(s, 21), (std::vector<double>{-2.0, 0.0, -2.0}));
   EXPECT_EQ(at(s, 22), (std::vector<double>{0.25, 0.0, 0.25}));
@@ -289,8 +288,7 @@ TEST(ValuesProfile, BroadcastRowsToTheMaskedAxes) {
 
 TEST(ValuesProfile, PerAxisRowsAndExtraRowsIgnored) {
   // The third row lies beyond the window; a per-axis row only feeds the masked axes.
-  const DisturbanceSchedule s =
-      schedule_of(ValuesProfile{{{1.0, 2.0}, {3.0, 4.0}, {9.0, 9.0}}}, 2, StepWindow{5, 6});
+  const DisturbanceSchedule s = schedule_of(ValuesProfile{{{1.0, 2.0}, {3.0, 4.0}, {9.0, 9.0}}}, 2, StepWindow{5, 6});
   EXPECT_EQ(at(s, 5), (std::vector<double>{1.0, 2.0}));
   EXPECT_EQ(at(s, 6), (std::vector<double>{3.0, 4.0}));
   EXPECT_EQ(at(s, 7), (std::vector<double>{0.0, 0.0}));

@@ -11,13 +11,13 @@
 #include <string>
 #include <vector>
 
-#include "scenario/scenario.hpp"
 #include "controller/core/open_loop.hpp"
 #include "controller/core/pma.hpp"
 #include "plant/core/demonstration.hpp"
 #include "plant/core/gmr_ds.hpp"
 #include "plant/core/linear_ds.hpp"
 #include "reference/reference.hpp"
+#include "scenario/scenario.hpp"
 
 namespace pma {
 namespace {
@@ -227,10 +227,9 @@ std::shared_ptr<const GmrDs> bench_gmr() {
   Eigen::Matrix2d a;
   a << -2.0, 1.0, -1.0, -3.0;
   const LinearDs demo_ds(a, Eigen::Vector2d(0.6, 0.2));
-  const std::vector<Eigen::VectorXd> starts = {Eigen::Vector2d(0.0, 0.0),   Eigen::Vector2d(1.0, 0.6),
-                                               Eigen::Vector2d(-0.2, 0.4),  Eigen::Vector2d(0.4, -0.3),
-                                               Eigen::Vector2d(1.2, 0.0),   Eigen::Vector2d(0.5, 0.9),
-                                               Eigen::Vector2d(-0.3, -0.2), Eigen::Vector2d(0.9, -0.2)};
+  const std::vector<Eigen::VectorXd> starts = {
+      Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(1.0, 0.6), Eigen::Vector2d(-0.2, 0.4),  Eigen::Vector2d(0.4, -0.3),
+      Eigen::Vector2d(1.2, 0.0), Eigen::Vector2d(0.5, 0.9), Eigen::Vector2d(-0.3, -0.2), Eigen::Vector2d(0.9, -0.2)};
   GmmFitOptions fit;
   fit.components = 7;
   fit.seed = 1;
@@ -270,21 +269,24 @@ TEST(EpisodeFastPath, EveryPmaOptionAndEdgeCaseGivesTheSameBitsOnBothPaths) {
       std::get<PmaParams>(v.controller).gains = {PmaGains{1.0, 20.0, 100.0, 0.1}, PmaGains{2.0, 10.0, 50.0, 0.2}};
     });
     // exp(800 k) overflows from k = 1: u is non-finite on every step and the hold must apply on both paths.
-    add("non_finite_command",
-        [](Scenario& v) { std::get<PmaParams>(v.controller).gains = {PmaGains{1.0, 20.0, 100.0, -800.0}}; });
+    add("non_finite_command", [](Scenario& v) {
+      std::get<PmaParams>(v.controller).gains = {PmaGains{1.0, 20.0, 100.0, -800.0}};
+    });
     add("diverges_out_of_bound", [](Scenario& v) {
       std::get<PmaParams>(v.controller).gains = {PmaGains{50.0, 2000.0, 1000.0, 0.0}};
       v.plant.divergence_bound = 10.0;
     });
-    add("diverges_to_inf",
-        [](Scenario& v) { std::get<PmaParams>(v.controller).gains = {PmaGains{50.0, 2000.0, 1000.0, 0.0}}; });
+    add("diverges_to_inf", [](Scenario& v) {
+      std::get<PmaParams>(v.controller).gains = {PmaGains{50.0, 2000.0, 1000.0, 0.0}};
+    });
     add("gmr", [&](Scenario& v) { v.model = gmr; });
     add("gmr_mu_trapezoid", [&](Scenario& v) {
       v.model = gmr;
       v.plant.mu = 0.98;
       std::get<PmaParams>(v.controller).integral = IntegralRule::trapezoidal;
     });
-    add("measurement_delay", [](Scenario& v) { std::get<PmaParams>(v.controller).measurement_delay = 1; }, false);
+    add(
+        "measurement_delay", [](Scenario& v) { std::get<PmaParams>(v.controller).measurement_delay = 1; }, false);
     for (const Variant& v : variants) EXPECT_EQ(expect_paths_agree(v.scenario, v.name), v.fast) << v.name;
   }
   // The edge cases really are edge cases.
@@ -323,8 +325,8 @@ TEST(EpisodeFastPath, EveryDimensionGivesTheSameBitsOnBothPaths) {
     GmmFitOptions fit;
     fit.components = 4;
     fit.seed = 2;
-    s.model = std::make_shared<const GmrDs>(GmrDs::fit(rollout_demonstrations(LinearDs(a, attractor), starts, 0.01,
-                                                                              200), fit));
+    s.model = std::make_shared<const GmrDs>(
+        GmrDs::fit(rollout_demonstrations(LinearDs(a, attractor), starts, 0.01, 200), fit));
     EXPECT_TRUE(expect_paths_agree(s, "gmr d=" + std::to_string(d))) << d;
   }
 }

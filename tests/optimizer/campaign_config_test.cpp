@@ -43,7 +43,8 @@ std::vector<std::string> ids(const CampaignConfig& c) {
 class CampaignFiles {
  public:
   CampaignFiles() {
-    dir_.write("s.yaml", "name: ess\nt_final: 0.5\ncontroller: {type: pma, kp: 1, ki: 20, k_alpha: 100, k_beta: 0.1}\n");
+    dir_.write("s.yaml",
+               "name: ess\nt_final: 0.5\ncontroller: {type: pma, kp: 1, ki: 20, k_alpha: 100, k_beta: 0.1}\n");
     dir_.write("t.yaml", "name: tee\nt_final: 0.4\n");
   }
   [[nodiscard]] fs::path write(const std::string& text) const { return dir_.write("campaign.yaml", text); }
@@ -68,19 +69,17 @@ TEST(CampaignConfig, ShippedPaperTuningIsTheNineStudiesOfThePaperExperiment) {
   EXPECT_EQ(c.settings.worker_timeout_s, 3.0);
   EXPECT_EQ(c.settings.capacity, 2);
 
-  const std::vector<std::string> expected_ids = {"multistart_bfo-s1", "multistart_bfo-s2", "multistart_bfo-s3",
-                                                 "bfo",               "LN_SBPLX",          "LN_NELDERMEAD",
-                                                 "GN_DIRECT_L",       "GN_CRS2_LM",        "G_MLSL_LDS"};
+  const std::vector<std::string> expected_ids = {
+      "multistart_bfo-s1", "multistart_bfo-s2", "multistart_bfo-s3", "bfo",       "LN_SBPLX",
+      "LN_NELDERMEAD",     "GN_DIRECT_L",       "GN_CRS2_LM",        "G_MLSL_LDS"};
   const std::vector<Algorithm> expected_algorithms = {
-      Algorithm::multistart_bfo, Algorithm::multistart_bfo, Algorithm::multistart_bfo,
-      Algorithm::bfo,            Algorithm::ln_sbplx,       Algorithm::ln_neldermead,
-      Algorithm::gn_direct_l,    Algorithm::gn_crs2_lm,     Algorithm::g_mlsl_lds};
+      Algorithm::multistart_bfo, Algorithm::multistart_bfo, Algorithm::multistart_bfo, Algorithm::bfo,
+      Algorithm::ln_sbplx,       Algorithm::ln_neldermead,  Algorithm::gn_direct_l,    Algorithm::gn_crs2_lm,
+      Algorithm::g_mlsl_lds};
   const std::vector<std::uint64_t> expected_seeds = {1, 2, 3, 1, 1, 1, 1, 1, 1};
   ASSERT_EQ(ids(c), expected_ids);
-  const std::vector<Parameter> bounds = {{"kp", 0.01, 100.0, true},
-                                         {"ki", 0.1, 2000.0, true},
-                                         {"k_alpha", 1.0, 1e4, true},
-                                         {"k_beta", 1e-3, 10.0, true}};
+  const std::vector<Parameter> bounds = {
+      {"kp", 0.01, 100.0, true}, {"ki", 0.1, 2000.0, true}, {"k_alpha", 1.0, 1e4, true}, {"k_beta", 1e-3, 10.0, true}};
   for (std::size_t i = 0; i < c.studies.size(); ++i) {
     const StudyConfig& s = c.studies[i];
     EXPECT_EQ(s.tuning.options.algorithm, expected_algorithms[i]) << s.id;
@@ -162,12 +161,26 @@ TEST(CampaignConfig, ListsExpandToTheCartesianProductInOrder) {
     scenario: [t.yaml]
     seed: 5
 )"));
-  const std::vector<std::string> expected = {
-      "ms-bfo-ess-s1-inproc",      "ms-bfo-ess-s1-dds",      "ms-bfo-ess-s2-inproc",      "ms-bfo-ess-s2-dds",
-      "ms-LN_SBPLX-ess-s1-inproc", "ms-LN_SBPLX-ess-s1-dds", "ms-LN_SBPLX-ess-s2-inproc", "ms-LN_SBPLX-ess-s2-dds",
-      "ms-bfo-tee-s1-inproc",      "ms-bfo-tee-s1-dds",      "ms-bfo-tee-s2-inproc",      "ms-bfo-tee-s2-dds",
-      "ms-LN_SBPLX-tee-s1-inproc", "ms-LN_SBPLX-tee-s1-dds", "ms-LN_SBPLX-tee-s2-inproc", "ms-LN_SBPLX-tee-s2-dds",
-      "GN_DIRECT_L",               "LN_BOBYQA",              "multistart_bfo",            "one-tee"};
+  const std::vector<std::string> expected = {"ms-bfo-ess-s1-inproc",
+                                             "ms-bfo-ess-s1-dds",
+                                             "ms-bfo-ess-s2-inproc",
+                                             "ms-bfo-ess-s2-dds",
+                                             "ms-LN_SBPLX-ess-s1-inproc",
+                                             "ms-LN_SBPLX-ess-s1-dds",
+                                             "ms-LN_SBPLX-ess-s2-inproc",
+                                             "ms-LN_SBPLX-ess-s2-dds",
+                                             "ms-bfo-tee-s1-inproc",
+                                             "ms-bfo-tee-s1-dds",
+                                             "ms-bfo-tee-s2-inproc",
+                                             "ms-bfo-tee-s2-dds",
+                                             "ms-LN_SBPLX-tee-s1-inproc",
+                                             "ms-LN_SBPLX-tee-s1-dds",
+                                             "ms-LN_SBPLX-tee-s2-inproc",
+                                             "ms-LN_SBPLX-tee-s2-dds",
+                                             "GN_DIRECT_L",
+                                             "LN_BOBYQA",
+                                             "multistart_bfo",
+                                             "one-tee"};
   ASSERT_EQ(ids(c), expected);
   // The values behind the ids.
   const StudyConfig& s = c.studies[13];  // ms-LN_SBPLX-tee-s1-dds
@@ -265,8 +278,8 @@ studies:
 TEST(CampaignConfig, AbsoluteScenarioPathsAndAStringSet) {
   CampaignFiles files;
   const fs::path s = kScenarios / "04_pma_reference_2.yaml";
-  const CampaignConfig c = read_campaign_config(
-      files.write("studies:\n  - {scenario: " + s.string() + ", set: controller.k_beta=0.5}\n"));
+  const CampaignConfig c =
+      read_campaign_config(files.write("studies:\n  - {scenario: " + s.string() + ", set: controller.k_beta=0.5}\n"));
   ASSERT_EQ(c.studies.size(), 1u);
   EXPECT_EQ(fs::path(c.studies[0].scenario_file), s.lexically_normal());
   EXPECT_EQ(c.studies[0].scenario.name, "04_pma_reference_2");
@@ -285,8 +298,8 @@ void write_demonstrations(const fs::path& file) {
     for (int k = 0; k <= 60; ++k) {
       const double t = 0.02 * k;
       const double decay = std::exp(-2.0 * t);
-      csv << d << ',' << t << ',' << 0.6 + (starts[d][0] - 0.6) * decay << ','
-          << 0.2 + (starts[d][1] - 0.2) * decay << '\n';
+      csv << d << ',' << t << ',' << 0.6 + (starts[d][0] - 0.6) * decay << ',' << 0.2 + (starts[d][1] - 0.2) * decay
+          << '\n';
     }
   }
   std::ofstream(file) << csv.str();
@@ -357,9 +370,11 @@ TEST(CampaignJson, StudiesRoundTripExactlyIncludingAGmrPlantAndDisturbances) {
   const nlohmann::json cj = to_json(c);
   EXPECT_EQ(cj.at("name"), "round_trip");
   EXPECT_EQ(cj.at("file"), c.file.string());
-  EXPECT_EQ(cj.at("settings"),
-            (nlohmann::json{{"workers", 3}, {"concurrent_studies", 0}, {"request_timeout", 7.25},
-                            {"worker_timeout", 3.0}, {"capacity", 2}}));
+  EXPECT_EQ(cj.at("settings"), (nlohmann::json{{"workers", 3},
+                                               {"concurrent_studies", 0},
+                                               {"request_timeout", 7.25},
+                                               {"worker_timeout", 3.0},
+                                               {"capacity", 2}}));
   ASSERT_EQ(cj.at("studies").size(), 2u);
   EXPECT_EQ(cj.at("studies")[0], to_json(c.studies[0]));
   const CampaignConfig cback = campaign_from_json(cj, "campaign.json");
@@ -389,9 +404,13 @@ TEST(CampaignJson, TuningRoundTrips) {
   EXPECT_EQ(to_json(back), j);
   EXPECT_EQ(back.options.bfo.inertia, 2u);
   EXPECT_EQ(back.parameters, t.parameters);
-  EXPECT_THAT(config_error([] { (void)tuning_from_json({{"seeds", 1}}, "tuning.json"); }),
+  EXPECT_THAT(config_error([] {
+                (void)tuning_from_json({{"seeds", 1}}, "tuning.json");
+              }),
               HasSubstr("tuning.json:1: optimizer.seeds: unknown key"));
-  EXPECT_THAT(config_error([] { (void)tuning_from_json({{"seed", "x"}}, "tuning.json"); }),
+  EXPECT_THAT(config_error([] {
+                (void)tuning_from_json({{"seed", "x"}}, "tuning.json");
+              }),
               HasSubstr("tuning.json:1: optimizer.seed: expected an integer"));
   EXPECT_THAT(config_error([] { (void)tuning_from_json(nlohmann::json::array(), "tuning.json"); }),
               HasSubstr("tuning.json"));
@@ -470,8 +489,7 @@ TEST(CampaignConfigErrors, EveryMistakeNamesFileLineAndKey) {
       {"unknown top-level key", "studies:\n  - scenario: s.yaml\nstudy: 1\n", 3, "study", "unknown key"},
       {"unknown campaign key", "campaign:\n  name: x\n  worker: 2\nstudies: [{scenario: s.yaml}]\n", 3,
        "campaign.worker", "unknown key"},
-      {"unknown study key", "studies:\n  - scenario: s.yaml\n    seeds: [1, 2]\n", 3, "studies.0.seeds",
-       "unknown key"},
+      {"unknown study key", "studies:\n  - scenario: s.yaml\n    seeds: [1, 2]\n", 3, "studies.0.seeds", "unknown key"},
       {"unknown defaults key", "defaults:\n  name: x\nstudies: [{scenario: s.yaml}]\n", 2, "defaults.name",
        "unknown key"},
       {"unknown optimizer key", "studies:\n  - scenario: s.yaml\n    optimizer:\n      max_evals: 3\n", 4,
@@ -487,8 +505,8 @@ TEST(CampaignConfigErrors, EveryMistakeNamesFileLineAndKey) {
       {"duplicate ids in one list", "studies:\n  - {name: a, scenario: s.yaml, seed: [1, 1]}\n", 2, "studies.0.name",
        "(this entry)"},
       {"bad name", "studies:\n  - {name: a/b, scenario: s.yaml}\n", 2, "studies.0.name", ""},
-      {"id too long", "studies:\n  - name: " + std::string(45, 'n') + "\n    scenario: s.yaml\n    seed: [1, 22]\n",
-       2, "studies.0.name", "s22"},
+      {"id too long", "studies:\n  - name: " + std::string(45, 'n') + "\n    scenario: s.yaml\n    seed: [1, 22]\n", 2,
+       "studies.0.name", "s22"},
       {"min >= max",
        "studies:\n  - scenario: s.yaml\n    optimizer:\n      parameters:\n        - {name: kp, min: 2, max: 2}\n", 5,
        "studies.0.optimizer.parameters.0.max", "> min"},
@@ -536,15 +554,16 @@ TEST(CampaignConfigErrors, EveryMistakeNamesFileLineAndKey) {
       {"negative concurrency", "campaign:\n  concurrent_studies: -1\nstudies: [{scenario: s.yaml}]\n", 2,
        "campaign.concurrent_studies", ""},
       {"bad campaign name", "campaign:\n  name: .hidden\nstudies: [{scenario: s.yaml}]\n", 2, "campaign.name", ""},
-      {"too many studies", "studies:\n  - {scenario: s.yaml, name: a}\n  - scenario: s.yaml\n    seed: " +
-                               many_seeds + "\n",
-       3, "studies.1", "at most 256"},
+      {"too many studies",
+       "studies:\n  - {scenario: s.yaml, name: a}\n  - scenario: s.yaml\n    seed: " + many_seeds + "\n", 3,
+       "studies.1", "at most 256"},
   };
   for (const ErrorCase& c : cases) {
     const fs::path file = files.write(c.yaml);
     const std::string message = config_error([&] { (void)read_campaign_config(file); });
     EXPECT_THAT(message, HasSubstr(file.string() + ":" + std::to_string(c.line) + ": " + c.key + ": "))
-        << c.what << "\n" << c.yaml;
+        << c.what << "\n"
+        << c.yaml;
     if (!c.also.empty()) {
       EXPECT_THAT(message, HasSubstr(c.also)) << c.what;
     }

@@ -137,8 +137,9 @@ TEST(CampaignStore, PointsAndValuesRoundTripBitForBit) {
                               1.0 / 3.0,
                               nan_payload};
   // f: values a REAL column would not keep (-0.0, integral values) beside the ordinary ones.
-  const std::vector<double> fs{0.1 + 0.2, -0.0, std::numeric_limits<double>::denorm_min(), 1e6,
-                               std::numeric_limits<double>::infinity(), 2.0 / 3.0};
+  const std::vector<double> fs{
+      0.1 + 0.2, -0.0, std::numeric_limits<double>::denorm_min(), 1e6, std::numeric_limits<double>::infinity(),
+      2.0 / 3.0};
   {
     CampaignStore store = CampaignStore::create(file, campaign_json());
     store.add_study("a", spec("a"));
@@ -217,7 +218,9 @@ TEST(CampaignStore, CreateNeverOverwritesAnExistingFile) {
   TempDir dir;
   const auto file = dir.path() / "c.sqlite";
   { CampaignStore::create(file, campaign_json()).add_study("a", spec("a")); }
-  EXPECT_THAT(store_error([&] { CampaignStore::create(file, {{"name", "other"}}); }),
+  EXPECT_THAT(store_error([&] {
+                CampaignStore::create(file, {{"name", "other"}});
+              }),
               HasSubstr(file.string() + ": already exists"));
   EXPECT_EQ(CampaignStore::open(file).studies().size(), 1u);
 
@@ -250,8 +253,8 @@ TEST(CampaignStore, OpenRefusesMissingAndForeignFilesNamingThemAndChangingNothin
   {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open(other.c_str(), &db), SQLITE_OK);
-    ASSERT_EQ(sqlite3_exec(db, "CREATE TABLE meta (key TEXT, value TEXT); INSERT INTO meta VALUES ('x', 'y');",
-                           nullptr, nullptr, nullptr),
+    ASSERT_EQ(sqlite3_exec(db, "CREATE TABLE meta (key TEXT, value TEXT); INSERT INTO meta VALUES ('x', 'y');", nullptr,
+                           nullptr, nullptr),
               SQLITE_OK);
     sqlite3_close(db);
   }

@@ -93,8 +93,8 @@ TEST(OptimizeCommand, PlotsAndReplacesAnEarlierRun) {
     EXPECT_GT(std::filesystem::file_size(dest / f), 1000u) << f;
   }
   // Again, with other options: every file is the new one, nothing is left of the staging.
-  run({kScenario, "--max-evals", "20", "--algorithm", "LN_BOBYQA", "--out", out, "--quiet", "--param",
-       "kp:0.1:10:log", "--param", "ki:1:100:log"});
+  run({kScenario, "--max-evals", "20", "--algorithm", "LN_BOBYQA", "--out", out, "--quiet", "--param", "kp:0.1:10:log",
+       "--param", "ki:1:100:log"});
   const auto best = nlohmann::json::parse(read(dest / "best.json"));
   EXPECT_EQ(best["algorithm"], "LN_BOBYQA");
   EXPECT_EQ(lines(dest / "history.csv"), 21u);
@@ -138,9 +138,10 @@ TEST(OptimizeCommand, BadInputIsOneClearErrorAndWritesNothing) {
       {{"--param", "k_beta:0:10:log"}, "--param k_beta:0:10:log: a log-scaled parameter needs MIN > 0, got 0"},
       {{"--param", "kd:1:2"}, "--param kd:1:2: unknown parameter 'kd'; expected one of kp, ki, k_alpha, k_beta"},
       {{"--param", "kp:1:2", "--param", "kp:1:3"}, "--param kp:1:3: parameter 'kp' given twice"},
-      {{"--algorithm", "LN_FOO"}, "--algorithm LN_FOO: unknown algorithm 'LN_FOO'; expected one of: multistart_bfo, "
-                                  "bfo, LN_SBPLX, LN_BOBYQA, LN_COBYLA, LN_NELDERMEAD, GN_DIRECT_L, GN_CRS2_LM, "
-                                  "G_MLSL_LDS"},
+      {{"--algorithm", "LN_FOO"},
+       "--algorithm LN_FOO: unknown algorithm 'LN_FOO'; expected one of: multistart_bfo, "
+       "bfo, LN_SBPLX, LN_BOBYQA, LN_COBYLA, LN_NELDERMEAD, GN_DIRECT_L, GN_CRS2_LM, "
+       "G_MLSL_LDS"},
       {{"--local-algorithm", "GN_DIRECT_L"},
        "--local-algorithm GN_DIRECT_L: expected a local NLopt solver (LN_SBPLX, LN_BOBYQA, LN_COBYLA, LN_NELDERMEAD)"},
       {{"--max-evals", "0"}, "--max-evals 0: expected an integer >= 1"},
@@ -173,7 +174,8 @@ TEST(OptimizeCommand, CampaignFileRefusesScenarioOptionsAndAResumeWithoutDatabas
   // --workers and --no-pin apply to campaigns only.
   EXPECT_EQ(config_error({kScenario, "--workers", "2", "--out", out}),
             "--workers: applies to a campaign file, not a scenario");
-  EXPECT_EQ(config_error({kScenario, "--no-pin", "--out", out}), "--no-pin: applies to a campaign file, not a scenario");
+  EXPECT_EQ(config_error({kScenario, "--no-pin", "--out", out}),
+            "--no-pin: applies to a campaign file, not a scenario");
 }
 
 }  // namespace

@@ -5,10 +5,10 @@
 #include <limits>
 #include <stdexcept>
 
-#include "scenario/scenario.hpp"
 #include "optimizer/core/optimize.hpp"
 #include "optimizer/tuning/pma_objective.hpp"
 #include "optimizer/tuning/tuning_config.hpp"
+#include "scenario/scenario.hpp"
 
 namespace pma::optimizer {
 namespace {
@@ -49,7 +49,9 @@ TEST(PmaObjective, DivergingEpisodeIsAFailureWithThePenalty) {
   EXPECT_TRUE(objective.run(wild).diverged);
   EXPECT_EQ(objective.ise(wild), std::numeric_limits<double>::infinity());
 
-  const SearchSpace space({{"kp", 50.0, 100.0, true}, {"ki", 1000.0, 2000.0, true}, {"k_alpha", 5e3, 1e4, true},
+  const SearchSpace space({{"kp", 50.0, 100.0, true},
+                           {"ki", 1000.0, 2000.0, true},
+                           {"k_alpha", 5e3, 1e4, true},
                            {"k_beta", 1e-3, 2e-3, true}});
   OptimizerOptions o;
   o.stop.max_evaluations = 20;

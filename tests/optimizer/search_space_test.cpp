@@ -21,7 +21,8 @@ std::string error_of(std::vector<Parameter> p) {
 TEST(SearchSpace, InvalidBoundsNameTheParameterAndTheProblem) {
   EXPECT_EQ(error_of({{"kp", 100.0, 0.01, true}}),
             "parameter 'kp': expected lower bound < upper bound, got lower 100 >= upper 0.01");
-  EXPECT_EQ(error_of({{"ki", 2.0, 2.0, false}}), "parameter 'ki': expected lower bound < upper bound, got lower 2 >= upper 2");
+  EXPECT_EQ(error_of({{"ki", 2.0, 2.0, false}}),
+            "parameter 'ki': expected lower bound < upper bound, got lower 2 >= upper 2");
   EXPECT_EQ(error_of({{"k_beta", 0.0, 10.0, true}}),
             "parameter 'k_beta': a log-scaled parameter needs a lower bound > 0, got 0");
   EXPECT_EQ(error_of({{"k_alpha", -1.0, 10.0, true}}),

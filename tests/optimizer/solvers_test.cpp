@@ -51,11 +51,11 @@ struct Case {
 
 // Budgets: about twice what each solver needs to reach the tolerance (measured with seed 1), so that a regression
 // shows. Rosenbrock's curved valley is slow for NLopt's Sbplx (it lingers in one subspace, NLopt issue #577: ~40 000
-// evaluations to f < 1e-6 here) and for COBYLA's linear models (~29 000); G_MLSL_LDS runs Sbplx as its local solver, each search limited to
-// max_evaluations / 10 by default (so on the sphere it needs a budget that lets one converge).
+// evaluations to f < 1e-6 here) and for COBYLA's linear models (~29 000); G_MLSL_LDS runs Sbplx as its local solver,
+// each search limited to max_evaluations / 10 by default (so on the sphere it needs a budget that lets one converge).
 const std::vector<Case> kCases{
-    {Algorithm::multistart_bfo, 600, 6000}, {Algorithm::bfo, 400, 11000},       {Algorithm::ln_sbplx, 400, 80000},
-    {Algorithm::ln_bobyqa, 100, 500},       {Algorithm::ln_cobyla, 200, 60000}, {Algorithm::ln_neldermead, 300, 1000},
+    {Algorithm::multistart_bfo, 600, 6000}, {Algorithm::bfo, 400, 11000},        {Algorithm::ln_sbplx, 400, 80000},
+    {Algorithm::ln_bobyqa, 100, 500},       {Algorithm::ln_cobyla, 200, 60000},  {Algorithm::ln_neldermead, 300, 1000},
     {Algorithm::gn_direct_l, 1000, 5000},   {Algorithm::gn_crs2_lm, 3000, 6000}, {Algorithm::g_mlsl_lds, 3000, 80000},
 };
 
@@ -95,7 +95,8 @@ TEST_P(EveryAlgorithm, FindsTheRosenbrockMinimum) {
 TEST_P(EveryAlgorithm, NeverEvaluatesOutsideTheBounds) {
   const Case c = GetParam();
   // The minimum lies outside the box, in a corner, so the solvers push against the bounds all the time.
-  const SearchSpace space({{"a", -1.0, 1.0, false}, {"b", 0.5, 2.0, false}, {"c", 1e-3, 1e3, true}, {"d", 2.0, 3.0, false}});
+  const SearchSpace space(
+      {{"a", -1.0, 1.0, false}, {"b", 0.5, 2.0, false}, {"c", 1e-3, 1e3, true}, {"d", 2.0, 3.0, false}});
   std::int64_t outside = 0;
   const Objective f = [&](std::span<const double> x) {
     if (!space.contains(x)) ++outside;
@@ -297,7 +298,8 @@ TEST(Options, MlslUsesTheConfiguredLocalSolver) {
 }
 
 TEST(Options, StartPointOfTheWrongSizeThrows) {
-  EXPECT_THROW((void)optimize(sphere_space(), shifted_sphere, {}, std::vector<double>{1.0, 2.0}), std::invalid_argument);
+  EXPECT_THROW((void)optimize(sphere_space(), shifted_sphere, {}, std::vector<double>{1.0, 2.0}),
+               std::invalid_argument);
 }
 
 TEST(Options, ExceptionsFromTheObjectivePropagate) {

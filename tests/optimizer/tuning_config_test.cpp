@@ -117,8 +117,9 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         BadConfig{"optimizer:\n  parameters:\n    - {name: kp, min: 100, max: 0.01, log: true}\n",
                   "3: optimizer.parameters.0.max: expected a number > min (100), got '0.01'"},
-        BadConfig{"optimizer:\n  parameters:\n    - {name: kp, min: 0, max: 10, log: true}\n",
-                  "3: optimizer.parameters.0.min: expected a number > 0 for a log-scaled parameter (log: true), got '0'"},
+        BadConfig{
+            "optimizer:\n  parameters:\n    - {name: kp, min: 0, max: 10, log: true}\n",
+            "3: optimizer.parameters.0.min: expected a number > 0 for a log-scaled parameter (log: true), got '0'"},
         BadConfig{"optimizer:\n  parameters:\n    - {name: kd, min: 1, max: 2}\n",
                   "3: optimizer.parameters.0.name: expected one of kp | ki | k_alpha | k_beta, got 'kd'"},
         BadConfig{"optimizer:\n  parameters:\n    - {name: kp, min: 1, max: 2}\n    - {name: kp, min: 1, max: 3}\n",
@@ -139,7 +140,8 @@ INSTANTIATE_TEST_SUITE_P(
                   "LN_COBYLA, LN_NELDERMEAD), got 'GN_DIRECT_L'"},
         BadConfig{"optimizer:\n  bfo: {shrink: 2}\n", "2: optimizer.bfo.shrink: expected a number in (0, 1), got '2'"},
         BadConfig{"controller:\n  kp: 1\n", "1: optimizer: expected a mapping (required)"},
-        BadConfig{"optimizer:\n  seed: 1\ncontroller:\n  kp: 1\n", "3: controller: unknown key; expected one of: optimizer"},
+        BadConfig{"optimizer:\n  seed: 1\ncontroller:\n  kp: 1\n",
+                  "3: controller: unknown key; expected one of: optimizer"},
         BadConfig{"optimizer:\n  parameters:\n    - {name: kp, min: 1, max: 2, scale: log}\n",
                   "3: optimizer.parameters.0.scale: unknown key; expected one of: log, max, min, name"}));
 

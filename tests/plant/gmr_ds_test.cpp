@@ -291,8 +291,8 @@ TEST(GmrDs, FitRejectsBadDemonstrations) {
     EXPECT_THAT(e.what(), HasSubstr("demonstration 1"));
   }
   demos = sc.demos;
-  demos[2] = Demonstration{Eigen::MatrixXd::Zero(3, 4), Eigen::MatrixXd::Zero(3, 4),
-                           Eigen::VectorXd::LinSpaced(4, 0.0, 3.0)};
+  demos[2] =
+      Demonstration{Eigen::MatrixXd::Zero(3, 4), Eigen::MatrixXd::Zero(3, 4), Eigen::VectorXd::LinSpaced(4, 0.0, 3.0)};
   try {
     (void)GmrDs::fit(demos, options);
     ADD_FAILURE() << "no exception";

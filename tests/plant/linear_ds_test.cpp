@@ -40,8 +40,7 @@ TEST(LinearDs, RejectsBadShapesAndNonFinite) {
   EXPECT_THROW(LinearDs(Eigen::MatrixXd(2, 3), Eigen::Vector2d::Zero()), std::invalid_argument);
   EXPECT_THROW(LinearDs(-Eigen::MatrixXd::Identity(2, 2), Eigen::Vector3d::Zero()), std::invalid_argument);
   EXPECT_THROW(LinearDs(Eigen::MatrixXd(0, 0), Eigen::VectorXd(0)), std::invalid_argument);
-  EXPECT_THROW(LinearDs(-Eigen::MatrixXd::Identity(2, 2), Eigen::Vector2d(0.0, std::nan(""))),
-               std::invalid_argument);
+  EXPECT_THROW(LinearDs(-Eigen::MatrixXd::Identity(2, 2), Eigen::Vector2d(0.0, std::nan(""))), std::invalid_argument);
 }
 
 }  // namespace

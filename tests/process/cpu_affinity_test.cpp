@@ -39,7 +39,8 @@ TEST(CpuAffinity, PinnedThreadAndTheProcessesItStartsRunOnThatCpuOnly) {
     while (child.running() && std::chrono::steady_clock::now() < until) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-  }).join();
+  })
+      .join();
   EXPECT_EQ(inside, std::vector<int>{cpu});
   EXPECT_EQ(where, cpu);
   const std::string status = slurp(log);

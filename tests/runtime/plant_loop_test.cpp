@@ -47,7 +47,10 @@ struct Recorder final : PlantLoopOutput {
 
   bool publish_state(const PlantStateView& s) override {
     if (refuse_state == s.step) return false;
-    states.push_back(State{s.step, s.time, {s.xi.begin(), s.xi.end()}, {s.u_applied.begin(), s.u_applied.end()},
+    states.push_back(State{s.step,
+                           s.time,
+                           {s.xi.begin(), s.xi.end()},
+                           {s.u_applied.begin(), s.u_applied.end()},
                            {s.d_applied.begin(), s.d_applied.end()}});
     return true;
   }
@@ -265,7 +268,7 @@ TEST(PlantLoop, RealTimeCountsLateAndMissingCommandsAndHoldsTheLast) {
   clock.t = t0 + 1ms;  // on time
   EXPECT_EQ(loop.on_command(command(0, u0, 10.0), true), CommandUse::queued);
   clock.t = t0 + 10ms;
-  loop.poll();  // tick 1: u0
+  loop.poll();          // tick 1: u0
   clock.t = t0 + 16ms;  // 6 ms after state 1: late, applied at tick 2
   EXPECT_EQ(loop.on_command(command(1, u1, 20.0), true), CommandUse::queued);
   clock.t = t0 + 20ms;
@@ -343,7 +346,7 @@ TEST(PlantLoop, InjectionsAreValidatedCountedAndAppliedAtExactlyTheirSteps) {
   loop.begin();
   const std::vector<double> zero{0.0, 0.0};
   loop.on_command(command(0, zero), true);
-  loop.on_command(command(1, zero), true);  // state 2 published
+  loop.on_command(command(1, zero), true);               // state 2 published
   const std::vector<double> values{1.0, 2.0, 3.0, 4.0};  // steps 3 and 4
   const InjectionAck past = loop.inject(PlantInjection{2, 2, 3, 2, values});
   const InjectionAck not_finite = loop.inject(PlantInjection{3, 3, 4, 2, std::vector<double>{1.0, 2.0, nan, 4.0}});

@@ -149,7 +149,7 @@ TEST(RunRecorder, ASummaryBeforeTheLastStateWaitsAndClosesWhenItArrives) {
 TEST(RunRecorder, TheGraceExpiringClosesTheRunAndReportsWhatIsMissing) {
   Recording rec;
   RunRecorder r = rec.recorder(small_setup());
-  for (std::int64_t k : {0, 1, 3}) r.add_state(state(k));  // state 2 is lost
+  for (std::int64_t k : {0, 1, 3}) r.add_state(state(k));          // state 2 is lost
   for (std::int64_t k : {0, 1, 2}) r.add_reference(reference(k));  // and so is reference 3
   rec.now += 10s;
   r.check_grace();
@@ -308,9 +308,12 @@ TEST(RunRecorder, MetricsEqualThePlantsAccumulatorBitForBit) {
   setup.target = target;
   RunRecorder r = rec.recorder(setup);
   for (Arrival& a : arrivals) {
-    if (auto* s = std::get_if<ObservedState>(&a)) r.add_state(std::move(*s));
-    else if (auto* ref = std::get_if<ObservedReference>(&a)) r.add_reference(std::move(*ref));
-    else r.add_summary(n);
+    if (auto* s = std::get_if<ObservedState>(&a))
+      r.add_state(std::move(*s));
+    else if (auto* ref = std::get_if<ObservedReference>(&a))
+      r.add_reference(std::move(*ref));
+    else
+      r.add_summary(n);
   }
   ASSERT_TRUE(r.closed());
   ASSERT_EQ(rec.rows.size(), static_cast<std::size_t>(n + 1));
@@ -353,7 +356,7 @@ TEST(EarlySamples, AreReplayedIntoTheRecorderAndValidatedThen) {
   EarlySamples early;
   EXPECT_TRUE(early.add_state(state(1)));
   EXPECT_TRUE(early.add_state({2, {1, 2, 3}, kU[2], kD[2]}));  // wrong dimension, unknown before START
-  EXPECT_TRUE(early.add_state({1, {9, 9}, kU[1], kD[1]}));  // a second state 1: the first one stays
+  EXPECT_TRUE(early.add_state({1, {9, 9}, kU[1], kD[1]}));     // a second state 1: the first one stays
   EXPECT_TRUE(early.add_reference(reference(0)));
   EXPECT_TRUE(early.add_state(state(0)));
   EXPECT_EQ(early.size(), 4u);

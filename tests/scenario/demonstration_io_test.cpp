@@ -59,8 +59,7 @@ std::vector<Demonstration> two_linear_demos() {
   Eigen::MatrixXd a(2, 2);
   a << -2.0, 1.0, -1.0, -3.0;
   const LinearDs ds(a, Eigen::Vector2d(0.6, 0.2));
-  return rollout_demonstrations(ds, {Eigen::Vector2d(1.0 / 3.0, std::sqrt(2.0)), Eigen::Vector2d(-0.7, 0.1)},
-                                0.01, 40);
+  return rollout_demonstrations(ds, {Eigen::Vector2d(1.0 / 3.0, std::sqrt(2.0)), Eigen::Vector2d(-0.7, 0.1)}, 0.01, 40);
 }
 
 void expect_same_demos(const std::vector<Demonstration>& got, const std::vector<Demonstration>& want) {

@@ -83,7 +83,8 @@ TEST(Scenario, OverridesChangeTheScenario) {
 TEST(Scenario, BadInputsNameFileKeyAndExpectation) {
   TempDir dir;
   // unknown keys, at the top and nested
-  EXPECT_THAT(load_error(dir.write("u1.yaml", "hh: 0.01\n")), HasSubstr("u1.yaml:1: hh: unknown key; expected one of:"));
+  EXPECT_THAT(load_error(dir.write("u1.yaml", "hh: 0.01\n")),
+              HasSubstr("u1.yaml:1: hh: unknown key; expected one of:"));
   EXPECT_THAT(load_error(dir.write("u2.yaml", "controller:\n  type: pma\n  kpp: 1\n")),
               HasSubstr("u2.yaml:3: controller.kpp: unknown key"));
   EXPECT_THAT(load_error(dir.write("u3.yaml", "controller: {type: clf, k_alpha: 1}\n")),
@@ -104,8 +105,9 @@ TEST(Scenario, BadInputsNameFileKeyAndExpectation) {
               HasSubstr("plant.a: expected a Hurwitz matrix"));
   EXPECT_THAT(load_error(dir.write("r5.yaml", "disturbances: [{profile: linear, window: [1.8, 1.7]}]\n")),
               HasSubstr("disturbances.0.window: expected [t_alpha, t_beta] with 0 <= t_alpha < t_beta"));
-  EXPECT_THAT(load_error(dir.write("r6.yaml", "disturbances: [{profile: log, window: [1.74, 1.81], "
-                                              "semantics: strict}]\n")),
+  EXPECT_THAT(load_error(dir.write("r6.yaml",
+                                   "disturbances: [{profile: log, window: [1.74, 1.81], "
+                                   "semantics: strict}]\n")),
               HasSubstr("ln(-2.3506) at step 178"));
   // dimension mismatches
   EXPECT_THAT(load_error(dir.write("d1.yaml", "xi0: [0, 0, 0]\n")),
@@ -136,7 +138,7 @@ TEST(Scenario, CsvReferenceIsResampled) {
   ASSERT_EQ(s.reference_samples.cols(), 4);
   EXPECT_NEAR(s.reference_samples(0, 1), 0.1, 1e-15);  // halfway between the two rows
   EXPECT_NEAR(s.reference_samples(1, 1), 0.2, 1e-15);
-  EXPECT_EQ(s.reference_samples(1, 3), 0.4);            // past the end: held
+  EXPECT_EQ(s.reference_samples(1, 3), 0.4);  // past the end: held
   dir.write("bad.csv", "t,x0\n0,0\n");
   EXPECT_THAT(load_error(dir.write("b.yaml", "reference: {type: csv, path: bad.csv}\n")),
               HasSubstr("reference.path: expected a CSV with columns t, x0 .. x1"));

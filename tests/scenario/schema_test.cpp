@@ -319,10 +319,10 @@ TEST(ScenarioSchema, OnlyThePmaGainsAreTunable) {
     for (const schema::TableDoc& s : t.sections) self(self, s);
   };
   for (const schema::TableDoc& t : scenario_parameter_docs()) collect(collect, t);
-  EXPECT_EQ(tunable, (std::vector<std::string>{"controller.kp", "controller.ki", "controller.k_alpha",
-                                               "controller.k_beta", "controller.per_axis[i].kp",
-                                               "controller.per_axis[i].ki", "controller.per_axis[i].k_alpha",
-                                               "controller.per_axis[i].k_beta"}));
+  EXPECT_EQ(tunable,
+            (std::vector<std::string>{"controller.kp", "controller.ki", "controller.k_alpha", "controller.k_beta",
+                                      "controller.per_axis[i].kp", "controller.per_axis[i].ki",
+                                      "controller.per_axis[i].k_alpha", "controller.per_axis[i].k_beta"}));
 }
 
 TEST(ScenarioSchema, TheClfMatrixIsCheckedWhereItIsRead) {

@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <map>
 
-#include "scenario/scenario.hpp"
 #include "episode/episode.hpp"
+#include "scenario/scenario.hpp"
 
 namespace pma {
 namespace {

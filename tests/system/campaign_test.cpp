@@ -88,9 +88,9 @@ TEST(Campaign, ThreeWorkersOneKilledEveryEvaluationExactlyOnceAndAsOnOneWorker) 
     workers.push_back(start_pma({"worker", "--domain", domain, "--name", name, "--backends", "inproc"},
                                 dir.path() / (std::string(name) + ".log")));
   }
-  auto optimizer = start_pma({"optimize", file.string(), "--domain", domain, "--out", (dir.path() / "out").string(),
-                              "--no-plots", "-q"},
-                             dir.path() / "optimizer.log");
+  auto optimizer = start_pma(
+      {"optimize", file.string(), "--domain", domain, "--out", (dir.path() / "out").string(), "--no-plots", "-q"},
+      dir.path() / "optimizer.log");
   const fs::path db = dir.path() / "out" / "killed_campaign" / "campaign.sqlite";
   auto answered_by = [&](const std::string& worker) {
     std::int64_t n = 0;
@@ -117,7 +117,7 @@ TEST(Campaign, ThreeWorkersOneKilledEveryEvaluationExactlyOnceAndAsOnOneWorker) 
   for (const auto& [study, evaluations] : run) {
     for (const auto& e : evaluations) (e.worker == "wb" ? by_wb : by_others) += 1;
   }
-  EXPECT_GT(by_wb, 0);  // wb took part before it died...
+  EXPECT_GT(by_wb, 0);               // wb took part before it died...
   EXPECT_LE(by_wb, wb_at_kill + 2);  // ...and nothing after (at most its 2 answers already on their way)
   EXPECT_GT(by_others, 0);
 
@@ -155,10 +155,10 @@ TEST(Campaign, ResumeAfterKill9OfTheOptimizerRedoesNothingAndLosesNothing) {
             2);
   EXPECT_NE(slurp(dir.path() / "refused.log").find("--resume"), std::string::npos);
 
-  ASSERT_EQ(run_pma({"optimize", "--resume", (out / "resumed_campaign").string(), "--domain", "162", "--no-plots",
-                     "-q"},
-                    dir.path() / "resume.log", 180s),
-            0)
+  ASSERT_EQ(
+      run_pma({"optimize", "--resume", (out / "resumed_campaign").string(), "--domain", "162", "--no-plots", "-q"},
+              dir.path() / "resume.log", 180s),
+      0)
       << slurp(dir.path() / "resume.log");
   const std::string log = slurp(dir.path() / "resume.log");
   // Every stored evaluation answered from the database, none asked again.

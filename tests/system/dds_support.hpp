@@ -1,10 +1,10 @@
 #pragma once
 // For system tests that play a participant themselves (orchestrator, controller) against real processes.
 
+#include "idl/pmaPubSubTypes.h"
+#include "scenario/scenario.hpp"
 #include "transport/dds_node.hpp"
 #include "transport/messages.hpp"
-#include "scenario/scenario.hpp"
-#include "idl/pmaPubSubTypes.h"
 
 namespace pma::system_test {
 

@@ -13,8 +13,16 @@ namespace {
 const fs::path kPma1 = source_dir() / "scenarios" / "03_pma_reference_1.yaml";
 
 nlohmann::json run_summary(const TestDir& dir, const std::string& tag, std::vector<std::string> extra) {
-  std::vector<std::string> args{"run",         kPma1.string(), "--set",    "t_final=0.5", "--transport",
-                                "loopback",    "--no-plots",   "--run-id", tag,           "--out",
+  std::vector<std::string> args{"run",
+                                kPma1.string(),
+                                "--set",
+                                "t_final=0.5",
+                                "--transport",
+                                "loopback",
+                                "--no-plots",
+                                "--run-id",
+                                tag,
+                                "--out",
                                 (dir.path() / "out").string()};
   args.insert(args.end(), extra.begin(), extra.end());
   const fs::path log = dir.path() / (tag + ".log");
@@ -49,8 +57,8 @@ TEST(EmulatedLatency, RealTimeCommandsArriveLateOnceTheRoundTripPassesTheDeadlin
   TestDir dir;
   // Period 10 ms, deadline 5 ms; a round trip >= 6 ms: every command is late, none missing (it still arrives
   // within the period).
-  const auto s = run_summary(dir, "realtime",
-                             {"--domain", "182", "--mode", "realtime", "--deadline", "0.5", "--emulate-latency", "3000"});
+  const auto s = run_summary(
+      dir, "realtime", {"--domain", "182", "--mode", "realtime", "--deadline", "0.5", "--emulate-latency", "3000"});
   const auto& loop = s["plant_summary"]["loop"];
   EXPECT_GE(loop["late_commands"].get<int>(), 45) << loop.dump();
   EXPECT_LE(loop["missing_commands"].get<int>(), 5) << loop.dump();

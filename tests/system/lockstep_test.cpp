@@ -17,10 +17,10 @@ TEST(Lockstep, EveryShippedScenarioIsBitIdenticalToSimulate) {
                       dir.path() / ("sim_" + name + ".log")),
               0)
         << name;
-    ASSERT_EQ(run_pma({"run", scenario.string(), "--domain", "120", "--no-plots", "--out",
-                       (dir.path() / "dds").string()},
-                      dir.path() / ("run_" + name + ".log")),
-              0)
+    ASSERT_EQ(
+        run_pma({"run", scenario.string(), "--domain", "120", "--no-plots", "--out", (dir.path() / "dds").string()},
+                dir.path() / ("run_" + name + ".log")),
+        0)
         << name << ":\n"
         << slurp(dir.path() / ("run_" + name + ".log"));
     const std::string sim_csv = slurp(dir.path() / "sim" / name / "trajectory.csv");
@@ -37,9 +37,9 @@ TEST(Lockstep, EveryShippedScenarioIsBitIdenticalToSimulate) {
 
 TEST(Lockstep, NoArgumentRunsThePaperPmaExperiment) {
   TestDir dir;
-  ASSERT_EQ(run_pma({"run", "--domain", "121", "--no-plots", "--out", (dir.path() / "out").string()},
-                    dir.path() / "run.log"),
-            0)
+  ASSERT_EQ(
+      run_pma({"run", "--domain", "121", "--no-plots", "--out", (dir.path() / "out").string()}, dir.path() / "run.log"),
+      0)
       << slurp(dir.path() / "run.log");
   const auto summary = read_json(dir.path() / "out" / "03_pma_reference_1" / "summary.json");
   EXPECT_NEAR(summary["metrics"]["ise"].get<double>(), 3.1e-4, 0.05e-4);  // docs/math.md §2 sanity figure
@@ -75,8 +75,17 @@ TEST(Lockstep, PacedRunKeepsThePaceAndTheNumbers) {
   TestDir dir;
   const std::string scenario = (source_dir() / "scenarios" / "03_pma_reference_1.yaml").string();
   auto run = [&](const std::string& tag, std::vector<std::string> extra) {
-    std::vector<std::string> args{"run", scenario, "--domain", "123", "--set", "t_final=0.5", "--no-plots",
-                                  "--run-id", tag, "--out", (dir.path() / "out").string()};
+    std::vector<std::string> args{"run",
+                                  scenario,
+                                  "--domain",
+                                  "123",
+                                  "--set",
+                                  "t_final=0.5",
+                                  "--no-plots",
+                                  "--run-id",
+                                  tag,
+                                  "--out",
+                                  (dir.path() / "out").string()};
     args.insert(args.end(), extra.begin(), extra.end());
     EXPECT_EQ(run_pma(args, dir.path() / (tag + ".log")), 0) << slurp(dir.path() / (tag + ".log"));
     return read_json(dir.path() / "out" / tag / "summary.json")["plant_summary"];
@@ -86,7 +95,7 @@ TEST(Lockstep, PacedRunKeepsThePaceAndTheNumbers) {
   ASSERT_EQ(paced["status"], "ok");
   EXPECT_EQ(paced["steps"].get<int>(), 50);
   EXPECT_EQ(fast["ise"].get<double>(), paced["ise"].get<double>());
-  EXPECT_GE(paced["wall_time_s"].get<double>(), 49 / 200.0);  // step k + 1 not before k / 200 s
+  EXPECT_GE(paced["wall_time_s"].get<double>(), 49 / 200.0);        // step k + 1 not before k / 200 s
   EXPECT_GE(paced["loop"]["period_p50_us"].get<double>(), 4000.0);  // 5 ms a step, less the time a step takes
 }
 

@@ -41,9 +41,9 @@ TEST(Monitor, KilledMonitorLosesAtMostTheLastSecond) {
   const std::string id = "monitor_kill";
   auto plant = start_pma({"plant", "--domain", "141", "--run", id}, dir.path() / "plant.log");
   auto controller = start_pma({"controller", "--domain", "141", "--run", id}, dir.path() / "controller.log");
-  auto monitor = start_pma({"monitor", "--domain", "141", "--run", id, "--no-plots", "--no-status", "--out",
-                            (dir.path() / "out").string()},
-                           dir.path() / "monitor.log");
+  auto monitor = start_pma(
+      {"monitor", "--domain", "141", "--run", id, "--no-plots", "--no-status", "--out", (dir.path() / "out").string()},
+      dir.path() / "monitor.log");
   net::DdsNode node(141, "test-orchestrator", net::Transport::shm);
   std::mutex m;
   std::condition_variable cv;
@@ -54,16 +54,21 @@ TEST(Monitor, KilledMonitorLosesAtMostTheLastSecond) {
     latest = std::max<std::int64_t>(latest, static_cast<std::int64_t>(s.step()));
   });
   node.make_reader(net::topics::kSummary, [&](const msg::EpisodeSummary& s) {
-                                                    std::lock_guard lock(m);
-                                                    summary = s;
-                                                    cv.notify_all();
-                                                  });
+    std::lock_guard lock(m);
+    summary = s;
+    cv.notify_all();
+  });
   auto& episode = node.make_writer(net::topics::kEpisode);
   ASSERT_TRUE(episode.matches().wait_for(3, 20s));  // plant, controller, monitor
   const Scenario s = load_scenario(kPma1);
   ASSERT_TRUE(episode.write(start_message(id, s, 100.0)));  // 300 steps at 100 steps/s: 3 s
 
-  ASSERT_TRUE(eventually([&] { std::lock_guard lock(m); return latest >= 200; }, 30s));
+  ASSERT_TRUE(eventually(
+      [&] {
+        std::lock_guard lock(m);
+        return latest >= 200;
+      },
+      30s));
   std::int64_t at_kill = 0;
   {
     std::lock_guard lock(m);
@@ -100,10 +105,10 @@ TEST(Monitor, ReadyAfterPlantWaitsForAPlantsWriters) {
   std::condition_variable cv;
   std::map<int, std::string> states;
   node.make_reader(net::topics::kHealth, [&](const msg::ParticipantHealth& h) {
-                                                       std::lock_guard lock(m);
-                                                       states[h.pid()] = std::string(net::to_string(h.state()));
-                                                       cv.notify_all();
-                                                     });
+    std::lock_guard lock(m);
+    states[h.pid()] = std::string(net::to_string(h.state()));
+    cv.notify_all();
+  });
   auto monitor = start_pma({"monitor", "--domain", "142", "--run", "r1", "--ready-after-plant", "--no-status", "--out",
                             (dir.path() / "out").string()},
                            dir.path() / "monitor.log");

@@ -9,12 +9,12 @@
 #include <mutex>
 #include <optional>
 
-#include "transport/dds_node.hpp"
-#include "scenario/scenario.hpp"
 #include "dds_support.hpp"
-#include "idl/pmaPubSubTypes.h"
 #include "episode/episode.hpp"
+#include "idl/pmaPubSubTypes.h"
+#include "scenario/scenario.hpp"
 #include "system_support.hpp"
+#include "transport/dds_node.hpp"
 
 namespace pma::system_test {
 namespace {
@@ -27,10 +27,10 @@ class Orchestrator {
  public:
   explicit Orchestrator(int domain) : node_(domain, "test-orchestrator", net::Transport::shm) {
     summary_reader_ = &node_.make_reader(net::topics::kSummary, [this](const msg::EpisodeSummary& s) {
-          std::lock_guard lock(mutex_);
-          summaries_[s.run_id().to_string()] = s;
-          changed_.notify_all();
-        });
+      std::lock_guard lock(mutex_);
+      summaries_[s.run_id().to_string()] = s;
+      changed_.notify_all();
+    });
     episode_ = &node_.make_writer(net::topics::kEpisode);
   }
 
@@ -144,9 +144,9 @@ TEST(RunLifecycle, RunPrefixServesOnlyRunsWithThatPrefix) {
 
   auto plant =
       start_pma({"plant", "--domain", "151", "--run-prefix", "a-", "--run", "exact"}, dir.path() / "plant.log");
-  auto controller = start_pma({"controller", "--domain", "151", "--run-prefix", "a-", "--run-prefix", "b-", "--run",
-                               "exact"},
-                              dir.path() / "controller.log");
+  auto controller =
+      start_pma({"controller", "--domain", "151", "--run-prefix", "a-", "--run-prefix", "b-", "--run", "exact"},
+                dir.path() / "controller.log");
   Orchestrator orchestrator(151);
   ASSERT_TRUE(orchestrator.wait_matched(2, 20s));
   const Scenario s = short_scenario(0);

@@ -13,11 +13,11 @@
 #include <thread>
 #include <vector>
 
+#include "idl/pmaPubSubTypes.h"
 #include "transport/dds_node.hpp"
 #include "transport/health.hpp"
 #include "transport/messages.hpp"
 #include "transport/run_session.hpp"
-#include "idl/pmaPubSubTypes.h"
 
 namespace pma::net {
 namespace {
@@ -70,7 +70,7 @@ class FakePlant {
       {
         std::lock_guard lock(mutex_);
         commands_.push_back(c.command() == msg::EPISODE_START ? "START " + c.run_id().to_string()
-                                                               : "STOP " + c.run_id().to_string());
+                                                              : "STOP " + c.run_id().to_string());
       }
       changed_.notify_all();
       if (answers_ && c.command() == msg::EPISODE_START) summary_->write(distinct_summary(c.run_id().to_string()));
@@ -164,8 +164,8 @@ TEST(RunSession, ConsecutiveRunsThroughOneSessionEachGetTheirOwnSummary) {
     EXPECT_EQ(r.summary->run_id, id);
   }
   EXPECT_EQ(starts, 1);
-  EXPECT_EQ(plant.commands(6), (std::vector<std::string>{"START w-1", "STOP w-1", "START w-2", "STOP w-2",
-                                                         "START w-3", "STOP w-3"}));
+  EXPECT_EQ(plant.commands(6),
+            (std::vector<std::string>{"START w-1", "STOP w-1", "START w-2", "STOP w-2", "START w-3", "STOP w-3"}));
 }
 
 TEST(RunSession, ParticipantThatNeverReportsIsNamed) {

@@ -8,13 +8,13 @@
 #include <mutex>
 #include <optional>
 
-#include "transport/dds_node.hpp"
-#include "scenario/scenario.hpp"
 #include "controller/core/pma.hpp"
-#include "idl/pmaPubSubTypes.h"
-#include "episode/episode.hpp"
 #include "dds_support.hpp"
+#include "episode/episode.hpp"
+#include "idl/pmaPubSubTypes.h"
+#include "scenario/scenario.hpp"
 #include "system_support.hpp"
+#include "transport/dds_node.hpp"
 
 namespace pma::system_test {
 namespace {
@@ -30,9 +30,9 @@ bool run_is_live(const fs::path& plant_log) {
 TEST(Runtime, InjectedDisturbanceIsAppliedAtExactlyItsSteps) {
   TestDir dir;
   // Paced at 100 steps/s, the 300-step run lasts 3 s: time to inject into the future of a live run.
-  auto run = start_pma({"run", kPma1.string(), "--domain", "130", "--pace", "100", "--no-plots", "--out",
-                        (dir.path() / "dds").string()},
-                       dir.path() / "run.log");
+  auto run = start_pma(
+      {"run", kPma1.string(), "--domain", "130", "--pace", "100", "--no-plots", "--out", (dir.path() / "dds").string()},
+      dir.path() / "run.log");
   ASSERT_TRUE(run_is_live(dir.path() / "dds" / "03_pma_reference_1" / "logs" / "plant.log"));
   // Refused by the injector: a strict log of a negative number, naming the step; a window in the past.
   EXPECT_EQ(run_pma({"disturb", "--domain", "130", "--run", "03_pma_reference_1", "--profile", "log", "--window",
@@ -67,9 +67,9 @@ TEST(Runtime, InjectedDisturbanceIsAppliedAtExactlyItsSteps) {
 
 TEST(Runtime, GainsAreValidatedAcknowledgedAndAppliedFromTheStatedStep) {
   TestDir dir;
-  auto run = start_pma({"run", kPma1.string(), "--domain", "131", "--pace", "100", "--no-plots", "--out",
-                        (dir.path() / "dds").string()},
-                       dir.path() / "run.log");
+  auto run = start_pma(
+      {"run", kPma1.string(), "--domain", "131", "--pace", "100", "--no-plots", "--out", (dir.path() / "dds").string()},
+      dir.path() / "run.log");
   ASSERT_TRUE(run_is_live(dir.path() / "dds" / "03_pma_reference_1" / "logs" / "plant.log"));
   EXPECT_EQ(run_pma({"gains", "--domain", "131", "--run", "03_pma_reference_1", "--gains", "1", "nan", "100", "0.1"},
                     dir.path() / "nan.log", 30s),
@@ -136,15 +136,15 @@ TEST(Runtime, PlantRejectsBadSamplesWithAReasonAndACounter) {
   // A controller reads the reference too; the plant waits for that match before step 0.
   node.make_reader(net::topics::kReference, [](const msg::ReferenceSample&) {});
   node.make_reader(net::topics::kSummary, [&](const msg::EpisodeSummary& s) {
-                                                    std::lock_guard lock(m);
-                                                    summary = s;
-                                                    cv.notify_all();
-                                                  });
+    std::lock_guard lock(m);
+    summary = s;
+    cv.notify_all();
+  });
   node.make_reader(net::topics::kDisturbanceAck, [&](const msg::DisturbanceAck& a) {
-                                                    std::lock_guard lock(m);
-                                                    ack = a;
-                                                    cv.notify_all();
-                                                  });
+    std::lock_guard lock(m);
+    ack = a;
+    cv.notify_all();
+  });
   ASSERT_TRUE(command.matches().wait_for(1, 20s));
   Scenario s = load_scenario_text("name: bad_inputs\nt_final: 0.05\ncontroller: {type: open_loop}\n", "bad_inputs");
   ASSERT_TRUE(episode.write(start_message("bad_inputs", s)));
@@ -221,11 +221,11 @@ TEST(Runtime, LockstepRunFailsWhenTheControllerFallsSilent) {
     cv.notify_all();
   });
   node.make_reader(net::topics::kSummary, [&](const msg::EpisodeSummary& s) {
-                                                    std::lock_guard lock(m);
-                                                    summary = s;
-                                                    summary_time = std::chrono::steady_clock::now();
-                                                    cv.notify_all();
-                                                  });
+    std::lock_guard lock(m);
+    summary = s;
+    summary_time = std::chrono::steady_clock::now();
+    cv.notify_all();
+  });
   ASSERT_TRUE(command.matches().wait_for(1, 20s));
   const Scenario s = load_scenario_text("name: silent\nt_final: 0.1\ncontroller: {type: open_loop}\n", "silent");
   ASSERT_TRUE(episode.write(start_message("silent", s)));

@@ -3,8 +3,8 @@
 // and stopped by PID with a bounded wait, and all traffic stays in shared memory on this machine.
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <filesystem>

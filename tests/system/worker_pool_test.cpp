@@ -10,10 +10,10 @@
 #include <mutex>
 #include <thread>
 
-#include "transport/dds_node.hpp"
 #include "idl/pmaPubSubTypes.h"
 #include "optimizer/node/worker_pool.hpp"
 #include "system_support.hpp"
+#include "transport/dds_node.hpp"
 
 namespace pma::system_test {
 namespace {
@@ -26,15 +26,16 @@ using optimizer::WorkerPool;
 /// A worker that answers ise = 2 x[0] (or status `error`), as often as told, when told.
 class FakeWorker {
  public:
-  FakeWorker(int domain, std::string name) : name_(std::move(name)), node_(domain, "fake-" + name_, net::Transport::shm) {
+  FakeWorker(int domain, std::string name)
+      : name_(std::move(name)), node_(domain, "fake-" + name_, net::Transport::shm) {
     status_ = &node_.make_writer(net::topics::kWorkerStatus);
     result_ = &node_.make_writer(net::topics::kEvaluationResult);
     node_.make_reader(net::topics::kEvaluationRequest, [this](const msg::EvaluationRequest& r) {
-          if (r.worker().to_string() != name_) return;
-          std::lock_guard lock(mutex_);
-          received_.push_back(r);
-          if (!hold_) answer_locked(r);
-        });
+      if (r.worker().to_string() != name_) return;
+      std::lock_guard lock(mutex_);
+      received_.push_back(r);
+      if (!hold_) answer_locked(r);
+    });
     beat_ = std::thread([this] {
       while (!stop_.load()) {
         if (beating_.load()) {
