@@ -27,15 +27,6 @@ void validate_run_id(std::string_view run_id) {
   }
 }
 
-bool serves_run(const std::set<std::string>& runs, const std::vector<std::string>& prefixes, const std::string& id) {
-  if (runs.empty() && prefixes.empty()) return true;
-  if (runs.count(id) != 0) return true;
-  for (const std::string& prefix : prefixes) {
-    if (id.starts_with(prefix)) return true;
-  }
-  return false;
-}
-
 msg::EpisodeControl episode_start(const std::string& run_id, const std::string& scenario_json, bool lockstep,
                                   double time_scale, double deadline_fraction, double pace) {
   msg::EpisodeControl start;

@@ -24,10 +24,6 @@ inline constexpr std::size_t kMaxRunId = 64;
 /// Throws std::invalid_argument unless the run id is 1..64 characters of [A-Za-z0-9_.-].
 void validate_run_id(std::string_view run_id);
 
-/// Whether a participant told to serve `runs` and the runs starting with one of `prefixes` serves run `id` (both
-/// empty: every run).
-bool serves_run(const std::set<std::string>& runs, const std::vector<std::string>& prefixes, const std::string& id);
-
 /// The START of a run: lockstep (time_scale and deadline_fraction unused) or real time; pace 0: as fast as possible.
 msg::EpisodeControl episode_start(const std::string& run_id, const std::string& scenario_json, bool lockstep = true,
                                   double time_scale = 1.0, double deadline_fraction = 1.0, double pace = 0.0);
