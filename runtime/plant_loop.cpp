@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "runtime/sample_check.hpp"
+
 namespace pma {
 namespace {
 
@@ -12,19 +14,6 @@ double micros(PlantLoop::Clock::duration d) { return std::chrono::duration<doubl
 
 PlantLoop::Clock::duration seconds(double s) {
   return std::chrono::duration_cast<PlantLoop::Clock::duration>(std::chrono::duration<double>(s));
-}
-
-/// Why a command's u must be rejected ("" when it is fine): wrong dimension or a non-finite entry.
-std::string check_command(std::span<const double> u, std::size_t dim) {
-  if (u.size() != dim) {
-    return "command u has dimension " + std::to_string(u.size()) + ", expected " + std::to_string(dim);
-  }
-  for (std::size_t i = 0; i < u.size(); ++i) {
-    if (!std::isfinite(u[i])) {
-      return "command u[" + std::to_string(i) + "] is not finite (" + std::to_string(u[i]) + ")";
-    }
-  }
-  return {};
 }
 
 void require(bool ok, const std::string& what) {
@@ -180,7 +169,7 @@ PlantLoop::TimePoint PlantLoop::wake_at() const {
 
 // u_k: a valid command replaces it, an invalid one is rejected with its reason and the last valid u_k is held.
 void PlantLoop::take_command(std::span<const double> u, double exec_time_us, bool held_non_finite) {
-  const std::string bad = check_command(u, dim_);
+  const std::string bad = check_sample(u, dim_, "command u");
   if (bad.empty()) {
     std::copy(u.begin(), u.end(), u_.begin());
   } else {

@@ -5,21 +5,10 @@
 #include <stdexcept>
 #include <utility>
 
+#include "runtime/sample_check.hpp"
+
 namespace pma {
 namespace {
-
-/// Why a received vector must be rejected ("" when it is fine); the texts of the plant's own checks.
-std::string check_values(const std::vector<double>& values, std::size_t dim, const char* what) {
-  if (values.size() != dim) {
-    return std::string(what) + " has dimension " + std::to_string(values.size()) + ", expected " + std::to_string(dim);
-  }
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    if (!std::isfinite(values[i])) {
-      return std::string(what) + "[" + std::to_string(i) + "] is not finite (" + std::to_string(values[i]) + ")";
-    }
-  }
-  return {};
-}
 
 std::string check_step(std::int64_t k, std::int64_t steps) {
   if (k < 0) return "step " + std::to_string(k) + " is negative";
@@ -87,9 +76,9 @@ SampleOutcome RunRecorder::add_state(ObservedState state) {
   if (closed_) return SampleOutcome::ignored;
   if ((k >= 0 && k < next_row_) || states_.count(k) != 0) return SampleOutcome::duplicate;
   std::string bad = check_step(k, steps_);
-  if (bad.empty()) bad = check_values(state.xi, dim_, "state xi");
-  if (bad.empty() && k > 0) bad = check_values(state.u, dim_, "u_applied");
-  if (bad.empty() && k > 0) bad = check_values(state.d, dim_, "d_applied");
+  if (bad.empty()) bad = check_sample(state.xi, dim_, "state xi");
+  if (bad.empty() && k > 0) bad = check_sample(state.u, dim_, "u_applied");
+  if (bad.empty() && k > 0) bad = check_sample(state.d, dim_, "d_applied");
   if (!bad.empty()) {
     reject(SampleKind::state, k, std::move(bad));
     return SampleOutcome::rejected;
@@ -104,7 +93,7 @@ SampleOutcome RunRecorder::add_reference(ObservedReference reference) {
   if (closed_ || setup_reference_.size() != 0) return SampleOutcome::ignored;
   if ((k >= 0 && k < next_row_) || references_.count(k) != 0) return SampleOutcome::duplicate;
   std::string bad = check_step(k, steps_);
-  if (bad.empty()) bad = check_values(reference.xi_ref, dim_, "reference");
+  if (bad.empty()) bad = check_sample(reference.xi_ref, dim_, "reference");
   if (!bad.empty()) {
     reject(SampleKind::reference, k, std::move(bad));
     return SampleOutcome::rejected;

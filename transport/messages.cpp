@@ -48,18 +48,6 @@ void to_sequence(std::span<const double> values, std::vector<double>& out, std::
   out.assign(values.begin(), values.end());
 }
 
-std::string check_sample(const std::vector<double>& values, std::size_t dim, std::string_view what) {
-  if (values.size() != dim) {
-    return std::string(what) + " has dimension " + std::to_string(values.size()) + ", expected " + std::to_string(dim);
-  }
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    if (!std::isfinite(values[i])) {
-      return std::string(what) + "[" + std::to_string(i) + "] is not finite (" + std::to_string(values[i]) + ")";
-    }
-  }
-  return {};
-}
-
 std::string bounded(std::string_view text, std::size_t bound) { return std::string(text.substr(0, bound)); }
 
 msg::RunStatus to_msg(runtime::RunStatus status) {

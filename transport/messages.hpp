@@ -34,9 +34,6 @@ inline Eigen::Map<const Eigen::VectorXd> as_vector(const std::vector<double>& v)
   return {v.data(), static_cast<Eigen::Index>(v.size())};
 }
 
-/// Why a received vector must be rejected ("" when it is fine): wrong dimension or a non-finite entry.
-std::string check_sample(const std::vector<double>& values, std::size_t dim, std::string_view what);
-
 /// Copies a string into a bounded IDL string, cutting it to `bound` characters.
 std::string bounded(std::string_view text, std::size_t bound);
 

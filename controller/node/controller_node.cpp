@@ -12,6 +12,7 @@
 #include "controller/core/pma.hpp"
 #include "idl/pmaPubSubTypes.h"
 #include "runtime/run_table.hpp"
+#include "runtime/sample_check.hpp"
 #include "scenario/scenario.hpp"
 #include "transport/health.hpp"
 #include "transport/messages.hpp"
@@ -187,7 +188,7 @@ struct ControllerNode::Impl {
   void accept(const std::string& id, ControllerRun& run, std::int64_t step, const std::vector<double>& values,
               bool is_reference) {
     if (step < run.next_step) return;  // a duplicate (late-joiner history): already answered
-    const std::string bad = net::check_sample(values, run.scenario.dim(), is_reference ? "reference" : "state xi");
+    const std::string bad = check_sample(values, run.scenario.dim(), is_reference ? "reference" : "state xi");
     if (!bad.empty()) {
       spdlog::warn("run {}: sample {} rejected: {}", id, step, bad);  // no command: the plant times out or holds
       return;
