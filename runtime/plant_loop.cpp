@@ -135,7 +135,10 @@ InjectionAck PlantLoop::inject(const PlantInjection& in) {
   return ack;
 }
 
-void PlantLoop::request_stop() { stop_requested_ = true; }
+void PlantLoop::request_stop(RunStatus as) {
+  stop_requested_ = true;
+  stop_as_ = as == RunStatus::interrupted ? RunStatus::interrupted : RunStatus::stopped;
+}
 
 void PlantLoop::poll() {
   if (!begun_ || finished_) return;
@@ -143,7 +146,7 @@ void PlantLoop::poll() {
     const TimePoint now = now_();
     try {
       if (stop_requested_) {
-        end(RunStatus::stopped, "stopped at step " + std::to_string(k_));
+        end(stop_as_, std::string(runtime::to_string(stop_as_)) + " at step " + std::to_string(k_));
       } else if (!lockstep()) {
         if (now >= t0_ + (k_ + 1) * tick_) tick(now);
       } else if (const auto it = commands_.find(k_); it != commands_.end() && (!paced() || now >= pace_at(k_))) {

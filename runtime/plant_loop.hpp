@@ -164,8 +164,9 @@ class PlantLoop {
   /// next step on), counts it when not, and publishes the ack, which it returns.
   InjectionAck inject(const PlantInjection& injection);
 
-  /// The run ends, stopped, at the next poll (or on its own, if it ends first).
-  void request_stop();
+  /// The run ends at the next poll (or on its own, if it ends first), with `as`: stopped, or interrupted when its
+  /// orchestrator was interrupted; any other status counts as stopped.
+  void request_stop(RunStatus as = RunStatus::stopped);
 
   /// Does what is due at now(): a stop, a real-time tick, a lockstep command whose pace came, the lockstep command
   /// timeout; once the run is over, publishes its summary (once). Nothing before begin().
@@ -234,6 +235,7 @@ class PlantLoop {
   bool over_ = false;
   bool finished_ = false;
   bool stop_requested_ = false;
+  RunStatus stop_as_ = RunStatus::stopped;
   TimePoint t0_{};             // begin(): xi_0 goes out; real-time ticks at t0 + k tick
   TimePoint last_tick_{};      // the previous step (for the period)
   TimePoint published_at_{};   // when xi_k went out (the deadline counts from it)

@@ -37,6 +37,7 @@ msg::EpisodeControl episode_start(const std::string& run_id, const std::string& 
   start.deadline_fraction(deadline_fraction);
   start.pace_steps_per_s(pace);
   start.scenario_json(scenario_json);
+  start.stop_status(msg::RUN_STOPPED);
   return start;
 }
 
@@ -56,6 +57,8 @@ msg::RunStatus to_msg(runtime::RunStatus status) {
     case runtime::RunStatus::diverged: return msg::RUN_DIVERGED;
     case runtime::RunStatus::failed: return msg::RUN_FAILED;
     case runtime::RunStatus::stopped: return msg::RUN_STOPPED;
+    case runtime::RunStatus::aborted: return msg::RUN_ABORTED;
+    case runtime::RunStatus::interrupted: return msg::RUN_INTERRUPTED;
   }
   return msg::RUN_FAILED;
 }
@@ -66,6 +69,8 @@ runtime::RunStatus from_msg(msg::RunStatus status) {
     case msg::RUN_DIVERGED: return runtime::RunStatus::diverged;
     case msg::RUN_FAILED: return runtime::RunStatus::failed;
     case msg::RUN_STOPPED: return runtime::RunStatus::stopped;
+    case msg::RUN_ABORTED: return runtime::RunStatus::aborted;
+    case msg::RUN_INTERRUPTED: return runtime::RunStatus::interrupted;
   }
   return runtime::RunStatus::failed;
 }

@@ -83,6 +83,7 @@ struct RunSession::Impl final : Orchestrator::Waiter {
     h.publish_stop = [this](const std::string&) {
       msg::EpisodeControl stop = start;
       stop.command(msg::EPISODE_STOP);
+      stop.stop_status(msg::RUN_STOPPED);
       stop.scenario_json("");
       episode->write(stop);
       if (options.unregister_finished_runs) episode->unregister(stop);

@@ -118,7 +118,7 @@ class PlantNode::Impl::Session final : public PlantLoopOutput {
   void serve();
   void on_command(const msg::Command& c);
   void on_disturbance(const msg::DisturbanceInjection& d);
-  void request_stop();
+  void request_stop(RunStatus as = RunStatus::stopped);
   /// From now on this run's acks are stray ones (Impl::write_stray_ack); returns the injections acknowledged so far,
   /// whose instances are unregistered with the run's.
   std::set<std::uint32_t> close();
@@ -260,10 +260,10 @@ void PlantNode::Impl::Session::on_disturbance(const msg::DisturbanceInjection& d
   }
 }
 
-void PlantNode::Impl::Session::request_stop() {
+void PlantNode::Impl::Session::request_stop(RunStatus as) {
   std::lock_guard lock(mutex_);  // under the lock: the run's thread cannot miss the wake-up
   if (!loop_) return;
-  loop_->request_stop();
+  loop_->request_stop(as);
   wake_.notify_all();
 }
 
@@ -363,7 +363,7 @@ void PlantNode::Impl::on_episode(const msg::EpisodeControl& e) {
   const std::string id = e.run_id().to_string();
   if (!runs.serves(id)) return;
   if (e.command() == msg::EPISODE_STOP) {
-    if (auto session = find(id)) session->request_stop();
+    if (auto session = find(id)) session->request_stop(net::from_msg(e.stop_status()));
     return;
   }
   join_exited();  // a safe point: never on a run's own thread

@@ -491,5 +491,24 @@ TEST(PlantLoop, RejectsInconsistentParts) {
   EXPECT_NO_THROW(PlantLoop(small.parts(), lockstep_scale, out, clock.now()));
 }
 
+TEST(PlantLoop, StopOfAnInterruptedOrchestratorEndsTheRunInterruptedAndNoOtherStatusIsTakenFromAStop) {
+  for (const auto& [asked, ended] :
+       std::vector<std::pair<RunStatus, RunStatus>>{{RunStatus::interrupted, RunStatus::interrupted},
+                                                    {RunStatus::ok, RunStatus::stopped},
+                                                    {RunStatus::aborted, RunStatus::stopped}}) {
+    Small small;
+    FakeClock clock;
+    Recorder out;
+    PlantLoop loop(small.parts(), small.config(), out, clock.now());
+    loop.begin();
+    loop.on_command(command(0, {0.0, 0.0}), true);
+    loop.request_stop(asked);
+    loop.poll();
+    ASSERT_EQ(out.summaries.size(), 1u);
+    EXPECT_EQ(out.summaries[0].status, ended) << runtime::to_string(asked);
+    EXPECT_EQ(out.summaries[0].message, std::string(runtime::to_string(ended)) + " at step 1");
+  }
+}
+
 }  // namespace
 }  // namespace pma

@@ -36,7 +36,9 @@ TEST(RunStatusNames, EveryStatusRoundTripsThroughItsNameAndTheWire) {
       {RunStatus::ok, msg::RUN_OK, "ok"},
       {RunStatus::diverged, msg::RUN_DIVERGED, "diverged"},
       {RunStatus::failed, msg::RUN_FAILED, "failed"},
-      {RunStatus::stopped, msg::RUN_STOPPED, "stopped"}};
+      {RunStatus::stopped, msg::RUN_STOPPED, "stopped"},
+      {RunStatus::aborted, msg::RUN_ABORTED, "aborted"},
+      {RunStatus::interrupted, msg::RUN_INTERRUPTED, "interrupted"}};
   for (const auto& [core, wire, name] : all) {
     EXPECT_EQ(runtime::to_string(core), name);
     EXPECT_EQ(runtime::run_status_from_string(name), core) << name;
@@ -49,17 +51,17 @@ TEST(RunStatusNames, EveryStatusRoundTripsThroughItsNameAndTheWire) {
 TEST(RunStatusNames, AnUnknownNameIsRefusedNamingTheStatuses) {
   for (const std::string& name : kForeignNames) {
     EXPECT_EQ(refusal([&] { runtime::run_status_from_string(name); }),
-              "run status: expected ok | diverged | failed | stopped, got '" + name + "'");
+              "run status: expected ok | diverged | failed | stopped | aborted | interrupted, got '" + name + "'");
   }
   EXPECT_EQ(refusal([] { runtime::run_status_from_string("running"); }),
-            "run status: expected ok | diverged | failed | stopped, got 'running'");
+            "run status: expected ok | diverged | failed | stopped | aborted | interrupted, got 'running'");
 }
 
 TEST(RunStatusNames, AWireValueOutsideTheEnumCountsAsFailed) {
-  const auto foreign = static_cast<msg::RunStatus>(4);
+  const auto foreign = static_cast<msg::RunStatus>(6);
   EXPECT_EQ(from_msg(foreign), RunStatus::failed);
   EXPECT_EQ(to_string(foreign), "failed");
-  EXPECT_EQ(runtime::to_string(static_cast<RunStatus>(4)), "?");
+  EXPECT_EQ(runtime::to_string(static_cast<RunStatus>(6)), "?");
 }
 
 TEST(ParticipantStateNames, EveryStateRoundTripsThroughItsNameAndTheWire) {
@@ -145,8 +147,9 @@ TEST(WorkerStateNames, EveryStateRoundTripsThroughItsName) {
 // XCDR1 writes an enum as its 32-bit ordinal: these numbers are what another vendor's reader decodes, so a reordered
 // IDL enum would silently change the meaning of every sample on the wire.
 TEST(WireEnums, KeepTheOrdinalsOfTheIdl) {
-  EXPECT_EQ(std::vector<std::uint32_t>({msg::RUN_OK, msg::RUN_DIVERGED, msg::RUN_FAILED, msg::RUN_STOPPED}),
-            std::vector<std::uint32_t>({0, 1, 2, 3}));
+  EXPECT_EQ(std::vector<std::uint32_t>({msg::RUN_OK, msg::RUN_DIVERGED, msg::RUN_FAILED, msg::RUN_STOPPED,
+                                        msg::RUN_ABORTED, msg::RUN_INTERRUPTED}),
+            std::vector<std::uint32_t>({0, 1, 2, 3, 4, 5}));
   EXPECT_EQ(std::vector<std::uint32_t>({msg::PARTICIPANT_READY, msg::PARTICIPANT_RUNNING, msg::PARTICIPANT_DONE,
                                         msg::PARTICIPANT_FAILED, msg::PARTICIPANT_STOPPING}),
             std::vector<std::uint32_t>({0, 1, 2, 3, 4}));
