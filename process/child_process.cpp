@@ -23,7 +23,7 @@ extern char** environ;
 namespace pma {
 
 ChildProcess::ChildProcess(const std::filesystem::path& program, const std::vector<std::string>& args,
-                           const std::filesystem::path& log)
+                           const std::filesystem::path& log, ChildOptions options)
     : log_(log) {
   std::filesystem::create_directories(log.parent_path());
   const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
@@ -46,7 +46,14 @@ ChildProcess::ChildProcess(const std::filesystem::path& program, const std::vect
   std::vector<char*> envp;
   for (auto& e : env_storage) envp.push_back(e.data());
   envp.push_back(nullptr);
-  const int rc = posix_spawn(&pid_, program.c_str(), &actions, nullptr, argv.data(), envp.data());
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  if (options.own_process_group) {
+    posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP);
+    posix_spawnattr_setpgroup(&attributes, 0);
+  }
+  const int rc = posix_spawn(&pid_, program.c_str(), &actions, &attributes, argv.data(), envp.data());
+  posix_spawnattr_destroy(&attributes);
   posix_spawn_file_actions_destroy(&actions);
   ::close(fd);
   if (rc != 0) throw std::runtime_error("cannot start " + program.string() + ": " + std::strerror(rc));
@@ -55,30 +62,49 @@ ChildProcess::ChildProcess(const std::filesystem::path& program, const std::vect
 ChildProcess::~ChildProcess() { kill(); }
 
 bool ChildProcess::running() {
+  std::lock_guard lock(mutex_);
+  return running_locked();
+}
+
+bool ChildProcess::running_locked() {
   if (reaped_) return false;
   const pid_t r = ::waitpid(pid_, &status_, WNOHANG);
   if (r == pid_) reaped_ = true;
   return !reaped_;
 }
 
+int ChildProcess::exit_status() const {
+  std::lock_guard lock(mutex_);
+  return reaped_ ? status_ : 0;
+}
+
+std::string ChildProcess::describe_exit() const {
+  std::lock_guard lock(mutex_);
+  return reaped_ ? describe_wait_status(status_) : "is running";
+}
+
+void ChildProcess::signal(int signal) {
+  std::lock_guard lock(mutex_);
+  if (running_locked()) ::kill(pid_, signal);
+}
+
 void ChildProcess::kill() {
-  if (!running()) return;
+  std::lock_guard lock(mutex_);
+  if (!running_locked()) return;
   ::kill(pid_, SIGKILL);
   ::waitpid(pid_, &status_, 0);
   reaped_ = true;
 }
 
 bool ChildProcess::stop(std::chrono::milliseconds grace) {
-  if (!running()) return true;
-  ::kill(pid_, SIGTERM);
+  signal(SIGTERM);
   const auto until = std::chrono::steady_clock::now() + grace;
-  while (std::chrono::steady_clock::now() < until) {
+  for (;;) {
     if (!running()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (std::chrono::steady_clock::now() >= until) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  ::kill(pid_, SIGKILL);
-  ::waitpid(pid_, &status_, 0);
-  reaped_ = true;
+  kill();
   return false;
 }
 
@@ -92,6 +118,20 @@ std::string ChildProcess::log_tail(std::size_t lines) const {
   std::string out;
   for (const auto& l : tail) out += "  | " + l + "\n";
   return out;
+}
+
+std::string signal_name(int signal) {
+  // glibc's abbreviation ("KILL"); nullptr for a number without a name.
+  const char* name = ::sigabbrev_np(signal);
+  return name != nullptr ? std::string("SIG") + name : "signal " + std::to_string(signal);
+}
+
+std::string describe_wait_status(int status) {
+  if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) {
+    return "was killed by " + signal_name(WTERMSIG(status)) + (WCOREDUMP(status) ? " (core dumped)" : "");
+  }
+  return "ended with wait status " + std::to_string(status);
 }
 
 void exit_with_parent() {

@@ -4,26 +4,40 @@
 
 #include <chrono>
 #include <filesystem>
+#include <mutex>
 #include <string>
 #include <vector>
 
 namespace pma {
 
+/// How ChildProcess starts a program.
+struct ChildOptions {
+  /// In a process group of its own: a Ctrl-C on the terminal then reaches only the parent, which stops its children
+  /// in the order it chooses (they still end with the parent: see exit_with_parent).
+  bool own_process_group = false;
+};
+
 /// A child process started by this process, its stdout and stderr appended to a log file. The destructor
-/// kills it (SIGKILL) if it still runs: children never outlive their parent's scope.
+/// kills it (SIGKILL) if it still runs: children never outlive their parent's scope. Thread-safe: one thread may
+/// kill it while another waits for it.
 class ChildProcess {
  public:
   /// Starts `program args...`; throws std::runtime_error if it cannot be started.
   ChildProcess(const std::filesystem::path& program, const std::vector<std::string>& args,
-               const std::filesystem::path& log);
+               const std::filesystem::path& log, ChildOptions options = {});
   ~ChildProcess();
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;
 
   [[nodiscard]] pid_t pid() const { return pid_; }
-  /// False once it exited (reaped); exit_status() then tells how.
+  /// False once it exited (reaped); exit_status() and describe_exit() then tell how.
   bool running();
-  [[nodiscard]] int exit_status() const { return status_; }
+  /// The wait status (waitpid) once it exited; 0 before.
+  [[nodiscard]] int exit_status() const;
+  /// How it ended, e.g. "exited with status 3" or "was killed by SIGKILL"; "is running" before.
+  [[nodiscard]] std::string describe_exit() const;
+  /// Sends `signal` unless it was reaped already (its pid may then belong to another process).
+  void signal(int signal);
   /// SIGKILL at once (no chance to clean up), and reap it.
   void kill();
   /// SIGTERM, then SIGKILL if it has not exited within `grace`. Returns true if it exited on SIGTERM.
@@ -33,11 +47,21 @@ class ChildProcess {
   [[nodiscard]] std::string log_tail(std::size_t lines = 8) const;
 
  private:
+  bool running_locked();
+
   pid_t pid_ = -1;
+  std::filesystem::path log_;
+  mutable std::mutex mutex_;  // the wait status, and reaping: a reaped pid is never signalled
   int status_ = 0;
   bool reaped_ = false;
-  std::filesystem::path log_;
 };
+
+/// "exited with status 3", "was killed by SIGKILL", "was killed by SIGSEGV (core dumped)": a wait status (waitpid)
+/// in words, the signal by its name.
+std::string describe_wait_status(int status);
+
+/// "SIGKILL", "SIGTERM", ...; "signal 42" for a number without a name.
+std::string signal_name(int signal);
 
 /// Environment variable through which ChildProcess passes the parent's pid to the child.
 inline constexpr const char* kParentPidVariable = "PMA_PARENT_PID";

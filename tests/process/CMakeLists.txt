@@ -1,1 +1,2 @@
-pma_add_test(process_test SOURCES cpu_affinity_test.cpp DEPS pma::process)
+pma_add_test(process_test SOURCES cpu_affinity_test.cpp child_process_test.cpp signal_watcher_test.cpp
+  DEPS pma::process)
