@@ -54,15 +54,21 @@ Orchestrator::Result Orchestrator::run(const Run& run) {
     summary_.reset();
   }
   result.started = true;
+  stop_sent_ = false;
   try {
     await_run(run, result);
+    if (result.outcome != Outcome::completed) {
+      if (hooks_.on_failure) hooks_.on_failure(result);
+      send_stop(run.id, result.outcome == Outcome::interrupted ? RunStatus::interrupted : RunStatus::stopped);
+      if (result.outcome != Outcome::start_refused) wind_down(run, result);
+    }
   } catch (...) {
-    hooks_.publish_stop(run.id);
+    if (!stop_sent_) hooks_.publish_stop(run.id, RunStatus::stopped);
     std::lock_guard lock(mutex_);
     current_run_.clear();
     throw;
   }
-  hooks_.publish_stop(run.id);
+  if (!stop_sent_) send_stop(run.id, RunStatus::stopped);
   std::lock_guard lock(mutex_);
   current_run_.clear();
   result.summary = std::move(summary_);
@@ -70,12 +76,17 @@ Orchestrator::Result Orchestrator::run(const Run& run) {
   return result;
 }
 
+void Orchestrator::send_stop(const std::string& run_id, RunStatus status) {
+  stop_sent_ = true;
+  hooks_.publish_stop(run_id, status);
+}
+
 bool Orchestrator::bring_up(Result& result) {
   {
     std::lock_guard lock(mutex_);
-    if (up_ && exited_.empty()) return true;
+    if (up_ && exits_.empty()) return true;
     participants_.clear();
-    exited_.clear();
+    exits_.clear();
     health_.clear();
     starting_ = true;
   }
@@ -94,51 +105,47 @@ bool Orchestrator::bring_up(Result& result) {
     starting_ = false;
     std::erase_if(health_, [this](const auto& entry) { return !is_participant_locked(entry.first); });
   }
-  switch (wait(waiter_.now() + options_.ready_timeout,
-               [this] { return all_in_state_locked(ParticipantState::ready) && summary_writer_matched_; })) {
-    case Wait::done: up_ = true; return true;
-    case Wait::exited: {
-      std::lock_guard lock(mutex_);
-      result.outcome = Outcome::exited;
-      result.participant = exited_.front();
-      result.reason = "the " + result.participant + " exited";
-      return false;
-    }
-    case Wait::interrupted:
-      result.outcome = Outcome::interrupted;
-      result.reason = "interrupted";
-      return false;
-    case Wait::timed_out: {
-      std::lock_guard lock(mutex_);
-      const std::vector<std::string> missing = not_in_state_locked(ParticipantState::ready);
-      result.outcome = Outcome::not_ready;
-      if (!missing.empty()) {
-        result.participant = missing.front();
-        result.reason =
-            roles_text(missing) + " did not report ready within " + seconds_text(options_.ready_timeout) + " s";
-      } else {
-        result.participant = options_.summary_writer;
-        result.reason = "the " + options_.summary_writer + "'s summary writer was not matched within " +
-                        seconds_text(options_.ready_timeout) + " s";
-      }
-      return false;
-    }
+  const Wait ready = wait(waiter_.now() + options_.ready_timeout,
+                          [this] { return all_in_state_locked(ParticipantState::ready) && summary_writer_matched_; });
+  if (ready == Wait::done) {
+    up_ = true;
+    return true;
+  }
+  if (ready != Wait::timed_out) {
+    fail_by(ready, result);
+    return false;
+  }
+  std::lock_guard lock(mutex_);
+  const std::vector<std::string> missing = not_in_state_locked(ParticipantState::ready);
+  result.outcome = Outcome::not_ready;
+  if (!missing.empty()) {
+    result.participant = missing.front();
+    result.pid = pid_of_locked(result.participant);
+    result.reason = roles_text(missing) + " did not report ready within " + seconds_text(options_.ready_timeout) + " s";
+  } else {
+    result.participant = options_.summary_writer;
+    result.pid = pid_of_locked(result.participant);
+    result.reason = "the " + options_.summary_writer + "'s summary writer was not matched within " +
+                    seconds_text(options_.ready_timeout) + " s";
   }
   return false;
 }
 
+void Orchestrator::fail_by(Wait why, Result& result) {
+  if (why == Wait::exited) {
+    std::lock_guard lock(mutex_);
+    const Exit& first = exits_.front();
+    result.outcome = Outcome::exited;
+    result.participant = first.role;
+    result.pid = first.pid;
+    result.reason = "the " + first.role + " (pid " + std::to_string(first.pid) + ") " + first.how;
+  } else if (why == Wait::interrupted) {
+    result.outcome = Outcome::interrupted;
+    result.reason = "interrupted";
+  }
+}
+
 void Orchestrator::await_run(const Run& run, Result& result) {
-  auto ended = [&](Wait why) {
-    if (why == Wait::exited) {
-      std::lock_guard lock(mutex_);
-      result.outcome = Outcome::exited;
-      result.participant = exited_.front();
-      result.reason = "the " + result.participant + " exited";
-    } else if (why == Wait::interrupted) {
-      result.outcome = Outcome::interrupted;
-      result.reason = "interrupted";
-    }
-  };
   if (!hooks_.publish_start(run.id)) {
     result.outcome = Outcome::start_refused;
     result.reason = "cannot publish START";
@@ -146,47 +153,63 @@ void Orchestrator::await_run(const Run& run, Result& result) {
   }
   const Wait summary = wait(waiter_.now() + run.summary_timeout, [this] { return summary_.has_value(); });
   if (summary == Wait::timed_out) {
+    std::lock_guard lock(mutex_);
     result.outcome = Outcome::no_summary;
     result.participant = options_.summary_writer;
+    result.pid = pid_of_locked(result.participant);
     result.reason = "no summary within " + seconds_text(run.summary_timeout) + " s";
     return;
   }
-  if (summary != Wait::done) return ended(summary);
+  if (summary != Wait::done) return fail_by(summary, result);
   for (const std::string& role : run.await_done) {
-    std::int64_t pid = 0;
-    {
-      std::lock_guard lock(mutex_);
-      pid = pid_of_locked(role);
-    }
-    const Wait done = wait(waiter_.now() + options_.done_timeout, [&] {
-      const auto it = health_.find(pid);
-      return it != health_.end() && it->second.state == ParticipantState::done && it->second.run_id == run.id;
-    });
+    const Wait done = wait(waiter_.now() + options_.done_timeout, [&] { return done_locked(role, run.id); });
     if (done == Wait::timed_out) {
+      std::lock_guard lock(mutex_);
       result.outcome = Outcome::not_done;
       result.participant = role;
+      result.pid = pid_of_locked(role);
       result.reason = "the " + role + " did not report done within " + seconds_text(options_.done_timeout) + " s";
       return;
     }
-    if (done != Wait::done) return ended(done);
+    if (done != Wait::done) return fail_by(done, result);
   }
 }
 
-Orchestrator::Wait Orchestrator::wait(Clock::time_point deadline, const std::function<bool()>& pred) {
+void Orchestrator::wind_down(const Run& run, Result& result) {
+  Clock::time_point deadline = waiter_.now() + options_.wind_down;
+  if (result.outcome == Outcome::interrupted) {
+    std::lock_guard lock(mutex_);
+    if (interrupt_deadline_) deadline = *interrupt_deadline_;
+  }
+  // The monitor reports done only for a run whose summary it has, so without the summary there is nothing to wait for.
+  if (wait(
+          deadline, [this] { return summary_.has_value(); }, Phase::wind_down, options_.summary_writer) != Wait::done) {
+    return;
+  }
+  for (const std::string& role : run.await_done) {
+    wait(
+        deadline, [&] { return done_locked(role, run.id); }, Phase::wind_down, role);
+  }
+}
+
+Orchestrator::Wait Orchestrator::wait(Clock::time_point deadline, const std::function<bool()>& pred, Phase phase,
+                                      const std::string& role) {
   for (;;) {
     const Clock::time_point now = waiter_.now();
     Clock::time_point until = deadline;
     {
       std::lock_guard lock(mutex_);
       if (pred()) return Wait::done;
-      if (!exited_.empty()) return Wait::exited;
+      if (phase == Phase::run ? !exits_.empty() : exited_locked(role)) return Wait::exited;
       if (interrupted_) {
         if (!interrupt_deadline_) interrupt_deadline_ = now + options_.interrupt_grace;
-        if (now >= *interrupt_deadline_) return Wait::interrupted;
+        if (phase == Phase::run && (options_.stop_on_interrupt || now >= *interrupt_deadline_)) {
+          return Wait::interrupted;
+        }
         until = std::min(until, *interrupt_deadline_);
       }
     }
-    if (now >= deadline) return Wait::timed_out;
+    if (now >= until) return Wait::timed_out;
     waiter_.wait_until(until);
   }
 }
@@ -213,6 +236,15 @@ bool Orchestrator::is_participant_locked(std::int64_t pid) const {
   return std::any_of(participants_.begin(), participants_.end(), [&](const Participant& p) { return p.pid == pid; });
 }
 
+bool Orchestrator::exited_locked(const std::string& role) const {
+  return std::any_of(exits_.begin(), exits_.end(), [&](const Exit& e) { return e.role == role; });
+}
+
+bool Orchestrator::done_locked(const std::string& role, const std::string& run_id) const {
+  const auto it = health_.find(pid_of_locked(role));
+  return it != health_.end() && it->second.state == ParticipantState::done && it->second.run_id == run_id;
+}
+
 void Orchestrator::on_health(std::int64_t pid, ParticipantState state, const std::string& run_id) {
   std::lock_guard lock(mutex_);
   // Only the participants started are tracked; while they are being started their PIDs are not known yet.
@@ -233,10 +265,12 @@ void Orchestrator::on_summary(Summary summary) {
   summary_ = std::move(summary);
 }
 
-void Orchestrator::on_exited(const std::string& role) {
+void Orchestrator::on_participant_exited(const std::string& role, std::int64_t pid, const std::string& how) {
   std::lock_guard lock(mutex_);
-  if (pid_of_locked(role) == 0) return;
-  if (std::find(exited_.begin(), exited_.end(), role) == exited_.end()) exited_.push_back(role);
+  const std::int64_t started = pid_of_locked(role);
+  if (started == 0 || (pid != 0 && pid != started)) return;
+  if (exited_locked(role)) return;
+  exits_.push_back(Exit{role, started, how.empty() ? "exited" : how});
 }
 
 void Orchestrator::on_interrupted() {

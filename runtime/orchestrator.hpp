@@ -3,7 +3,12 @@
 /// The run protocol of an orchestrator (docs/dds.md, "The run protocol") as a core: start the participants, wait
 /// until each reports ready and the summary writer matched, publish START once, wait for the summary and for the
 /// participants that must report `done` (the monitor: its files written), publish STOP. Every wait has a deadline,
-/// and a failure says which wait ended, after how long, and which participant it concerns.
+/// and a failure says which wait ended, after how long, and which participant it concerns (a participant that
+/// exited: its role, pid and how it ended).
+///
+/// A started run that fails or is interrupted gets STOP at once, then a bounded wind-down: the summary, unless its
+/// writer is gone, and the done reports of the awaited participants still running, so that even a failed run
+/// leaves a complete record.
 ///
 /// Everything outside is injected: the clock and the waiting (Waiter), starting the participants and publishing
 /// START and STOP (Hooks), and what the domain reports (the on_* events, fed from any thread). `pma run` and the dds
@@ -79,6 +84,8 @@ class Orchestrator {
     virtual void wait_until(Clock::time_point deadline) = 0;
   };
 
+  struct Result;
+
   /// What the orchestrator does to the outside, called from the thread that calls run() and never under its lock.
   struct Hooks {
     /// Starts the participants and returns them. Called by the first run, and by the next run after one exited or
@@ -86,8 +93,12 @@ class Orchestrator {
     std::function<std::vector<Participant>()> start_participants;
     /// Publishes START of the run; false when it could not be sent.
     std::function<bool(const std::string& run_id)> publish_start;
-    /// Publishes STOP of the run; called once after every publish_start, whatever became of the run.
-    std::function<void(const std::string& run_id)> publish_stop;
+    /// Publishes STOP of the run with the status it ends with: interrupted when the orchestrator was interrupted,
+    /// stopped otherwise. Called once after every publish_start, whatever became of the run.
+    std::function<void(const std::string& run_id, RunStatus stop_status)> publish_stop;
+    /// Optional: a started run failed or was interrupted (the result so far: outcome, participant, reason). Called
+    /// once, before STOP and the wind-down, so that the caller can report it at once.
+    std::function<void(const Result& failure)> on_failure;
   };
 
   struct Options {
@@ -97,6 +108,11 @@ class Orchestrator {
     std::string summary_writer = "plant";
     /// After on_interrupted, the wait in progress (and every later one) ends at most this much later.
     Duration interrupt_grace{0};
+    /// On on_interrupted, STOP (interrupted) at once, and the grace spent on the wind-down, so that the interrupted
+    /// run ends recorded; otherwise the run goes on during the grace, and STOP follows it.
+    bool stop_on_interrupt = false;
+    /// How long the wind-down after a failure lasts at most (an interrupted run's lasts until the grace's end).
+    Duration wind_down{0};
   };
 
   /// One run.
@@ -110,16 +126,17 @@ class Orchestrator {
   enum class Outcome {
     completed,      ///< the summary arrived and every awaited participant reported done
     not_ready,      ///< a participant did not report ready, or the summary writer did not match, in time
-    exited,         ///< a participant exited
+    exited,         ///< a participant exited (Result::reason says how, e.g. "was killed by SIGKILL")
     start_refused,  ///< START could not be published
     no_summary,     ///< no summary in time
     not_done,       ///< an awaited participant did not report done in time
-    interrupted,    ///< on_interrupted, and its grace passed
+    interrupted,    ///< on_interrupted (and, without Options::stop_on_interrupt, its grace passed)
   };
 
   struct Result {
     Outcome outcome = Outcome::completed;
     std::string participant;         ///< the role the failure concerns (the first one, when several did not get ready)
+    std::int64_t pid = 0;            ///< its pid, when the failure concerns one participant
     std::string reason;              ///< what failed, naming the wait and its timeout; empty when completed
     bool started = false;            ///< START was published (STOP then followed)
     std::optional<Summary> summary;  ///< the run's summary if it arrived, even when a later wait failed
@@ -131,7 +148,8 @@ class Orchestrator {
   Orchestrator& operator=(const Orchestrator&) = delete;
 
   /// One run: brings the participants up when they are not (first run, or one exited since), publishes START,
-  /// waits for the summary and the awaited participants, publishes STOP. Runs one after the other, from one thread.
+  /// waits for the summary and the awaited participants, publishes STOP (after a failure: STOP, then the
+  /// wind-down). Runs one after the other, from one thread.
   /// Throws std::invalid_argument when an awaited role is not a participant; lets what a hook throws through.
   Result run(const Run& run);
 
@@ -144,31 +162,44 @@ class Orchestrator {
   void on_summary_writer_matched(bool matched);
   /// A summary; kept only when it is the one of the run in progress.
   void on_summary(Summary summary);
-  /// A participant exited (by its role).
-  void on_exited(const std::string& role);
-  /// The orchestrator is asked to stop: waits end after Options::interrupt_grace.
+  /// A participant exited: its role, its pid (0: the one with this role) and how, e.g. "was killed by SIGKILL" or
+  /// "exited with status 3". Ignored unless it is one of the participants started (a replaced one is not).
+  void on_participant_exited(const std::string& role, std::int64_t pid, const std::string& how);
+  /// The orchestrator is asked to stop: see Options::interrupt_grace and Options::stop_on_interrupt.
   void on_interrupted();
 
  private:
   enum class Wait { done, exited, interrupted, timed_out };
+  /// In the run proper any exit and the interrupt end a wait; winding down, only the exit of the participant waited
+  /// for does, and the interrupt brings the deadline forward to the grace's end.
+  enum class Phase { run, wind_down };
 
-  /// Waits until `pred` (called under the lock) holds, a participant exited, the interrupt's grace passed, or
-  /// `deadline` passed; the earliest of these wins, `pred` first.
-  Wait wait(Clock::time_point deadline, const std::function<bool()>& pred);
+  /// Waits until `pred` (called under the lock) holds, a participant exited, the interrupt ends the wait, or
+  /// `deadline` passed; the earliest of these wins, `pred` first. Winding down, only the exit of `role` counts.
+  Wait wait(Clock::time_point deadline, const std::function<bool()>& pred, Phase phase = Phase::run,
+            const std::string& role = "");
   /// Starts the participants when they are not up and waits for them; false (with `result` filled) on a failure.
   bool bring_up(Result& result);
   /// START, the summary, the done reports; STOP is the caller's.
   void await_run(const Run& run, Result& result);
+  /// Fills `result` for a wait that ended otherwise than done or timed out.
+  void fail_by(Wait why, Result& result);
+  /// After a failure and its STOP: the summary and the awaited done reports, until the wind-down's deadline.
+  void wind_down(const Run& run, Result& result);
+  void send_stop(const std::string& run_id, RunStatus status);
 
   bool all_in_state_locked(ParticipantState state) const;
   std::vector<std::string> not_in_state_locked(ParticipantState state) const;
   std::int64_t pid_of_locked(const std::string& role) const;  // 0: no participant has this role
   bool is_participant_locked(std::int64_t pid) const;
+  bool exited_locked(const std::string& role) const;
+  bool done_locked(const std::string& role, const std::string& run_id) const;
 
   Options options_;
   Hooks hooks_;
   Waiter& waiter_;
-  bool up_ = false;  // run() thread only: the participants started and all got ready once
+  bool up_ = false;         // run() thread only: the participants started and all got ready once
+  bool stop_sent_ = false;  // run() thread only: STOP of the run in progress was published
 
   mutable std::mutex mutex_;
   std::vector<Participant> participants_;
@@ -178,7 +209,12 @@ class Orchestrator {
     std::string run_id;
   };
   std::map<std::int64_t, Health> health_;
-  std::vector<std::string> exited_;
+  struct Exit {
+    std::string role;
+    std::int64_t pid = 0;
+    std::string how;
+  };
+  std::vector<Exit> exits_;  // in the order they were reported, one per role
   bool summary_writer_matched_ = false;
   std::string current_run_;
   std::optional<Summary> summary_;

@@ -80,14 +80,17 @@ struct RunSession::Impl final : Orchestrator::Waiter {
     Orchestrator::Hooks h;
     h.start_participants = [this] { return participants.start(); };
     h.publish_start = [this](const std::string&) { return episode->write(start); };
-    h.publish_stop = [this](const std::string&) {
+    h.publish_stop = [this](const std::string&, runtime::RunStatus status) {
       msg::EpisodeControl stop = start;
       stop.command(msg::EPISODE_STOP);
-      stop.stop_status(msg::RUN_STOPPED);
+      stop.stop_status(to_msg(status));
       stop.scenario_json("");
       episode->write(stop);
       if (options.unregister_finished_runs) episode->unregister(stop);
     };
+    if (participants.failed) {
+      h.on_failure = [this](const Orchestrator::Result& failure) { participants.failed(failure); };
+    }
     return h;
   }
 
@@ -113,7 +116,9 @@ struct RunSession::Impl final : Orchestrator::Waiter {
   /// Feeds what no reader reports.
   void poll() {
     if (participants.exited) {
-      if (const std::optional<std::string> role = participants.exited()) orchestrator.on_exited(*role);
+      if (const std::optional<ExitedParticipant> gone = participants.exited()) {
+        orchestrator.on_participant_exited(gone->role, gone->pid, gone->how);
+      }
     }
     orchestrator.on_summary_writer_matched(summary_reader->matches().count() > 0);
     if (shutdown_requested()) orchestrator.on_interrupted();
@@ -135,6 +140,11 @@ RunSession::RunSession(RunSessionOptions options, RunParticipants participants)
     : impl_(std::make_unique<Impl>(std::move(options), std::move(participants))) {}
 
 RunSession::~RunSession() = default;
+
+void RunSession::interrupt() {
+  impl_->orchestrator.on_interrupted();
+  impl_->wake();
+}
 
 Orchestrator::Result RunSession::run(const msg::EpisodeControl& start, Orchestrator::Duration summary_timeout,
                                      std::vector<std::string> await_done) {

@@ -8,8 +8,10 @@
 /// Reads   pma/health    ParticipantHealth  latest  the state of the participants started, matched by PID
 ///         pma/summary   EpisodeSummary     latest  the run's result; START waits until this reader matched a writer,
 ///                                                  so that the summary arrives as it is written
-/// Writes  pma/episode   EpisodeControl     latest  START (the caller's sample), then STOP of the same run
+/// Writes  pma/episode   EpisodeControl     latest  START (the caller's sample), then STOP of the same run, whose
+///                                                  stop_status says how the run ends (stopped, or interrupted)
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -33,12 +35,26 @@ struct RunSessionOptions {
   bool unregister_finished_runs = false;
 };
 
+/// A participant that exited, as the caller saw it.
+struct ExitedParticipant {
+  /// Only the role (implicit, so that a role converts): the pid is the one started with it, how it ended unknown.
+  ExitedParticipant(std::string r) : role(std::move(r)) {}
+  ExitedParticipant(std::string r, std::int64_t p, std::string h) : role(std::move(r)), pid(p), how(std::move(h)) {}
+
+  std::string role;
+  std::int64_t pid = 0;  ///< 0: the one started with this role
+  std::string how;       ///< e.g. "was killed by SIGKILL", "exited with status 3"; "" when not known
+};
+
 /// The participants of the runs, as the caller starts them.
 struct RunParticipants {
   /// Starts them, replacing those started before (see Orchestrator::Hooks::start_participants). May throw.
   std::function<std::vector<runtime::Orchestrator::Participant>()> start;
-  /// The role of one that exited, if any; polled while the session waits, and before each run.
-  std::function<std::optional<std::string>()> exited;
+  /// One that exited, if any; polled (every 20 ms) while the session waits, and before each run. Reporting each
+  /// exit once lets several be seen one after the other.
+  std::function<std::optional<ExitedParticipant>()> exited;
+  /// Optional: a started run failed or was interrupted (Orchestrator::Hooks::on_failure), called at once.
+  std::function<void(const runtime::Orchestrator::Result& failure)> failed;
 };
 
 class RunSession {
@@ -50,10 +66,14 @@ class RunSession {
   RunSession& operator=(const RunSession&) = delete;
 
   /// One run (Orchestrator::run): START is `start`, its run id names the run; STOP is the same sample with command
-  /// STOP and no scenario. SIGINT/SIGTERM (shutdown_requested) interrupts it after Options::protocol's grace. Runs
-  /// one after the other, from one thread.
+  /// STOP, no scenario and the status the run ends with. SIGINT/SIGTERM (shutdown_requested) or interrupt()
+  /// interrupt it as Options::protocol says. Runs one after the other, from one thread.
   runtime::Orchestrator::Result run(const msg::EpisodeControl& start, runtime::Orchestrator::Duration summary_timeout,
                                     std::vector<std::string> await_done = {});
+
+  /// Interrupts the run in progress and every later one (Orchestrator::on_interrupted), waking its wait at once.
+  /// Thread-safe; for a caller that handles signals itself (process/signal_watcher.hpp).
+  void interrupt();
 
  private:
   struct Impl;

@@ -81,6 +81,10 @@ class OrchestratorTest : public ::testing::Test {
     std::string what;
     double at;
   };
+  struct Failure {
+    Orchestrator::Result result;
+    double at;
+  };
 
   Orchestrator make(Orchestrator::Options options = {}) {
     Orchestrator::Hooks hooks;
@@ -97,7 +101,11 @@ class OrchestratorTest : public ::testing::Test {
       if (on_publish_start) on_publish_start(id);
       return start_accepted;
     };
-    hooks.publish_stop = [this](const std::string& id) { calls.push_back({"STOP " + id, clock.elapsed()}); };
+    hooks.publish_stop = [this](const std::string& id, RunStatus status) {
+      calls.push_back({"STOP " + id, clock.elapsed()});
+      stop_statuses.push_back(status);
+    };
+    hooks.on_failure = [this](const Orchestrator::Result& r) { failures.push_back({r, clock.elapsed()}); };
     return Orchestrator(std::move(options), std::move(hooks), clock);
   }
 
@@ -129,6 +137,8 @@ class OrchestratorTest : public ::testing::Test {
 
   FakeWaiter clock;
   std::vector<Call> calls;
+  std::vector<RunStatus> stop_statuses;
+  std::vector<Failure> failures;
   std::int64_t next_pid = 101;
   bool with_monitor = false;
   bool start_accepted = true;
@@ -284,11 +294,13 @@ TEST_F(OrchestratorTest, SummaryArrivingWhilePublishStartRunsIsKept) {
 TEST_F(OrchestratorTest, ParticipantExitingBeforeReadyFailsNamingItWithoutStart) {
   Orchestrator o = make();
   clock.at(1s, [&] { o.on_health(101, ParticipantState::ready, ""); });
-  clock.at(2s, [&] { o.on_exited("controller"); });
+  clock.at(2s, [&] { o.on_participant_exited("controller", 102, "exited with status 1"); });
   const auto r = o.run(run_of("r1"));
   EXPECT_EQ(r.outcome, Outcome::exited);
   EXPECT_EQ(r.participant, "controller");
-  EXPECT_EQ(r.reason, "the controller exited");
+  EXPECT_EQ(r.pid, 102);
+  EXPECT_EQ(r.reason, "the controller (pid 102) exited with status 1");
+  EXPECT_TRUE(failures.empty());    // not started: nothing to stop
   EXPECT_EQ(clock.elapsed(), 2.0);  // at once, not at the ready timeout
   EXPECT_EQ(what(), (std::vector<std::string>{"start"}));
 }
@@ -302,7 +314,10 @@ TEST_F(OrchestratorTest, StopIsAlwaysSentAtTheEndOfAStartedRun) {
     bool accepted = true;
   };
   const std::vector<Case> cases{
-      {"plant exits", [](Orchestrator& o, FakeWaiter& c) { c.after(1s, [&o] { o.on_exited("plant"); }); },
+      {"plant exits",
+       [](Orchestrator& o, FakeWaiter& c) {
+         c.after(1s, [&o] { o.on_participant_exited("plant", 101, "was killed by SIGKILL"); });
+       },
        Outcome::exited},
       {"no summary", [](Orchestrator&, FakeWaiter&) {}, Outcome::no_summary},
       {"monitor never done",
@@ -336,7 +351,7 @@ TEST_F(OrchestratorTest, StopIsAlwaysSentAtTheEndOfAStartedRun) {
       k.after_start(*self, fresh);
       return k.accepted;
     };
-    hooks.publish_stop = [&](const std::string& id) { calls.push_back({"STOP " + id, fresh.elapsed()}); };
+    hooks.publish_stop = [&](const std::string& id, RunStatus) { calls.push_back({"STOP " + id, fresh.elapsed()}); };
     Orchestrator o({}, hooks, fresh);
     self = &o;
     fresh.at(1s, [&o] {
@@ -381,6 +396,7 @@ TEST_F(OrchestratorTest, InterruptEndsTheWaitAfterItsGrace) {
   EXPECT_EQ(r.outcome, Outcome::interrupted);
   EXPECT_EQ(r.reason, "interrupted");
   EXPECT_EQ(time_of("STOP r1"), 12.0);
+  EXPECT_EQ(stop_statuses, std::vector<RunStatus>{RunStatus::interrupted});
   // The grace is counted once: a later run ends at once.
   const auto again = o.run(run_of("r2", 120s));
   EXPECT_EQ(again.outcome, Outcome::interrupted);
@@ -399,7 +415,7 @@ TEST_F(OrchestratorTest, ConsecutiveRunsReuseTheParticipantsUntilOneExits) {
   EXPECT_EQ(count("start"), 1);
 
   // The controller dies between runs: the next run starts new participants (pids 111, 112) and waits for them.
-  o.on_exited("controller");
+  o.on_participant_exited("controller", 102, "exited with status 0");
   on_start = [&] {
     clock.after(3s, [&o] {
       o.on_health(111, ParticipantState::ready, "");
@@ -436,7 +452,8 @@ TEST_F(OrchestratorTest, FailedBringUpIsRetriedByTheNextRun) {
 TEST_F(OrchestratorTest, ExitOfAParticipantNotStartedIsIgnored) {
   Orchestrator o = make();
   all_ready_at(o, 1s);
-  clock.at(2s, [&] { o.on_exited("injector"); });
+  clock.at(2s, [&] { o.on_participant_exited("injector", 555, "was killed by SIGKILL"); });
+  clock.at(2500ms, [&] { o.on_participant_exited("controller", 999, "exited with status 1"); });  // not ours
   clock.at(3s, [&] { o.on_summary(summary_of("r1", 1.0)); });
   EXPECT_EQ(o.run(run_of("r1")).outcome, Outcome::completed);
 }
@@ -446,6 +463,184 @@ TEST_F(OrchestratorTest, AwaitingARoleThatIsNotAParticipantIsRefused) {
   all_ready_at(o, 1s);
   EXPECT_THROW(o.run(run_of("r1", 10s, {"monitor"})), std::invalid_argument);
   EXPECT_EQ(count("START r1"), 0);
+}
+
+/// The plant (101), the controller (102) and the monitor (103) ready at 1 s; START follows at once.
+class SupervisionTest : public OrchestratorTest {
+ protected:
+  Orchestrator make_supervising(Clock::duration wind_down = 2s) {
+    with_monitor = true;
+    Orchestrator::Options options;
+    options.wind_down = wind_down;
+    options.interrupt_grace = 1500ms;
+    options.stop_on_interrupt = true;
+    return make(options);
+  }
+  void ready(Orchestrator& o) {
+    clock.at(1s, [&o] {
+      for (std::int64_t pid : {101, 102, 103}) o.on_health(pid, ParticipantState::ready, "");
+      o.on_summary_writer_matched(true);
+    });
+  }
+  Orchestrator::Summary stopped_summary(RunStatus status) {
+    Orchestrator::Summary s = summary_of("r1", 0.5);
+    s.status = status;
+    s.steps = 120;
+    return s;
+  }
+};
+
+TEST_F(SupervisionTest, KilledParticipantIsReportedAtOnceThenStopAndTheRecordIsAwaited) {
+  Orchestrator o = make_supervising();
+  ready(o);
+  clock.at(3s, [&] { o.on_participant_exited("controller", 102, "was killed by SIGKILL"); });
+  // The plant ends the run on STOP and publishes its summary; the monitor writes the files of what it saw.
+  on_publish_start = [&](const std::string&) {
+    clock.at(3100ms, [&] { o.on_summary(stopped_summary(RunStatus::stopped)); });
+    clock.at(3600ms, [&] { o.on_health(103, ParticipantState::done, "r1"); });
+  };
+  const auto r = o.run(run_of("r1", 60s, {"monitor"}));
+  EXPECT_EQ(r.outcome, Outcome::exited);
+  EXPECT_EQ(r.participant, "controller");
+  EXPECT_EQ(r.pid, 102);
+  EXPECT_EQ(r.reason, "the controller (pid 102) was killed by SIGKILL");
+  ASSERT_EQ(failures.size(), 1u);  // reported when it happened, before the wind-down
+  EXPECT_EQ(failures[0].at, 3.0);
+  EXPECT_EQ(failures[0].result.reason, r.reason);
+  EXPECT_EQ(time_of("STOP r1"), 3.0);
+  EXPECT_EQ(stop_statuses, std::vector<RunStatus>{RunStatus::stopped});
+  EXPECT_EQ(clock.elapsed(), 3.6);  // the monitor's done, well within the 2 s wind-down
+  ASSERT_TRUE(r.summary.has_value());
+  EXPECT_EQ(r.summary->status, RunStatus::stopped);
+  EXPECT_EQ(r.summary->steps, 120u);
+}
+
+TEST_F(SupervisionTest, KilledSummaryWriterEndsTheRunWithoutWindDown) {
+  Orchestrator o = make_supervising();
+  ready(o);
+  clock.at(3s, [&] { o.on_participant_exited("plant", 101, "was killed by SIGKILL"); });
+  const auto r = o.run(run_of("r1", 60s, {"monitor"}));
+  EXPECT_EQ(r.outcome, Outcome::exited);
+  EXPECT_EQ(r.reason, "the plant (pid 101) was killed by SIGKILL");
+  EXPECT_EQ(time_of("STOP r1"), 3.0);
+  EXPECT_EQ(clock.elapsed(), 3.0);  // no summary can come
+  EXPECT_FALSE(r.summary.has_value());
+}
+
+TEST_F(SupervisionTest, WindDownIsBounded) {
+  Orchestrator o = make_supervising(2s);
+  ready(o);
+  clock.at(3s, [&] { o.on_participant_exited("controller", 102, "exited with status 3"); });
+  const auto r = o.run(run_of("r1", 60s, {"monitor"}));
+  EXPECT_EQ(r.reason, "the controller (pid 102) exited with status 3");
+  EXPECT_EQ(time_of("STOP r1"), 3.0);
+  EXPECT_EQ(clock.elapsed(), 5.0);  // STOP + the wind-down, and no longer
+}
+
+TEST_F(SupervisionTest, WindDownSkipsTheDoneOfAnAwaitedParticipantThatExited) {
+  Orchestrator o = make_supervising();
+  ready(o);
+  clock.at(3s, [&] { o.on_participant_exited("monitor", 103, "was killed by SIGKILL"); });
+  clock.at(3200ms, [&] { o.on_summary(stopped_summary(RunStatus::stopped)); });
+  const auto r = o.run(run_of("r1", 60s, {"monitor"}));
+  EXPECT_EQ(r.outcome, Outcome::exited);
+  EXPECT_EQ(r.participant, "monitor");
+  EXPECT_EQ(clock.elapsed(), 3.2);  // the summary, and no wait for a done that cannot come
+  EXPECT_TRUE(r.summary.has_value());
+}
+
+TEST_F(SupervisionTest, FirstOfSeveralExitsIsNamed) {
+  Orchestrator o = make_supervising();
+  ready(o);
+  clock.at(3s, [&] {
+    o.on_participant_exited("controller", 102, "was killed by SIGKILL");
+    o.on_participant_exited("plant", 101, "exited with status 1");
+    o.on_participant_exited("controller", 102, "exited with status 0");  // reported again: the first one counts
+  });
+  const auto r = o.run(run_of("r1", 60s, {"monitor"}));
+  EXPECT_EQ(r.reason, "the controller (pid 102) was killed by SIGKILL");
+  EXPECT_EQ(clock.elapsed(), 3.0);  // the plant is gone too: no summary to wait for
+}
+
+TEST_F(SupervisionTest, TimeoutStopsTheRunAndWaitsForItsRecord) {
+  Orchestrator o = make_supervising();
+  ready(o);
+  on_publish_start = [&](const std::string&) {
+    // The plant answers STOP (at 1 + 10 s) with a `stopped` summary; the monitor records it.
+    clock.at(11200ms, [&] { o.on_summary(stopped_summary(RunStatus::stopped)); });
+    clock.at(11500ms, [&] { o.on_health(103, ParticipantState::done, "r1"); });
+  };
+  const auto r = o.run(run_of("r1", 10s, {"monitor"}));
+  EXPECT_EQ(r.outcome, Outcome::no_summary);
+  EXPECT_EQ(r.pid, 101);
+  EXPECT_EQ(time_of("STOP r1"), 11.0);
+  EXPECT_EQ(clock.elapsed(), 11.5);
+  ASSERT_TRUE(r.summary.has_value());
+  EXPECT_EQ(r.summary->status, RunStatus::stopped);
+}
+
+TEST_F(SupervisionTest, InterruptPublishesStopInterruptedAtOnceThenAwaitsTheSummaryAndFiles) {
+  Orchestrator o = make_supervising();
+  ready(o);
+  clock.at(5s, [&] { o.on_interrupted(); });
+  clock.at(5100ms, [&] { o.on_summary(stopped_summary(RunStatus::interrupted)); });
+  clock.at(5600ms, [&] { o.on_health(103, ParticipantState::done, "r1"); });
+  const auto r = o.run(run_of("r1", 60s, {"monitor"}));
+  EXPECT_EQ(r.outcome, Outcome::interrupted);
+  EXPECT_TRUE(r.started);
+  EXPECT_EQ(time_of("STOP r1"), 5.0);
+  EXPECT_EQ(stop_statuses, std::vector<RunStatus>{RunStatus::interrupted});
+  ASSERT_EQ(failures.size(), 1u);
+  EXPECT_EQ(failures[0].result.outcome, Outcome::interrupted);
+  EXPECT_EQ(failures[0].at, 5.0);
+  EXPECT_EQ(clock.elapsed(), 5.6);
+  ASSERT_TRUE(r.summary.has_value());
+  EXPECT_EQ(r.summary->status, RunStatus::interrupted);
+}
+
+TEST_F(SupervisionTest, InterruptedRunWaitsAtMostTheGrace) {
+  Orchestrator o = make_supervising();
+  ready(o);
+  clock.at(5s, [&] { o.on_interrupted(); });
+  clock.at(5100ms, [&] { o.on_summary(stopped_summary(RunStatus::interrupted)); });  // the monitor never reports
+  const auto r = o.run(run_of("r1", 60s, {"monitor"}));
+  EXPECT_EQ(r.outcome, Outcome::interrupted);
+  EXPECT_EQ(clock.elapsed(), 6.5);  // the interrupt + the 1.5 s grace
+  EXPECT_TRUE(r.summary.has_value());
+}
+
+TEST_F(SupervisionTest, InterruptDuringAWindDownShortensIt) {
+  Orchestrator o = make_supervising(10s);
+  ready(o);
+  clock.at(3s, [&] { o.on_participant_exited("controller", 102, "was killed by SIGKILL"); });
+  clock.at(4s, [&] { o.on_interrupted(); });
+  const auto r = o.run(run_of("r1", 60s, {"monitor"}));
+  EXPECT_EQ(r.outcome, Outcome::exited);  // what happened first
+  EXPECT_EQ(clock.elapsed(), 5.5);        // the interrupt's grace, not the 10 s wind-down
+}
+
+TEST_F(SupervisionTest, InterruptBeforeStartEndsTheBringUpAtOnce) {
+  Orchestrator o = make_supervising();
+  clock.at(500ms, [&] { o.on_interrupted(); });
+  ready(o);
+  const auto r = o.run(run_of("r1", 60s, {"monitor"}));
+  EXPECT_EQ(r.outcome, Outcome::interrupted);
+  EXPECT_FALSE(r.started);
+  EXPECT_EQ(clock.elapsed(), 0.5);
+  EXPECT_EQ(what(), (std::vector<std::string>{"start"}));  // neither START nor STOP
+}
+
+TEST_F(SupervisionTest, CompletedRunIsNotWoundDown) {
+  Orchestrator o = make_supervising();
+  ready(o);
+  clock.at(2s, [&] { o.on_summary(summary_of("r1", 1.0)); });
+  clock.at(2500ms, [&] { o.on_health(103, ParticipantState::done, "r1"); });
+  clock.at(2600ms, [&] { o.on_participant_exited("controller", 102, "exited with status 0"); });  // after the end
+  const auto r = o.run(run_of("r1", 60s, {"monitor"}));
+  EXPECT_EQ(r.outcome, Outcome::completed) << r.reason;
+  EXPECT_TRUE(failures.empty());
+  EXPECT_EQ(time_of("STOP r1"), 2.5);
+  EXPECT_EQ(stop_statuses, std::vector<RunStatus>{RunStatus::stopped});
 }
 
 TEST_F(OrchestratorTest, MissingHookIsRefusedAtConstruction) {
