@@ -385,9 +385,15 @@ struct MonitorNode::Impl {
     run.csv.reset();
     run.phase = Phase::closed;
     if (!run.summary) {
+      std::filesystem::path kept = csv_path.parent_path();
+      try {
+        kept = place_record(kept, run.id, false);
+      } catch (const std::exception& ex) {
+        status.log(spdlog::level::err, fmt::format("run {}: {}", run.id, ex.what()));
+      }
       status.log(spdlog::level::warn,
                  fmt::format("run {}: no summary arrived before shutdown: {} keeps rows 0..{}, no summary.json", run.id,
-                             csv_path.string(), closed.rows - 1));
+                             (kept / "trajectory.csv").string(), closed.rows - 1));
       run.scenario.reset();
       return;
     }
@@ -476,6 +482,13 @@ struct MonitorNode::Impl {
     try {
       write_outputs(job);
     } catch (const std::exception& ex) {
+      std::error_code ec;
+      if (std::filesystem::exists(job.dir, ec)) {
+        try {
+          place_record(job.dir, job.id, false);
+        } catch (const std::exception&) {
+        }
+      }
       status.log(spdlog::level::err, fmt::format("run {}: output not written: {}", job.id, ex.what()));
       health->report(runtime::ParticipantState::failed, job.id, net::bounded(ex.what(), 256));
     }
@@ -498,6 +511,7 @@ struct MonitorNode::Impl {
         status.log(spdlog::level::err, fmt::format("run {}: plots not written: {}", job.id, ex.what()));
       }
     }
+    const std::filesystem::path placed = place_run_files(job);
     const std::filesystem::path runs_csv = options.out / "runs.csv";
     if (!append_runs_csv(runs_csv, job)) {
       status.log(spdlog::level::err, fmt::format("run {}: appending to {} failed", job.id, runs_csv.string()));
@@ -505,9 +519,9 @@ struct MonitorNode::Impl {
     const Metrics& m = job.metrics;
     status.print_finished(
         fmt::format("{}: step {}/{}  ISE {:.4e}  {} -> {}", job.id, std::max<std::int64_t>(job.rows - 1, 0),
-                    job.scenario->steps, m.ise, plant_status, job.dir.string()),
+                    job.scenario->steps, m.ise, plant_status, placed.string()),
         fmt::format("run {}: {} after {} steps, ISE {:.6e}; wrote {}", job.id, plant_status, job.plant.steps(), m.ise,
-                    job.dir.string()),
+                    placed.string()),
         results.next(job));
     health->report(runtime::ParticipantState::done, job.id, plant_status);
   }

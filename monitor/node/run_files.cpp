@@ -1,8 +1,12 @@
 #include "monitor/node/run_files.hpp"
 
 #include <fmt/format.h>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 
+#include <array>
+#include <charconv>
+#include <ctime>
 #include <stdexcept>
 #include <system_error>
 #include <utility>
@@ -54,14 +58,105 @@ nlohmann::json plant_summary_to_json(const msg::EpisodeSummary& p) {
           {"wall_time_s", p.wall_time_s()}};
 }
 
+/// The files of a run's record; an earlier run's that the new record lacks (e.g. its plots) would describe another
+/// trajectory, so they go when the new one is placed.
+constexpr std::array<const char*, 4> kRunFiles{"trajectory.csv", "summary.json", "time.png", "phase.png"};
+
+constexpr std::string_view kRecording = ".recording-";
+constexpr std::string_view kFailed = ".failed-";
+
+/// "20261217T143906Z".
+std::string utc_now_text() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  ::gmtime_r(&now, &utc);
+  char text[32];
+  const std::size_t n = std::strftime(text, sizeof text, "%Y%m%dT%H%M%SZ", &utc);
+  return std::string(text, n);
+}
+
+/// The pid a recording folder's name ends with; 0 when it does not end with one.
+pid_t pid_of_recording(const std::filesystem::path& recording) {
+  const std::string name = recording.filename().string();
+  const std::size_t dash = name.rfind('-');
+  long pid = 0;
+  if (dash == std::string::npos) return 0;
+  const auto [end, error] = std::from_chars(name.data() + dash + 1, name.data() + name.size(), pid);
+  return error == std::errc{} && end == name.data() + name.size() ? static_cast<pid_t>(pid) : 0;
+}
+
+/// OUT/<run>.failed-<UTC time>-<pid>, with ".2", ".3", ... when a folder of that name exists.
+std::filesystem::path free_failed_dir(const std::filesystem::path& out, const std::string& run_id, pid_t pid) {
+  const std::string base = run_id + std::string(kFailed) + utc_now_text() + "-" + std::to_string(pid);
+  std::filesystem::path dir = out / base;
+  for (int n = 2; std::filesystem::exists(dir); ++n) dir = out / (base + "." + std::to_string(n));
+  return dir;
+}
+
 }  // namespace
 
-TrajectoryFile::TrajectoryFile(std::filesystem::path dir, std::size_t dim, double h)
-    : path_(dir / "trajectory.csv"), h_(h) {
+std::filesystem::path recording_dir(const std::filesystem::path& out, const std::string& run_id, pid_t pid) {
+  return out / ("." + run_id + std::string(kRecording) + std::to_string(pid));
+}
+
+bool completes_record(runtime::RunStatus status) {
+  return status == runtime::RunStatus::ok || status == runtime::RunStatus::diverged;
+}
+
+std::filesystem::path place_record(const std::filesystem::path& recording, const std::string& run_id, bool complete) {
+  const std::filesystem::path out = recording.parent_path();
+  if (!complete) {
+    const std::filesystem::path failed = free_failed_dir(out, run_id, pid_of_recording(recording));
+    std::filesystem::rename(recording, failed);
+    return failed;
+  }
+  const std::filesystem::path destination = out / run_id;
+  std::filesystem::create_directories(destination);
+  for (const char* name : kRunFiles) {
+    if (!std::filesystem::exists(recording / name)) std::filesystem::remove(destination / name);
+  }
+  // Each file replaces its predecessor in one rename: a reader sees the old file or the new one, never a mix.
+  for (const auto& entry : std::filesystem::directory_iterator(recording)) {
+    std::filesystem::rename(entry.path(), destination / entry.path().filename());
+  }
+  std::filesystem::remove_all(recording);
+  return destination;
+}
+
+std::filesystem::path new_failed_dir(const std::filesystem::path& out, const std::string& run_id, pid_t pid) {
+  const std::filesystem::path dir = free_failed_dir(out, run_id, pid);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::optional<std::filesystem::path> failed_record_of(const std::filesystem::path& out, const std::string& run_id,
+                                                      pid_t pid) {
+  const std::string prefix = run_id + std::string(kFailed);
+  const std::string suffix = "-" + std::to_string(pid);
+  std::optional<std::filesystem::path> newest;
   std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(out, ec)) {
+    std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) != 0 || !entry.is_directory(ec)) continue;
+    if (const std::size_t dot = name.find('.', prefix.size()); dot != std::string::npos) name.resize(dot);
+    if (name.size() < prefix.size() + suffix.size() ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
+      continue;
+    }
+    // The UTC time sorts as text, and so does the ".n" that follows a name taken.
+    if (!newest || entry.path().filename() > newest->filename()) newest = entry.path();
+  }
+  return newest;
+}
+
+TrajectoryFile::TrajectoryFile(const std::filesystem::path& destination, std::size_t dim, double h) : h_(h) {
+  const std::filesystem::path dir =
+      recording_dir(destination.parent_path(), destination.filename().string(), ::getpid());
+  path_ = dir / "trajectory.csv";
+  std::error_code ec;
+  if (std::filesystem::exists(dir, ec)) place_record(dir, destination.filename().string(), false);
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create " + dir.string() + ": " + ec.message());
-  for (const char* stale : {"summary.json", "time.png", "phase.png"}) std::filesystem::remove(dir / stale, ec);
   out_.open(path_, std::ios::out | std::ios::trunc);
   if (!out_) throw std::runtime_error("cannot open " + path_.string() + " for writing");
   write_trajectory_header(out_, dim);
@@ -122,6 +217,10 @@ void write_run_plots(const FinishedRun& run) {
   }
   render_plots(request);
   staged.commit();
+}
+
+std::filesystem::path place_run_files(const FinishedRun& run) {
+  return place_record(run.dir, run.id, completes_record(net::from_msg(run.plant.status())));
 }
 
 bool append_runs_csv(const std::filesystem::path& path, const FinishedRun& run) {

@@ -1,30 +1,62 @@
 #pragma once
 /// @file
 /// The files the monitor writes for a run, the same as `pma simulate` writes (output/report.hpp), plus what only
-/// the monitor knows: OUT/<run>/trajectory.csv row by row as the run goes, then summary.json with the plant's
-/// summary and the monitor's counts, the plots, one line of OUT/runs.csv and of the results table on stdout.
+/// the monitor knows: trajectory.csv row by row as the run goes, then summary.json with the plant's summary and
+/// the monitor's counts, the plots, one line of OUT/runs.csv and of the results table on stdout.
+///
+/// A run is recorded into a staging folder beside its destination and placed only once it is over, so that a run
+/// that fails never touches the files of an earlier run of the same id:
+///
+///   OUT/.<run>.recording-<pid>/          while the monitor with this pid records the run
+///   OUT/<run>/                           once its summary says it ran to its end (ok or diverged); files of an
+///                                        earlier run there are replaced only then
+///   OUT/<run>.failed-<UTC time>-<pid>/   the partial record of a run that did not (no summary, stopped,
+///                                        interrupted, aborted, failed), as it was when it ended
+
+#include <sys/types.h>
 
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "idl/pma.h"
 #include "metrics/metrics.hpp"
 #include "runtime/run_recorder.hpp"
+#include "runtime/run_status.hpp"
 #include "scenario/scenario.hpp"
 
 namespace pma {
 
-/// OUT/<run>/trajectory.csv of a run being recorded, appended one row at a time.
+/// The folder this process records the run into while it lasts: OUT/.<run>.recording-<pid>.
+std::filesystem::path recording_dir(const std::filesystem::path& out, const std::string& run_id, pid_t pid);
+
+/// True for the statuses whose record replaces OUT/<run>/: ok and diverged, a run that ran to its end.
+bool completes_record(runtime::RunStatus status);
+
+/// Moves a recording (a folder made by recording_dir) to its place: its files into OUT/<run>/ when `complete`
+/// (replacing those of the same name, and removing the run files of an earlier run that this one did not write),
+/// else the whole folder to a new OUT/<run>.failed-<UTC time>-<pid>/ with the recording's pid. Returns where the
+/// files are now. Throws std::filesystem::filesystem_error.
+std::filesystem::path place_record(const std::filesystem::path& recording, const std::string& run_id, bool complete);
+
+/// A new, empty OUT/<run>.failed-<UTC time>-<pid>/ (for what a process keeps of a failed run without a recording).
+std::filesystem::path new_failed_dir(const std::filesystem::path& out, const std::string& run_id, pid_t pid);
+
+/// The newest OUT/<run>.failed-...-<pid>/ that the process with `pid` made, if any.
+std::optional<std::filesystem::path> failed_record_of(const std::filesystem::path& out, const std::string& run_id,
+                                                      pid_t pid);
+
+/// trajectory.csv of a run being recorded, appended one row at a time, in the run's recording folder.
 class TrajectoryFile {
  public:
-  /// Creates `dir`, removes summary.json and the plots of an earlier run of the same id there (they would describe
-  /// another trajectory than the new CSV), and opens dir/trajectory.csv with its header. Throws std::runtime_error
-  /// naming the folder or file.
-  TrajectoryFile(std::filesystem::path dir, std::size_t dim, double h);
+  /// Creates the recording folder of the run `destination` names (OUT/<run>: recording_dir(OUT, run, this
+  /// process)) and opens trajectory.csv there with its header; a recording left there by an earlier process of
+  /// the same pid is kept as a failed record first. Throws std::runtime_error naming the folder or file.
+  TrajectoryFile(const std::filesystem::path& destination, std::size_t dim, double h);
 
   [[nodiscard]] const std::filesystem::path& path() const { return path_; }
   void write(const RecordedRow& row);
@@ -43,7 +75,7 @@ class TrajectoryFile {
 struct FinishedRun {
   std::string id;
   std::shared_ptr<const Scenario> scenario;
-  std::filesystem::path dir;
+  std::filesystem::path dir;  ///< the recording folder
   msg::EpisodeSummary plant;
   Metrics metrics;  ///< the monitor's, over the rows of trajectory.csv
   std::int64_t rows = 0;
@@ -61,6 +93,9 @@ void write_run_summary(const FinishedRun& run);
 /// dir/time.png and phase.png from dir/trajectory.csv, with the disturbance windows shaded; staged. Throws
 /// std::runtime_error (gnuplot missing or failing).
 void write_run_plots(const FinishedRun& run);
+/// Places the finished run's recording (place_record): into OUT/<run>/ when the plant's status completes the record,
+/// else into a failed folder. Returns where its files are now. Throws std::filesystem::filesystem_error.
+std::filesystem::path place_run_files(const FinishedRun& run);
 /// Appends the run's line to `path` (OUT/runs.csv), with the header first when the file is new or empty, in one
 /// write so that lines of concurrent monitors do not interleave. False when appending failed.
 [[nodiscard]] bool append_runs_csv(const std::filesystem::path& path, const FinishedRun& run);
