@@ -1,16 +1,28 @@
 #include "app/run_command.hpp"
 
 #include <fmt/format.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <filesystem>
+#include <functional>
 #include <iostream>
-#include <map>
+#include <mutex>
 #include <optional>
+#include <set>
+#include <thread>
+#include <utility>
+#include <vector>
 
 #include "app/dds_options.hpp"
+#include "app/exit_codes.hpp"
 #include "config/config_error.hpp"
+#include "monitor/node/run_files.hpp"
 #include "process/child_process.hpp"
+#include "process/signal_watcher.hpp"
 #include "runtime/orchestrator.hpp"
 #include "scenario/scenario.hpp"
 #include "transport/messages.hpp"
@@ -19,7 +31,20 @@
 namespace pma {
 namespace {
 
+namespace fs = std::filesystem;
 using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+using Outcome = runtime::Orchestrator::Outcome;
+
+/// From the first SIGINT/SIGTERM to the last child stopped: every process stops within 2 s of SIGTERM.
+constexpr auto kInterruptBudget = 1800ms;
+/// Of it, the wind-down: STOP reaches the plant, which ends the run and publishes its summary, and the monitor
+/// writes the run's files; the rest is for stopping the children one after the other.
+constexpr auto kInterruptGrace = 1100ms;
+/// After a failure, the wind-down for the failed run's record (the plant's summary and the monitor's files).
+constexpr auto kFailureWindDown = 3s;
+/// Each child's SIGTERM grace at the end of a run, SIGKILL after it.
+constexpr auto kStopGrace = 5s;
 
 struct RunOptions {
   std::string scenario;
@@ -46,11 +71,180 @@ Scenario default_scenario() {
   return load_scenario_text("name: 03_pma_reference_1\n", "03_pma_reference_1");
 }
 
+/// The children of one run in the order they are stopped: the plant first, so that its summary reaches the
+/// monitor; then the controller; the monitor last. Thread-safe: the signal watcher kills them while the run's
+/// thread waits or stops them.
+class Children {
+ public:
+  /// Replaces the children (the orchestrator starts them again after a failed bring-up).
+  void start(std::vector<std::pair<std::string, std::unique_ptr<ChildProcess>>> children) {
+    std::lock_guard lock(mutex_);
+    children_ = std::move(children);
+    reported_.clear();
+  }
+
+  std::vector<runtime::Orchestrator::Participant> participants() const {
+    std::lock_guard lock(mutex_);
+    std::vector<runtime::Orchestrator::Participant> p;
+    for (const auto& [role, child] : children_) p.push_back({role, child->pid()});
+    return p;
+  }
+
+  /// The first child that exited and was not reported yet, with its pid and how it ended.
+  std::optional<net::ExitedParticipant> next_exit() {
+    std::lock_guard lock(mutex_);
+    for (const auto& [role, child] : children_) {
+      if (reported_.count(role) == 0 && !child->running()) {
+        reported_.insert(role);
+        return net::ExitedParticipant(role, child->pid(), child->describe_exit());
+      }
+    }
+    return std::nullopt;
+  }
+
+  ChildProcess* find(const std::string& role) {
+    std::lock_guard lock(mutex_);
+    for (const auto& [r, child] : children_) {
+      if (r == role) return child.get();
+    }
+    return nullptr;
+  }
+
+  /// SIGKILL to every child at once (a second signal).
+  void kill_all() {
+    std::lock_guard lock(mutex_);
+    for (const auto& [role, child] : children_) child->signal(SIGKILL);
+  }
+
+  /// SIGTERM to each in order, waiting for it to exit until `grace` passed or `hurry()` (the deadline a signal
+  /// sets) came, then SIGKILL. Returns the roles that had to be killed.
+  std::vector<std::string> stop_in_order(Clock::duration grace,
+                                         const std::function<std::optional<Clock::time_point>()>& hurry) {
+    std::vector<std::pair<std::string, ChildProcess*>> order;
+    {
+      std::lock_guard lock(mutex_);
+      for (const auto& [role, child] : children_) order.emplace_back(role, child.get());
+    }
+    std::vector<std::string> killed;
+    for (const auto& [role, child] : order) {
+      child->signal(SIGTERM);
+      const Clock::time_point normal = Clock::now() + grace;
+      for (;;) {
+        if (!child->running()) break;
+        Clock::time_point until = normal;
+        if (const auto h = hurry()) until = std::min(until, *h);
+        if (Clock::now() >= until) {
+          child->kill();
+          killed.push_back(role);
+          break;
+        }
+        std::this_thread::sleep_for(5ms);
+      }
+    }
+    return killed;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<std::pair<std::string, std::unique_ptr<ChildProcess>>> children_;
+  std::set<std::string> reported_;  // exits already handed to the session
+};
+
+/// The children's logs: written into OUT/.<run>.logs-<pid>/ while the run lasts, then moved beside the run's
+/// record, so that the logs of an earlier run are never deleted before a new one succeeded; whatever happens, they
+/// end in a record (a failed one when nothing else claimed them).
+class RunLogs {
+ public:
+  RunLogs(fs::path out, std::string run_id)
+      : out_(std::move(out)),
+        run_id_(std::move(run_id)),
+        dir_(out_ / ("." + run_id_ + ".logs-" + std::to_string(::getpid()))) {
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  ~RunLogs() {
+    if (kept_) return;
+    try {
+      keep_in(new_failed_dir(out_, run_id_, ::getpid()));
+    } catch (const std::exception&) {
+    }
+  }
+  RunLogs(const RunLogs&) = delete;
+  RunLogs& operator=(const RunLogs&) = delete;
+
+  [[nodiscard]] const fs::path& dir() const { return dir_; }
+
+  /// Moves them into record/logs/, replacing the logs of an earlier run there; returns that folder.
+  fs::path keep_in(const fs::path& record) {
+    const fs::path logs = record / "logs";
+    const fs::path earlier = record / (".logs.replaced-" + std::to_string(::getpid()));
+    fs::create_directories(record);
+    if (fs::exists(logs)) fs::rename(logs, earlier);
+    fs::rename(dir_, logs);
+    fs::remove_all(earlier);
+    kept_ = true;
+    return logs;
+  }
+
+ private:
+  fs::path out_;
+  std::string run_id_;
+  fs::path dir_;
+  bool kept_ = false;
+};
+
+/// The failed records of the run that exist now (to tell a new one from an earlier one of a reused pid).
+std::set<fs::path> failed_records(const fs::path& out, const std::string& run_id) {
+  std::set<fs::path> records;
+  std::error_code ec;
+  const std::string prefix = run_id + ".failed-";
+  for (const auto& entry : fs::directory_iterator(out, ec)) {
+    if (entry.path().filename().string().rfind(prefix, 0) == 0) records.insert(entry.path());
+  }
+  return records;
+}
+
+/// Where this run's record is once every child stopped: the monitor's failed record when it made one in this run
+/// (its recording, if a killed monitor left one, becomes one now), else OUT/<run>/ when the run ran to its end (the
+/// monitor placed it there), else nothing.
+std::optional<fs::path> record_of_run(const fs::path& out, const std::string& run_id, pid_t monitor,
+                                      const std::set<fs::path>& earlier, const runtime::Orchestrator::Result& result) {
+  if (monitor != 0) {
+    const fs::path recording = recording_dir(out, run_id, monitor);
+    if (fs::exists(recording)) return place_record(recording, run_id, false);
+    if (const auto failed = failed_record_of(out, run_id, monitor); failed && earlier.count(*failed) == 0) {
+      return failed;
+    }
+  }
+  if (result.summary && completes_record(result.summary->status) &&
+      (monitor != 0 || result.outcome == Outcome::completed)) {
+    return out / run_id;
+  }
+  return std::nullopt;
+}
+
+/// The exit code of a run's result (app/exit_codes.hpp).
+int exit_code_of(const runtime::Orchestrator::Result& result, int signal) {
+  switch (result.outcome) {
+    case Outcome::completed: return exit_code::of_status(result.summary->status);
+    case Outcome::interrupted: return exit_code::interrupted_by(signal != 0 ? signal : SIGTERM);
+    case Outcome::exited: return exit_code::kParticipantDied;
+    case Outcome::not_ready:
+    case Outcome::no_summary:
+    case Outcome::not_done: return exit_code::kTimeout;
+    case Outcome::start_refused: return exit_code::kError;
+  }
+  return exit_code::kError;
+}
+
 int run_episode_over_dds(const RunOptions& o) {
   Scenario s = o.scenario.empty() ? default_scenario() : load_scenario(o.scenario, o.overrides);
   if (o.scenario.empty() && !o.overrides.empty()) throw ConfigError("--set needs a scenario file");
   const std::string run_id = o.run_id.empty() ? s.name : o.run_id;
   net::validate_run_id(run_id);
+  if (run_id.front() == '.') {
+    throw ConfigError("run id: it names the output folder, so it must not start with '.', got '" + run_id + "'");
+  }
   const std::string json = scenario_to_json(s).dump();
   if (json.size() >= msg::MAX_SCENARIO_BYTES) {
     throw ConfigError("scenario: the resolved configuration has " + std::to_string(json.size()) +
@@ -58,8 +252,30 @@ int run_episode_over_dds(const RunOptions& o) {
   }
   const bool realtime = o.mode == "realtime";
 
-  const std::filesystem::path logs = std::filesystem::path(o.out) / run_id / "logs";
-  std::filesystem::remove_all(logs);
+  // Declared first, destroyed last: the signal watcher (below) reaches them until it is gone.
+  Children children;
+  std::optional<net::RunSession> session;
+  std::atomic<net::RunSession*> live_session{nullptr};
+  std::atomic<Clock::rep> signalled_at{0};  // steady clock ticks of the first signal; 0: none
+  SignalWatcher signals([&](int signal, int count) {
+    if (count == 1) {
+      signalled_at.store(Clock::now().time_since_epoch().count());
+      std::cerr << fmt::format("run {}: {}: stopping the run (a second signal kills the participants at once)\n",
+                               run_id, signal_name(signal));
+      if (net::RunSession* live = live_session.load()) live->interrupt();
+    } else {
+      std::cerr << fmt::format("run {}: {} again: killing the participants\n", run_id, signal_name(signal));
+      children.kill_all();
+    }
+  });
+  const auto hurry = [&]() -> std::optional<Clock::time_point> {
+    const Clock::rep at = signalled_at.load();
+    if (at == 0) return std::nullopt;
+    return Clock::time_point(Clock::duration(at)) + kInterruptBudget;
+  };
+
+  const fs::path out = o.out;
+  RunLogs logs(out, run_id);
   const std::filesystem::path self = self_executable();
   std::vector<std::string> common{"--domain", std::to_string(o.dds.domain), "--transport", o.dds.transport, "--run",
                                   run_id};
@@ -69,37 +285,56 @@ int run_episode_over_dds(const RunOptions& o) {
     args.insert(args.end(), extra.begin(), extra.end());
     return args;
   };
-  std::map<std::string, std::unique_ptr<ChildProcess>> children;
+  // Own process groups: a Ctrl-C on the terminal reaches only this process, which stops them in order.
+  const ChildOptions child_options{.own_process_group = true};
   net::RunParticipants participants;
   participants.start = [&] {
-    children["plant"] = std::make_unique<ChildProcess>(self, with("plant", {}), logs / "plant.log");
-    children["controller"] = std::make_unique<ChildProcess>(self, with("controller", {}), logs / "controller.log");
+    std::vector<std::pair<std::string, std::unique_ptr<ChildProcess>>> started;
+    started.emplace_back(
+        "plant", std::make_unique<ChildProcess>(self, with("plant", {}), logs.dir() / "plant.log", child_options));
+    started.emplace_back("controller", std::make_unique<ChildProcess>(self, with("controller", {}),
+                                                                      logs.dir() / "controller.log", child_options));
     if (o.monitor) {
       std::vector<std::string> extra{"--out", o.out, "--no-status", "--ready-after-plant"};
       if (!o.plots) extra.emplace_back("--no-plots");
-      children["monitor"] = std::make_unique<ChildProcess>(self, with("monitor", extra), logs / "monitor.log");
+      started.emplace_back("monitor", std::make_unique<ChildProcess>(self, with("monitor", extra),
+                                                                     logs.dir() / "monitor.log", child_options));
     }
+    children.start(std::move(started));
     std::cerr << fmt::format("run {}: domain {}, transport {}, {} mode, {} steps; participants:", run_id, o.dds.domain,
                              o.dds.transport, o.mode, s.steps);
-    std::vector<runtime::Orchestrator::Participant> started;
-    for (auto& [role, child] : children) {
-      std::cerr << ' ' << role << '=' << child->pid();
-      started.push_back({role, child->pid()});
-    }
-    std::cerr << '\n';
-    return started;
+    const auto started_participants = children.participants();
+    for (const auto& p : started_participants) std::cerr << ' ' << p.role << '=' << p.pid;
+    std::cerr << "; logs in " << logs.dir().string() << '\n';
+    return started_participants;
   };
-  participants.exited = [&]() -> std::optional<std::string> {
-    for (auto& [role, child] : children) {
-      if (!child->running()) return role;
+  participants.exited = [&] { return children.next_exit(); };
+  // Said when it happens, not once the run is wound down and its children stopped.
+  participants.failed = [&](const runtime::Orchestrator::Result& failure) {
+    if (failure.outcome == Outcome::interrupted) {
+      std::cerr << fmt::format("run {}: STOP (interrupted) sent; waiting for the plant's summary and the files\n",
+                               run_id);
+      return;
     }
-    return std::nullopt;
+    std::cerr << "error: run " << run_id << ": " << failure.reason;
+    ChildProcess* child = failure.outcome == Outcome::exited ? children.find(failure.participant) : nullptr;
+    if (child != nullptr) {
+      std::cerr << "; its log:\n" << child->log_tail();
+    } else {
+      std::cerr << '\n';
+    }
+    std::cerr << fmt::format("run {}: STOP sent; the others are stopped in order\n", run_id);
   };
   net::RunSessionOptions session_options;
   session_options.domain = o.dds.domain;
   session_options.transport = o.dds.parsed_transport();
   session_options.name = "pma-run";
-  net::RunSession session(std::move(session_options), std::move(participants));
+  session_options.protocol.interrupt_grace = kInterruptGrace;
+  session_options.protocol.stop_on_interrupt = true;
+  session_options.protocol.wind_down = kFailureWindDown;
+  session.emplace(std::move(session_options), std::move(participants));
+  live_session.store(&*session);
+  if (signals.count() > 0) session->interrupt();  // a signal that came while the session was being made
 
   double expected_s = 0.0;
   if (realtime) expected_s = static_cast<double>(s.steps) * s.h * o.time_scale;
@@ -109,22 +344,43 @@ int run_episode_over_dds(const RunOptions& o) {
       std::chrono::duration_cast<runtime::Orchestrator::Duration>(std::chrono::duration<double>(timeout_s));
   std::vector<std::string> await_done;
   if (o.monitor) await_done.emplace_back("monitor");  // its files written
+  const std::set<fs::path> earlier_failures = failed_records(out, run_id);
   const auto result =
-      session.run(net::episode_start(run_id, json, !realtime, o.time_scale, o.deadline, o.pace), timeout, await_done);
+      session->run(net::episode_start(run_id, json, !realtime, o.time_scale, o.deadline, o.pace), timeout, await_done);
 
-  if (result.outcome != runtime::Orchestrator::Outcome::completed) {
-    std::cerr << "error: run " << run_id << ": " << result.reason;
-    if (result.outcome == runtime::Orchestrator::Outcome::exited) {
-      std::cerr << "; its log:\n" << children[result.participant]->log_tail();
+  const bool ok = result.outcome == Outcome::completed;
+  const ChildProcess* monitor = children.find("monitor");
+  const pid_t monitor_pid = monitor != nullptr ? monitor->pid() : 0;
+  for (const std::string& role : children.stop_in_order(ok ? kStopGrace : 2s, hurry)) {
+    std::cerr << "warning: run " << run_id << ": the " << role << " had to be killed\n";
+  }
+  const int signal = signals.first_signal();
+  if (!result.started && !ok) {
+    // Nothing was sent, so nothing was said yet.
+    if (result.outcome == Outcome::interrupted) {
+      std::cerr << fmt::format("run {}: interrupted by {} before START\n", run_id, signal_name(signal));
     } else {
-      std::cerr << '\n';
+      std::cerr << "error: run " << run_id << ": " << result.reason;
+      ChildProcess* child = result.outcome == Outcome::exited ? children.find(result.participant) : nullptr;
+      if (child != nullptr) {
+        std::cerr << "; its log:\n" << child->log_tail();
+      } else {
+        std::cerr << '\n';
+      }
     }
-    for (auto& [role, child] : children) child->stop(2s);
-    return 1;
   }
-  for (auto& [role, child] : children) {
-    if (!child->stop(5s)) std::cerr << "warning: the " << role << " had to be killed\n";
+  const std::optional<fs::path> record = record_of_run(out, run_id, monitor_pid, earlier_failures, result);
+  const fs::path kept_logs = logs.keep_in(record ? *record : new_failed_dir(out, run_id, ::getpid()));
+  const int code = exit_code_of(result, signal);
+  const bool placed = record && *record == out / run_id;
+  if (!ok) {
+    std::cerr << fmt::format(
+        "run {}: {}; exit status {}\n", run_id,
+        result.outcome == Outcome::interrupted ? "interrupted by " + signal_name(signal) : "failed: " + result.reason,
+        code);
   }
+  if (!placed) std::cerr << "the record of this attempt: " << kept_logs.parent_path().string() << '\n';
+  if (!result.summary) return code;
 
   const runtime::Orchestrator::Summary& r = *result.summary;
   std::cout << fmt::format("{:<28} {:<10} {:>8} {:>12} {:>12} {:>12} {:>10} {:>10}  {}\n", "run", "mode", "steps",
@@ -141,8 +397,8 @@ int run_episode_over_dds(const RunOptions& o) {
         r.loop.jitter_max_us, r.loop.exec_mean_us, r.loop.exec_p99_us, r.loop.late_commands, r.loop.missing_commands);
   }
   if (!r.message.empty()) std::cout << "message: " << r.message << '\n';
-  if (o.monitor) std::cerr << "outputs: " << (std::filesystem::path(o.out) / run_id).string() << '\n';
-  return r.status == runtime::RunStatus::ok || r.status == runtime::RunStatus::diverged ? 0 : 1;
+  if (placed && o.monitor) std::cerr << "outputs: " << kept_logs.parent_path().string() << '\n';
+  return code;
 }
 
 }  // namespace
@@ -175,6 +431,7 @@ void add_run_command(CLI::App& app) {
   cmd->add_flag("!--no-monitor", o->monitor, "Do not start a monitor (no files; the summary is still printed)");
   cmd->add_option("--timeout", o->timeout_s, "Seconds to wait for the run (default: 60 + twice its duration)")
       ->check(CLI::PositiveNumber);
+  cmd->footer(std::string(exit_code::kTable));
   cmd->callback([o] {
     const int code = run_episode_over_dds(*o);
     if (code != 0) throw CLI::RuntimeError(code);

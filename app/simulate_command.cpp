@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 
+#include "app/exit_codes.hpp"
 #include "app/run_files.hpp"
 #include "config/config_error.hpp"
 #include "episode/episode.hpp"
@@ -83,7 +84,8 @@ int run_simulate(const SimulateOptions& o) {
                              r.controller, m.ise, m.iae, m.itae, m.final_error, m.max_error,
                              runtime::to_string(status));
   }
-  return 0;
+  const bool diverged = std::any_of(rows.begin(), rows.end(), [](const RunRow& r) { return r.result.diverged; });
+  return diverged ? exit_code::kDiverged : exit_code::kOk;
 }
 
 }  // namespace
@@ -103,6 +105,9 @@ void add_simulate_command(CLI::App& app) {
       ->allow_extra_args(false);
   cmd->add_flag("!--no-plots", options->plots, "Skip the PNG plots");
   cmd->add_flag("--quiet,-q", options->quiet, "Only print the table");
+  cmd->footer(
+      "Exit status: 0 every run ended ok, 2 a usage or configuration error (nothing is written), 3 a run diverged "
+      "(its files are written); the table of `pma run --help` holds for both.");
   cmd->callback([options] {
     const int code = run_simulate(*options);
     if (code != 0) throw CLI::RuntimeError(code);
