@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "transport/qos_profiles.hpp"
+#include "transport/shm_reclaim.hpp"
 
 namespace pma::net {
 
@@ -296,6 +297,7 @@ void load_qos_profiles() {
 DdsNode::DdsNode(int domain, const std::string& name, Transport transport, const std::string& partition)
     : domain_(domain) {
   fdds::Log::SetVerbosity(fdds::Log::Error);
+  reclaim_stale_shm();  // what killed processes left in /dev/shm would pile up otherwise (docs/dds.md)
   load_qos_profiles();
   fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
   // 2.9.1: a participant listener with data_on_readers swallows reader data; we install none.

@@ -2,3 +2,5 @@
 # profile file that redefines one; the closed vocabularies of the topics (transport/messages.hpp), without DDS.
 pma_add_test(transport_qos_test SOURCES qos_test.cpp DEPS pma::transport)
 pma_add_test(messages_test SOURCES messages_test.cpp DEPS pma::transport)
+# Which Fast DDS shared-memory files belong to no live process (transport/shm_reclaim.hpp), on files the test makes.
+pma_add_test(shm_reclaim_test SOURCES shm_reclaim_test.cpp DEPS pma::transport)

@@ -1,0 +1,264 @@
+// `pma run` supervises its children: one killed mid-run is named (role, pid, signal) at once and the run is stopped
+// and recorded; SIGINT and SIGTERM stop the run recorded as `interrupted`, with 130 and 143; a diverged run exits
+// with its code; a failed run never touches the previous good record of its id. And the shared memory of a killed
+// participant is reclaimed by the next one, never that of a live one.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <map>
+#include <optional>
+#include <regex>
+#include <set>
+
+#include "system_support.hpp"
+
+namespace pma::system_test {
+namespace {
+
+// Domain ids: 60..69 for this file; every test has its own.
+const fs::path kPma1 = source_dir() / "scenarios" / "03_pma_reference_1.yaml";
+const std::string kRun = "03_pma_reference_1";
+
+/// A `pma run` started by the test, with what it printed and the pids of its children.
+struct RunUnderTest {
+  RunUnderTest(const fs::path& dir, const std::string& domain, std::vector<std::string> extra = {})
+      : log(dir / ("run_" + domain + ".log")), out(dir / "out") {
+    std::vector<std::string> args{"run", kPma1.string(), "--domain", domain, "--out", out.string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    process = start_pma(args, log);
+  }
+
+  /// The children's pids, once `pma run` said them.
+  bool wait_children() {
+    return eventually(
+        [&] {
+          std::smatch m;
+          const std::string text = slurp(log);
+          if (!std::regex_search(text, m, std::regex(R"(plant=(\d+) controller=(\d+) monitor=(\d+))"))) return false;
+          pids["plant"] = std::stoi(m[1].str());
+          pids["controller"] = std::stoi(m[2].str());
+          pids["monitor"] = std::stoi(m[3].str());
+          return true;
+        },
+        30s);
+  }
+
+  /// The run is live: the plant has begun stepping (its log, while the run lasts, is in the staged log folder).
+  bool wait_live() {
+    const fs::path plant_log = out / ("." + kRun + ".logs-" + std::to_string(process->pid())) / "plant.log";
+    return wait_children() &&
+           eventually([&] { return slurp(plant_log).find("lockstep episode") != std::string::npos; }, 30s);
+  }
+
+  /// None of its children is alive.
+  bool children_gone() const {
+    for (const auto& [role, pid] : pids) {
+      if (::kill(pid, 0) == 0) return false;
+    }
+    return true;
+  }
+
+  /// The failed record its monitor made.
+  std::optional<fs::path> record() const {
+    for (const auto& e : fs::directory_iterator(out)) {
+      const std::string name = e.path().filename().string();
+      const std::string suffix = "-" + std::to_string(pids.at("monitor"));
+      if (name.rfind(kRun + ".failed-", 0) == 0 && name.size() > suffix.size() &&
+          name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
+        return e.path();
+      }
+    }
+    return std::nullopt;
+  }
+
+  fs::path log;
+  fs::path out;
+  std::unique_ptr<ChildProcess> process;
+  std::map<std::string, pid_t> pids;
+};
+
+TEST(Supervision, KilledChildIsNamedAtOnceAndTheRunIsStoppedAndRecorded) {
+  TestDir dir;
+  RunUnderTest run(dir.path(), "60", {"--pace", "50", "--no-plots"});  // 300 steps at 50 steps/s: 6 s
+  ASSERT_TRUE(run.wait_live()) << slurp(run.log);
+  const pid_t controller = run.pids.at("controller");
+  ASSERT_EQ(::kill(controller, SIGKILL), 0);  // pma run's child, by the pid it printed
+  const std::string named = "the controller (pid " + std::to_string(controller) + ") was killed by SIGKILL";
+  EXPECT_TRUE(eventually([&] { return slurp(run.log).find(named) != std::string::npos; }, 2s)) << slurp(run.log);
+  EXPECT_EQ(wait_exit(*run.process, 30s), 5) << slurp(run.log);  // a participant died
+  EXPECT_TRUE(run.children_gone());
+  // STOP ended the run: the plant's summary says `stopped`, and the monitor kept the record beside, not in place.
+  const auto record = run.record();
+  ASSERT_TRUE(record.has_value()) << slurp(run.log);
+  const auto summary = read_json(*record / "summary.json");
+  EXPECT_EQ(summary["status"], "stopped");
+  EXPECT_LT(summary["plant_summary"]["steps"].get<int>(), 300);
+  EXPECT_NE(slurp(*record / "logs" / "plant.log").find("plant: shutting down"), std::string::npos);
+  EXPECT_FALSE(fs::exists(run.out / kRun));
+}
+
+/// SIGINT and SIGTERM: exit 130 and 143, the run recorded as `interrupted` with every log complete, every child gone
+/// within 2 s of the signal.
+void expect_interrupted_by(int signal, const std::string& domain, int code) {
+  TestDir dir;
+  RunUnderTest run(dir.path(), domain, {"--pace", "50"});
+  ASSERT_TRUE(run.wait_live()) << slurp(run.log);
+  const auto signalled = std::chrono::steady_clock::now();
+  ASSERT_EQ(::kill(run.process->pid(), signal), 0);
+  EXPECT_TRUE(eventually([&] { return !run.process->running() && run.children_gone(); }, 2s))
+      << "not every process stopped within 2 s of the signal:\n"
+      << slurp(run.log);
+  EXPECT_EQ(wait_exit(*run.process, 30s), code) << slurp(run.log);
+  EXPECT_TRUE(run.children_gone());
+  EXPECT_LT(std::chrono::steady_clock::now() - signalled, 30s);
+  const auto record = run.record();
+  ASSERT_TRUE(record.has_value()) << slurp(run.log);
+  const auto summary = read_json(*record / "summary.json");
+  EXPECT_EQ(summary["status"], "interrupted");
+  EXPECT_EQ(summary["plant_summary"]["status"], "interrupted");
+  EXPECT_EQ(summary["monitor"]["rows"].get<int>(), summary["plant_summary"]["steps"].get<int>() + 1);
+  for (const char* role : {"plant", "controller", "monitor"}) {
+    EXPECT_NE(slurp(*record / "logs" / (std::string(role) + ".log")).find(std::string(role) + ": shutting down"),
+              std::string::npos)
+        << role << " log incomplete";
+  }
+  EXPECT_NE(slurp(run.log).find("interrupted by " + std::string(signal == SIGINT ? "SIGINT" : "SIGTERM")),
+            std::string::npos)
+      << slurp(run.log);
+  EXPECT_FALSE(fs::exists(run.out / kRun));  // not a run that ran to its end
+}
+
+TEST(Supervision, SigintStopsTheRunRecordedAsInterruptedWith130) { expect_interrupted_by(SIGINT, "61", 130); }
+
+TEST(Supervision, SigtermStopsTheRunRecordedAsInterruptedWith143) { expect_interrupted_by(SIGTERM, "62", 143); }
+
+TEST(Supervision, DivergedRunExitsWithItsCodeAndItsFilesInPlace) {
+  TestDir dir;
+  const fs::path open_loop = source_dir() / "scenarios" / "01_open_loop.yaml";
+  const std::vector<std::string> diverging{"--set", "plant.divergence_bound=0.5", "--no-plots", "--out",
+                                           (dir.path() / "out").string()};
+  std::vector<std::string> run{"run", open_loop.string(), "--domain", "63"};
+  run.insert(run.end(), diverging.begin(), diverging.end());
+  EXPECT_EQ(run_pma(run, dir.path() / "run.log"), 3) << slurp(dir.path() / "run.log");
+  EXPECT_EQ(read_json(dir.path() / "out" / "01_open_loop" / "summary.json")["status"], "diverged");
+  std::vector<std::string> simulate{"simulate", open_loop.string(), "-q"};
+  simulate.insert(simulate.end(), diverging.begin(), diverging.end());
+  EXPECT_EQ(run_pma(simulate, dir.path() / "simulate.log"), 3) << slurp(dir.path() / "simulate.log");
+}
+
+TEST(Supervision, FailedRunLeavesThePreviousGoodRecordOfItsIdByteIdentical) {
+  TestDir dir;
+  {
+    RunUnderTest good(dir.path(), "64", {"--no-plots"});
+    ASSERT_EQ(wait_exit(*good.process, 120s), 0) << slurp(good.log);
+  }
+  const fs::path place = dir.path() / "out" / kRun;
+  const std::string csv = slurp(place / "trajectory.csv");
+  const std::string summary = slurp(place / "summary.json");
+  const std::string plant_log = slurp(place / "logs" / "plant.log");
+  ASSERT_EQ(read_json(place / "summary.json")["status"], "ok");
+
+  // The same id again, and its plant killed mid-run: no summary can come.
+  RunUnderTest failed(dir.path(), "65", {"--pace", "50", "--no-plots"});
+  ASSERT_TRUE(failed.wait_live()) << slurp(failed.log);
+  ASSERT_EQ(::kill(failed.pids.at("plant"), SIGKILL), 0);
+  EXPECT_EQ(wait_exit(*failed.process, 30s), 5) << slurp(failed.log);
+
+  EXPECT_TRUE(slurp(place / "trajectory.csv") == csv);
+  EXPECT_TRUE(slurp(place / "summary.json") == summary);
+  EXPECT_TRUE(slurp(place / "logs" / "plant.log") == plant_log);
+  const auto record = failed.record();
+  ASSERT_TRUE(record.has_value()) << slurp(failed.log);
+  EXPECT_FALSE(fs::exists(*record / "summary.json"));  // no summary came
+  const std::string partial = slurp(*record / "trajectory.csv");
+  EXPECT_EQ(csv.compare(0, partial.size(), partial), 0) << "the partial trajectory is a prefix of the good one";
+  EXPECT_LT(partial.size(), csv.size());
+  EXPECT_NE(slurp(*record / "logs" / "controller.log").find("controller: shutting down"), std::string::npos);
+}
+
+/// The Fast DDS shared-memory files a process holds the lock of (/proc/locks names the holder's pid and the lock
+/// file's inode), with what each lock guards: the segment or port of the same name, a port's mutex.
+std::set<std::string> shm_files_of(pid_t pid) {
+  std::set<unsigned long> inodes;
+  std::ifstream locks("/proc/locks");
+  for (std::string line; std::getline(locks, line);) {
+    std::smatch m;
+    if (line.find("->") == std::string::npos &&
+        std::regex_search(line, m, std::regex(R"(FLOCK\s+\S+\s+\S+\s+(\d+)\s+[0-9a-f]+:[0-9a-f]+:(\d+))")) &&
+        std::stol(m[1].str()) == pid) {
+      inodes.insert(std::stoul(m[2].str()));
+    }
+  }
+  std::set<std::string> files;
+  for (const auto& e : fs::directory_iterator("/dev/shm")) {
+    struct stat st {};
+    const std::string name = e.path().filename().string();
+    if (name.rfind("fastrtps_", 0) != 0 || ::stat(e.path().c_str(), &st) != 0 || inodes.count(st.st_ino) == 0) continue;
+    const std::string guarded = name.substr(0, name.size() - 3);  // "_el", "_sl"
+    for (const std::string& f : {name, guarded, "sem." + guarded + "_mutex"}) {
+      if (fs::exists("/dev/shm/" + f)) files.insert(f);
+    }
+  }
+  return files;
+}
+
+/// Newest modification of these files, in seconds ago.
+double youngest_age_s(const std::set<std::string>& files) {
+  double age = 1e9;
+  for (const auto& f : files) {
+    std::error_code ec;
+    const auto t = fs::last_write_time("/dev/shm/" + f, ec);
+    if (!ec) age = std::min(age, std::chrono::duration<double>(fs::file_time_type::clock::now() - t).count());
+  }
+  return age;
+}
+
+TEST(ShmReclaim, KilledParticipantsSegmentsAreReclaimedByTheNextOneAndALiveOnesStay) {
+  TestDir dir;
+  // Each alone on a domain of its own, so that no live peer of the killed one watches (and removes) its segment.
+  auto live = start_pma({"plant", "--domain", "66"}, dir.path() / "live.log");
+  auto dead = start_pma({"controller", "--domain", "67"}, dir.path() / "dead.log");
+  std::set<std::string> live_files, dead_files;
+  const auto segment_of = [](const std::set<std::string>& files) {
+    return std::count_if(files.begin(), files.end(),
+                         [](const std::string& f) { return std::regex_match(f, std::regex("fastrtps_[0-9a-f]{16}")); });
+  };
+  // Each has its segment, and its set of files no longer grows (its ports are open).
+  std::set<std::string> seen;
+  ASSERT_TRUE(eventually(
+      [&] {
+        live_files = shm_files_of(live->pid());
+        dead_files = shm_files_of(dead->pid());
+        const bool settled = segment_of(live_files) == 1 && segment_of(dead_files) == 1 && dead_files == seen;
+        seen = dead_files;
+        if (!settled) std::this_thread::sleep_for(300ms);
+        return settled;
+      },
+      30s));
+  dead->kill();
+  // Nobody is left to remove them: they stay, until the reclaimer judges them old enough (2 s).
+  ASSERT_TRUE(eventually([&] { return youngest_age_s(dead_files) > 2.5; }, 10s));
+  for (const auto& f : dead_files) ASSERT_TRUE(fs::exists("/dev/shm/" + f)) << f << " went before the reclaim";
+
+  auto next = start_pma({"plant", "--domain", "68"}, dir.path() / "next.log");
+  std::set<std::string> next_files;
+  ASSERT_TRUE(eventually(
+      [&] {
+        next_files = shm_files_of(next->pid());
+        return segment_of(next_files) == 1;
+      },
+      30s));
+  for (const auto& f : dead_files) EXPECT_FALSE(fs::exists("/dev/shm/" + f)) << f << " of the killed one stays";
+  for (const auto& f : live_files) EXPECT_TRUE(fs::exists("/dev/shm/" + f)) << f << " of the live one went";
+
+  // A clean exit releases everything a participant had.
+  EXPECT_TRUE(live->stop(5s));
+  EXPECT_TRUE(next->stop(5s));
+  for (const auto& f : live_files) EXPECT_FALSE(fs::exists("/dev/shm/" + f)) << f << " left by a clean exit";
+  for (const auto& f : next_files) EXPECT_FALSE(fs::exists("/dev/shm/" + f)) << f << " left by a clean exit";
+}
+
+}  // namespace
+}  // namespace pma::system_test
