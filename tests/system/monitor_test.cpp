@@ -87,7 +87,10 @@ TEST(Monitor, KilledMonitorLosesAtMostTheLastSecond) {
                     dir.path() / "sim.log"),
             0);
   const std::string sim_csv = slurp(dir.path() / "sim" / "03_pma_reference_1" / "trajectory.csv");
-  const std::string killed_csv = slurp(dir.path() / "out" / id / "trajectory.csv");
+  // A killed monitor's rows stay in its recording folder (OUT/.<run>.recording-<pid>/), never in OUT/<run>/.
+  EXPECT_FALSE(fs::exists(dir.path() / "out" / id));
+  const std::string killed_csv =
+      slurp(dir.path() / "out" / ("." + id + ".recording-" + std::to_string(monitor->pid())) / "trajectory.csv");
   ASSERT_FALSE(killed_csv.empty());
   ASSERT_EQ(killed_csv.back(), '\n') << "a half-written row";
   EXPECT_EQ(sim_csv.compare(0, killed_csv.size(), killed_csv), 0) << "not a prefix of the in-process run";

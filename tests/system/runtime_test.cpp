@@ -22,6 +22,11 @@ namespace {
 // Domain ids: 130..139 for this file.
 const fs::path kPma1 = source_dir() / "scenarios" / "03_pma_reference_1.yaml";
 
+/// The plant's log while `pma run` lasts: its logs are staged in OUT/.<run>.logs-<pid>/ until the run ends.
+fs::path live_plant_log(const fs::path& out, const ChildProcess& run) {
+  return out / (".03_pma_reference_1.logs-" + std::to_string(run.pid())) / "plant.log";
+}
+
 /// Waits until the run's plant has published some state (the run is live).
 bool run_is_live(const fs::path& plant_log) {
   return eventually([&] { return slurp(plant_log).find("lockstep episode") != std::string::npos; }, 30s);
@@ -33,7 +38,7 @@ TEST(Runtime, InjectedDisturbanceIsAppliedAtExactlyItsSteps) {
   auto run = start_pma(
       {"run", kPma1.string(), "--domain", "130", "--pace", "100", "--no-plots", "--out", (dir.path() / "dds").string()},
       dir.path() / "run.log");
-  ASSERT_TRUE(run_is_live(dir.path() / "dds" / "03_pma_reference_1" / "logs" / "plant.log"));
+  ASSERT_TRUE(run_is_live(live_plant_log(dir.path() / "dds", *run)));
   // Refused by the injector: a strict log of a negative number, naming the step; a window in the past.
   EXPECT_EQ(run_pma({"disturb", "--domain", "130", "--run", "03_pma_reference_1", "--profile", "log", "--window",
                      "2.7:2.8", "--semantics", "strict"},
@@ -70,7 +75,7 @@ TEST(Runtime, GainsAreValidatedAcknowledgedAndAppliedFromTheStatedStep) {
   auto run = start_pma(
       {"run", kPma1.string(), "--domain", "131", "--pace", "100", "--no-plots", "--out", (dir.path() / "dds").string()},
       dir.path() / "run.log");
-  ASSERT_TRUE(run_is_live(dir.path() / "dds" / "03_pma_reference_1" / "logs" / "plant.log"));
+  ASSERT_TRUE(run_is_live(live_plant_log(dir.path() / "dds", *run)));
   EXPECT_EQ(run_pma({"gains", "--domain", "131", "--run", "03_pma_reference_1", "--gains", "1", "nan", "100", "0.1"},
                     dir.path() / "nan.log", 30s),
             1);
