@@ -40,11 +40,12 @@ inline constexpr std::string_view kTable =
     "Exit status:\n"
     "  0    the run ended ok\n"
     "  1    an error none of the codes below names (DDS, files): see the message\n"
-    "  2    a usage or configuration error: nothing ran\n"
+    "  2    a configuration error (scenario file, key, value) or a usage error: nothing ran\n"
     "  3    the run diverged (its files are written, status `diverged`)\n"
     "  4    the run ended failed, aborted or stopped (its summary says why)\n"
     "  5    a participant exited or was killed during the run (named with its pid and how it ended)\n"
     "  6    a participant did not answer in time (ready, summary or files)\n"
-    "  130  interrupted by SIGINT, 143 by SIGTERM (the run is stopped and recorded as `interrupted`)\n";
+    "  130  interrupted by SIGINT, 143 by SIGTERM (the run is stopped and recorded as `interrupted`)\n"
+    "A command line that does not parse is refused before anything runs, with CLI11's code (105 to 109).\n";
 
 }  // namespace pma::exit_code
