@@ -205,21 +205,22 @@ std::set<fs::path> failed_records(const fs::path& out, const std::string& run_id
 }
 
 /// Where this run's record is once every child stopped: the monitor's failed record when it made one in this run
-/// (its recording, if a killed monitor left one, becomes one now), else OUT/<run>/ when the run ran to its end (the
-/// monitor placed it there), else nothing.
+/// (its recording, if a killed monitor left one, becomes one now), else OUT/<run>/ when the monitor placed this
+/// run there (its summary.json is newer than `started`; without a monitor: when the run ran to its end), else
+/// nothing.
 std::optional<fs::path> record_of_run(const fs::path& out, const std::string& run_id, pid_t monitor,
-                                      const std::set<fs::path>& earlier, const runtime::Orchestrator::Result& result) {
-  if (monitor != 0) {
-    const fs::path recording = recording_dir(out, run_id, monitor);
-    if (fs::exists(recording)) return place_record(recording, run_id, false);
-    if (const auto failed = failed_record_of(out, run_id, monitor); failed && earlier.count(*failed) == 0) {
-      return failed;
-    }
+                                      const std::set<fs::path>& earlier, fs::file_time_type started,
+                                      const runtime::Orchestrator::Result& result) {
+  if (monitor == 0) {
+    if (result.outcome == Outcome::completed && completes_record(result.summary->status)) return out / run_id;
+    return std::nullopt;
   }
-  if (result.summary && completes_record(result.summary->status) &&
-      (monitor != 0 || result.outcome == Outcome::completed)) {
-    return out / run_id;
-  }
+  const fs::path recording = recording_dir(out, run_id, monitor);
+  if (fs::exists(recording)) return place_record(recording, run_id, false);
+  if (const auto failed = failed_record_of(out, run_id, monitor); failed && earlier.count(*failed) == 0) return failed;
+  std::error_code ec;
+  const auto written = fs::last_write_time(out / run_id / "summary.json", ec);
+  if (!ec && written >= started) return out / run_id;
   return std::nullopt;
 }
 
@@ -345,6 +346,7 @@ int run_episode_over_dds(const RunOptions& o) {
   std::vector<std::string> await_done;
   if (o.monitor) await_done.emplace_back("monitor");  // its files written
   const std::set<fs::path> earlier_failures = failed_records(out, run_id);
+  const fs::file_time_type started = fs::file_time_type::clock::now();
   const auto result =
       session->run(net::episode_start(run_id, json, !realtime, o.time_scale, o.deadline, o.pace), timeout, await_done);
 
@@ -369,7 +371,7 @@ int run_episode_over_dds(const RunOptions& o) {
       }
     }
   }
-  const std::optional<fs::path> record = record_of_run(out, run_id, monitor_pid, earlier_failures, result);
+  const std::optional<fs::path> record = record_of_run(out, run_id, monitor_pid, earlier_failures, started, result);
   const fs::path kept_logs = logs.keep_in(record ? *record : new_failed_dir(out, run_id, ::getpid()));
   const int code = exit_code_of(result, signal);
   const bool placed = record && *record == out / run_id;

@@ -466,7 +466,7 @@ TEST_F(OrchestratorTest, AwaitingARoleThatIsNotAParticipantIsRefused) {
 }
 
 /// The plant (101), the controller (102) and the monitor (103) ready at 1 s; START follows at once.
-class SupervisionTest : public OrchestratorTest {
+class OrchestratorFailureTest : public OrchestratorTest {
  protected:
   Orchestrator make_supervising(Clock::duration wind_down = 2s) {
     with_monitor = true;
@@ -490,7 +490,7 @@ class SupervisionTest : public OrchestratorTest {
   }
 };
 
-TEST_F(SupervisionTest, KilledParticipantIsReportedAtOnceThenStopAndTheRecordIsAwaited) {
+TEST_F(OrchestratorFailureTest, KilledParticipantIsReportedAtOnceThenStopAndTheRecordIsAwaited) {
   Orchestrator o = make_supervising();
   ready(o);
   clock.at(3s, [&] { o.on_participant_exited("controller", 102, "was killed by SIGKILL"); });
@@ -515,7 +515,7 @@ TEST_F(SupervisionTest, KilledParticipantIsReportedAtOnceThenStopAndTheRecordIsA
   EXPECT_EQ(r.summary->steps, 120u);
 }
 
-TEST_F(SupervisionTest, KilledSummaryWriterEndsTheRunWithoutWindDown) {
+TEST_F(OrchestratorFailureTest, KilledSummaryWriterEndsTheRunWithoutWindDown) {
   Orchestrator o = make_supervising();
   ready(o);
   clock.at(3s, [&] { o.on_participant_exited("plant", 101, "was killed by SIGKILL"); });
@@ -527,7 +527,7 @@ TEST_F(SupervisionTest, KilledSummaryWriterEndsTheRunWithoutWindDown) {
   EXPECT_FALSE(r.summary.has_value());
 }
 
-TEST_F(SupervisionTest, WindDownIsBounded) {
+TEST_F(OrchestratorFailureTest, WindDownIsBounded) {
   Orchestrator o = make_supervising(2s);
   ready(o);
   clock.at(3s, [&] { o.on_participant_exited("controller", 102, "exited with status 3"); });
@@ -537,7 +537,7 @@ TEST_F(SupervisionTest, WindDownIsBounded) {
   EXPECT_EQ(clock.elapsed(), 5.0);  // STOP + the wind-down, and no longer
 }
 
-TEST_F(SupervisionTest, WindDownSkipsTheDoneOfAnAwaitedParticipantThatExited) {
+TEST_F(OrchestratorFailureTest, WindDownSkipsTheDoneOfAnAwaitedParticipantThatExited) {
   Orchestrator o = make_supervising();
   ready(o);
   clock.at(3s, [&] { o.on_participant_exited("monitor", 103, "was killed by SIGKILL"); });
@@ -549,7 +549,7 @@ TEST_F(SupervisionTest, WindDownSkipsTheDoneOfAnAwaitedParticipantThatExited) {
   EXPECT_TRUE(r.summary.has_value());
 }
 
-TEST_F(SupervisionTest, FirstOfSeveralExitsIsNamed) {
+TEST_F(OrchestratorFailureTest, FirstOfSeveralExitsIsNamed) {
   Orchestrator o = make_supervising();
   ready(o);
   clock.at(3s, [&] {
@@ -562,7 +562,7 @@ TEST_F(SupervisionTest, FirstOfSeveralExitsIsNamed) {
   EXPECT_EQ(clock.elapsed(), 3.0);  // the plant is gone too: no summary to wait for
 }
 
-TEST_F(SupervisionTest, TimeoutStopsTheRunAndWaitsForItsRecord) {
+TEST_F(OrchestratorFailureTest, TimeoutStopsTheRunAndWaitsForItsRecord) {
   Orchestrator o = make_supervising();
   ready(o);
   on_publish_start = [&](const std::string&) {
@@ -579,7 +579,7 @@ TEST_F(SupervisionTest, TimeoutStopsTheRunAndWaitsForItsRecord) {
   EXPECT_EQ(r.summary->status, RunStatus::stopped);
 }
 
-TEST_F(SupervisionTest, InterruptPublishesStopInterruptedAtOnceThenAwaitsTheSummaryAndFiles) {
+TEST_F(OrchestratorFailureTest, InterruptPublishesStopInterruptedAtOnceThenAwaitsTheSummaryAndFiles) {
   Orchestrator o = make_supervising();
   ready(o);
   clock.at(5s, [&] { o.on_interrupted(); });
@@ -598,7 +598,7 @@ TEST_F(SupervisionTest, InterruptPublishesStopInterruptedAtOnceThenAwaitsTheSumm
   EXPECT_EQ(r.summary->status, RunStatus::interrupted);
 }
 
-TEST_F(SupervisionTest, InterruptedRunWaitsAtMostTheGrace) {
+TEST_F(OrchestratorFailureTest, InterruptedRunWaitsAtMostTheGrace) {
   Orchestrator o = make_supervising();
   ready(o);
   clock.at(5s, [&] { o.on_interrupted(); });
@@ -609,7 +609,7 @@ TEST_F(SupervisionTest, InterruptedRunWaitsAtMostTheGrace) {
   EXPECT_TRUE(r.summary.has_value());
 }
 
-TEST_F(SupervisionTest, InterruptDuringAWindDownShortensIt) {
+TEST_F(OrchestratorFailureTest, InterruptDuringAWindDownShortensIt) {
   Orchestrator o = make_supervising(10s);
   ready(o);
   clock.at(3s, [&] { o.on_participant_exited("controller", 102, "was killed by SIGKILL"); });
@@ -619,7 +619,7 @@ TEST_F(SupervisionTest, InterruptDuringAWindDownShortensIt) {
   EXPECT_EQ(clock.elapsed(), 5.5);        // the interrupt's grace, not the 10 s wind-down
 }
 
-TEST_F(SupervisionTest, InterruptBeforeStartEndsTheBringUpAtOnce) {
+TEST_F(OrchestratorFailureTest, InterruptBeforeStartEndsTheBringUpAtOnce) {
   Orchestrator o = make_supervising();
   clock.at(500ms, [&] { o.on_interrupted(); });
   ready(o);
@@ -630,7 +630,7 @@ TEST_F(SupervisionTest, InterruptBeforeStartEndsTheBringUpAtOnce) {
   EXPECT_EQ(what(), (std::vector<std::string>{"start"}));  // neither START nor STOP
 }
 
-TEST_F(SupervisionTest, CompletedRunIsNotWoundDown) {
+TEST_F(OrchestratorFailureTest, CompletedRunIsNotWoundDown) {
   Orchestrator o = make_supervising();
   ready(o);
   clock.at(2s, [&] { o.on_summary(summary_of("r1", 1.0)); });
