@@ -109,8 +109,8 @@ int run_episode_over_dds(const RunOptions& o) {
       std::chrono::duration_cast<runtime::Orchestrator::Duration>(std::chrono::duration<double>(timeout_s));
   std::vector<std::string> await_done;
   if (o.monitor) await_done.emplace_back("monitor");  // its files written
-  const auto result =
-      session.run(net::episode_start(run_id, json, !realtime, o.time_scale, o.deadline, o.pace), timeout, await_done);
+  const auto result = session.run(
+      net::episode_start(run_id, json, !realtime, o.time_scale, o.deadline, o.pace, o.monitor), timeout, await_done);
 
   if (result.outcome != runtime::Orchestrator::Outcome::completed) {
     std::cerr << "error: run " << run_id << ": " << result.reason;
@@ -126,19 +126,27 @@ int run_episode_over_dds(const RunOptions& o) {
     if (!child->stop(5s)) std::cerr << "warning: the " << role << " had to be killed\n";
   }
 
-  const runtime::Orchestrator::Summary& r = *result.summary;
+  const runtime::RunSummary& r = *result.summary;
   std::cout << fmt::format("{:<28} {:<10} {:>8} {:>12} {:>12} {:>12} {:>10} {:>10}  {}\n", "run", "mode", "steps",
                            "ISE", "final error", "max error", "steps/s", "p99 [us]", "status");
   const double wall = r.wall_time_s > 0 ? r.wall_time_s : 1e-9;
   std::cout << fmt::format("{:<28} {:<10} {:>8} {:>12.4e} {:>12.4e} {:>12.4e} {:>10.0f} {:>10.1f}  {}\n", run_id,
-                           o.mode, r.steps, r.ise, r.final_error, r.max_error, static_cast<double>(r.steps) / wall,
-                           r.loop.period_p99_us, runtime::to_string(r.status));
+                           o.mode, r.steps, r.metrics.ise, r.metrics.final_error, r.metrics.max_error,
+                           static_cast<double>(r.steps) / wall, r.period.p99, runtime::to_string(r.status));
   if (realtime) {
     std::cout << fmt::format(
         "loop period mean {:.1f} us p99 {:.1f} max {:.1f}; jitter mean {:.1f} p99 {:.1f} max {:.1f}; "
         "controller exec mean {:.1f} us p99 {:.1f}; late {} missing {}\n",
-        r.loop.period_mean_us, r.loop.period_p99_us, r.loop.period_max_us, r.loop.jitter_mean_us, r.loop.jitter_p99_us,
-        r.loop.jitter_max_us, r.loop.exec_mean_us, r.loop.exec_p99_us, r.loop.late_commands, r.loop.missing_commands);
+        r.period.mean, r.period.p99, r.period.max, r.jitter.mean, r.jitter.p99, r.jitter.max, r.exec.mean, r.exec.p99,
+        r.late_commands, r.missing_commands);
+  }
+  if (r.rejected_samples > 0 || r.degraded_steps > 0 || r.clipped_commands > 0 || r.handovers > 0) {
+    const runtime::RejectedCommands& x = r.rejected;
+    std::cout << fmt::format(
+        "safety: {} degraded steps, {} clipped, {} handovers; rejected commands: {} unauthorised, {} not finite, {} "
+        "wrong dimension, {} beyond u_max, {} duplicate, {} old step, {} future step, {} unknown run\n",
+        r.degraded_steps, r.clipped_commands, r.handovers, x.unauthorised, x.not_finite, x.wrong_dimension,
+        x.beyond_u_max, x.duplicate, x.old_step, x.future_step, x.unknown_run);
   }
   if (!r.message.empty()) std::cout << "message: " << r.message << '\n';
   if (o.monitor) std::cerr << "outputs: " << (std::filesystem::path(o.out) / run_id).string() << '\n';

@@ -20,6 +20,7 @@
 
 #include "runtime/participant_state.hpp"
 #include "runtime/run_status.hpp"
+#include "runtime/run_summary.hpp"
 
 namespace pma::runtime {
 
@@ -34,40 +35,8 @@ class Orchestrator {
     std::int64_t pid = 0;
   };
 
-  /// The loop statistics of a run's summary (the fields of pma/summary's LoopStatistics).
-  struct LoopSummary {
-    double period_mean_us = 0.0;
-    double period_p50_us = 0.0;
-    double period_p99_us = 0.0;
-    double period_max_us = 0.0;
-    double jitter_mean_us = 0.0;
-    double jitter_p99_us = 0.0;
-    double jitter_max_us = 0.0;
-    double exec_mean_us = 0.0;
-    double exec_p99_us = 0.0;
-    double exec_max_us = 0.0;
-    std::uint64_t late_commands = 0;
-    std::uint64_t missing_commands = 0;
-  };
-
-  /// The plant's summary of a run (the fields of pma/summary's EpisodeSummary), copied as received.
-  struct Summary {
-    std::string run_id;
-    RunStatus status = RunStatus::ok;
-    std::string message;
-    std::uint64_t steps = 0;
-    double ise = 0.0;
-    std::vector<double> ise_axis;
-    double iae = 0.0;
-    double itae = 0.0;
-    double final_error = 0.0;
-    double max_error = 0.0;
-    LoopSummary loop;
-    std::uint64_t rejected_samples = 0;
-    std::uint64_t rejected_injections = 0;
-    std::uint64_t controller_faults = 0;
-    double wall_time_s = 0.0;
-  };
+  /// The plant's summary of a run (pma/summary's EpisodeSummary), as received.
+  using Summary = RunSummary;
 
   /// The time, and a way to wait for it.
   class Waiter {

@@ -14,9 +14,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <deque>
-#include <iomanip>
 #include <mutex>
-#include <sstream>
 #include <thread>
 
 #include "transport/qos_profiles.hpp"
@@ -323,10 +321,20 @@ DdsNode::~DdsNode() {
 }
 
 std::string DdsNode::guid() const {
-  std::ostringstream s;
-  for (const auto b : participant_->guid().guidPrefix.value)
-    s << std::hex << std::setw(2) << std::setfill('0') << int(b);
-  return s.str();
+  SampleOrigin self;
+  const auto& prefix = participant_->guid().guidPrefix.value;
+  std::copy(std::begin(prefix), std::end(prefix), self.participant.begin());
+  return self.participant_text();
+}
+
+std::string SampleOrigin::participant_text() const {
+  constexpr char kDigits[] = "0123456789abcdef";
+  std::string text;
+  for (const std::uint8_t b : participant) {
+    text += kDigits[b >> 4];
+    text += kDigits[b & 0xf];
+  }
+  return text;
 }
 
 fdds::Topic* DdsNode::topic(const std::string& name, fdds::TopicDataType* type) {

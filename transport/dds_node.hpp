@@ -39,11 +39,15 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
 #include <deque>
 #include <functional>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -277,11 +281,21 @@ class Writer final : public eprosima::fastdds::dds::DataWriterListener {
   std::deque<T> pending_;        // under unregister_mutex_; registered instances only, so at most max_instances
 };
 
+/// Who wrote a sample: the participant of its writer (the GUID prefix SampleInfo names), for a reader that must know
+/// its sample's source (the plant takes claims and commands only from the participant that claimed the run).
+struct SampleOrigin {
+  std::array<std::uint8_t, 12> participant{};
+  /// 24 hexadecimal digits, as DdsNode::guid writes a participant.
+  [[nodiscard]] std::string participant_text() const;
+};
+
 template <class T>
 class Reader final : public eprosima::fastdds::dds::DataReaderListener {
  public:
   using Callback = std::function<void(const T&)>;
+  using OriginCallback = std::function<void(const T&, const SampleOrigin&)>;
   explicit Reader(Callback callback) : callback_(std::move(callback)) {}
+  explicit Reader(OriginCallback callback) : origin_callback_(std::move(callback)) {}
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
 
@@ -300,7 +314,15 @@ class Reader final : public eprosima::fastdds::dds::DataReaderListener {
     eprosima::fastdds::dds::SampleInfo info;
     // valid_data is false for a change of instance state (an unregistered run): nothing for the callback.
     while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) callback_(sample_);
+      if (!info.valid_data) continue;
+      if (origin_callback_) {
+        SampleOrigin origin;
+        const auto& prefix = info.sample_identity.writer_guid().guidPrefix.value;
+        std::copy(std::begin(prefix), std::end(prefix), origin.participant.begin());
+        origin_callback_(sample_, origin);
+      } else {
+        callback_(sample_);
+      }
     }
   }
   void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
@@ -311,6 +333,7 @@ class Reader final : public eprosima::fastdds::dds::DataReaderListener {
  private:
   friend class DdsNode;
   Callback callback_;
+  OriginCallback origin_callback_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   T sample_;  // reused: no allocation per sample once its sequences have grown
   MatchCounter matches_;
@@ -344,6 +367,18 @@ class DdsNode {
   template <class PubSubType>
   Reader<typename PubSubType::type>& make_reader(const Topic<PubSubType>& entry,
                                                  typename Reader<typename PubSubType::type>::Callback callback) {
+    auto reader = std::make_shared<Reader<typename PubSubType::type>>(std::move(callback));
+    reader->gate_ = &gate_;
+    eprosima::fastdds::dds::Topic* t = topic(entry.name, new PubSubType());
+    reader->reader_ = create_reader(t, entry.kind, reader.get());
+    listeners_.push_back(reader);
+    return *reader;
+  }
+
+  /// The same, for a callback that also gets each sample's origin (its writer's participant).
+  template <class PubSubType>
+  Reader<typename PubSubType::type>& make_reader_with_origin(
+      const Topic<PubSubType>& entry, typename Reader<typename PubSubType::type>::OriginCallback callback) {
     auto reader = std::make_shared<Reader<typename PubSubType::type>>(std::move(callback));
     reader->gate_ = &gate_;
     eprosima::fastdds::dds::Topic* t = topic(entry.name, new PubSubType());

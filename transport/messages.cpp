@@ -1,5 +1,6 @@
 #include "transport/messages.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace pma::net {
@@ -28,7 +29,7 @@ void validate_run_id(std::string_view run_id) {
 }
 
 msg::EpisodeControl episode_start(const std::string& run_id, const std::string& scenario_json, bool lockstep,
-                                  double time_scale, double deadline_fraction, double pace) {
+                                  double time_scale, double deadline_fraction, double pace, bool require_monitor) {
   msg::EpisodeControl start;
   start.run_id(run_id);
   start.command(msg::EPISODE_START);
@@ -38,7 +39,99 @@ msg::EpisodeControl episode_start(const std::string& run_id, const std::string& 
   start.pace_steps_per_s(pace);
   start.scenario_json(scenario_json);
   start.stop_status(msg::RUN_STOPPED);
+  start.require_monitor(require_monitor);
   return start;
+}
+
+msg::RunClaim run_claim(const std::string& run_id, msg::ParticipantRole role, const std::string& participant, long pid,
+                        std::uint64_t token, bool take_over) {
+  msg::RunClaim claim;
+  claim.run_id(run_id);
+  claim.participant(bounded(participant, 32));
+  claim.role(role);
+  claim.pid(static_cast<int32_t>(pid));
+  claim.token(token);
+  claim.take_over(take_over);
+  return claim;
+}
+
+msg::EpisodeSummary to_msg(const runtime::RunSummary& s) {
+  msg::EpisodeSummary m;
+  m.run_id(bounded(s.run_id, kMaxRunId));
+  m.status(to_msg(s.status));
+  m.message(bounded(s.message, 256));
+  m.steps(static_cast<std::uint64_t>(std::max<std::int64_t>(s.steps, 0)));
+  m.ise(s.metrics.ise);
+  to_sequence(s.metrics.ise_axis, m.ise_axis());
+  m.iae(s.metrics.iae);
+  m.itae(s.metrics.itae);
+  m.final_error(s.metrics.final_error);
+  m.max_error(s.metrics.max_error);
+  msg::LoopStatistics& loop = m.loop();
+  loop.period_mean_us(s.period.mean);
+  loop.period_p50_us(s.period.p50);
+  loop.period_p99_us(s.period.p99);
+  loop.period_max_us(s.period.max);
+  loop.jitter_mean_us(s.jitter.mean);
+  loop.jitter_p99_us(s.jitter.p99);
+  loop.jitter_max_us(s.jitter.max);
+  loop.exec_mean_us(s.exec.mean);
+  loop.exec_p99_us(s.exec.p99);
+  loop.exec_max_us(s.exec.max);
+  loop.late_commands(s.late_commands);
+  loop.missing_commands(s.missing_commands);
+  m.rejected_samples(s.rejected_samples);
+  m.rejected_injections(s.rejected_injections);
+  m.controller_faults(s.controller_faults);
+  m.wall_time_s(s.wall_time_s);
+  m.abort_step(s.abort_step);
+  m.abort_time_s(s.abort_time_s);
+  m.degraded_steps(s.degraded_steps);
+  m.clipped_commands(s.clipped_commands);
+  m.handovers(s.handovers);
+  msg::RejectedCommands& r = m.rejected();
+  r.unauthorised(s.rejected.unauthorised);
+  r.not_finite(s.rejected.not_finite);
+  r.wrong_dimension(s.rejected.wrong_dimension);
+  r.beyond_u_max(s.rejected.beyond_u_max);
+  r.duplicate(s.rejected.duplicate);
+  r.old_step(s.rejected.old_step);
+  r.future_step(s.rejected.future_step);
+  r.unknown_run(s.rejected.unknown_run);
+  return m;
+}
+
+runtime::RunSummary from_msg(const msg::EpisodeSummary& m) {
+  runtime::RunSummary s;
+  s.run_id = m.run_id().to_string();
+  s.status = from_msg(m.status());
+  s.message = m.message().to_string();
+  s.steps = static_cast<std::int64_t>(m.steps());
+  s.metrics.ise = m.ise();
+  s.metrics.ise_axis = m.ise_axis();
+  s.metrics.iae = m.iae();
+  s.metrics.itae = m.itae();
+  s.metrics.final_error = m.final_error();
+  s.metrics.max_error = m.max_error();
+  const msg::LoopStatistics& l = m.loop();
+  s.period = {l.period_mean_us(), l.period_p50_us(), l.period_p99_us(), l.period_max_us(), 0};
+  s.jitter = {l.jitter_mean_us(), 0.0, l.jitter_p99_us(), l.jitter_max_us(), 0};
+  s.exec = {l.exec_mean_us(), 0.0, l.exec_p99_us(), l.exec_max_us(), 0};
+  s.late_commands = l.late_commands();
+  s.missing_commands = l.missing_commands();
+  s.rejected_samples = m.rejected_samples();
+  s.rejected_injections = m.rejected_injections();
+  s.controller_faults = m.controller_faults();
+  s.wall_time_s = m.wall_time_s();
+  s.abort_step = m.abort_step();
+  s.abort_time_s = m.abort_time_s();
+  s.degraded_steps = m.degraded_steps();
+  s.clipped_commands = m.clipped_commands();
+  s.handovers = m.handovers();
+  const msg::RejectedCommands& r = m.rejected();
+  s.rejected = {r.unauthorised(), r.not_finite(), r.wrong_dimension(), r.beyond_u_max(),
+                r.duplicate(),    r.old_step(),   r.future_step(),     r.unknown_run()};
+  return s;
 }
 
 void to_sequence(std::span<const double> values, std::vector<double>& out, std::size_t bound) {

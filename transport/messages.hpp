@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdint>
 #include <set>
 #include <span>
 #include <string>
@@ -15,6 +16,7 @@
 #include "idl/pma.h"
 #include "runtime/participant_state.hpp"
 #include "runtime/run_status.hpp"
+#include "runtime/run_summary.hpp"
 
 namespace pma::net {
 
@@ -24,9 +26,20 @@ inline constexpr std::size_t kMaxRunId = 64;
 /// Throws std::invalid_argument unless the run id is 1..64 characters of [A-Za-z0-9_.-].
 void validate_run_id(std::string_view run_id);
 
-/// The START of a run: lockstep (time_scale and deadline_fraction unused) or real time; pace 0: as fast as possible.
+/// The START of a run: lockstep (time_scale and deadline_fraction unused) or real time; pace 0: as fast as possible;
+/// require_monitor: the plant begins step 0 only once a monitor also claimed the run.
 msg::EpisodeControl episode_start(const std::string& run_id, const std::string& scenario_json, bool lockstep = true,
-                                  double time_scale = 1.0, double deadline_fraction = 1.0, double pace = 0.0);
+                                  double time_scale = 1.0, double deadline_fraction = 1.0, double pace = 0.0,
+                                  bool require_monitor = false);
+
+/// A claim of run_id by this participant (`participant`: its GUID prefix, DdsNode::guid).
+msg::RunClaim run_claim(const std::string& run_id, msg::ParticipantRole role, const std::string& participant, long pid,
+                        std::uint64_t token = 0, bool take_over = false);
+
+/// The one conversion of a run's summary to and from pma/summary (the message's string fields cut to their bounds;
+/// the metrics' sample count and the series' counts are not carried).
+msg::EpisodeSummary to_msg(const runtime::RunSummary& summary);
+runtime::RunSummary from_msg(const msg::EpisodeSummary& summary);
 
 /// Copies values into a bounded sequence; throws std::invalid_argument when there are more than `bound`.
 void to_sequence(std::span<const double> values, std::vector<double>& out, std::size_t bound = kMaxDim);

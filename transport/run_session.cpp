@@ -19,38 +19,6 @@ using Orchestrator = runtime::Orchestrator;
 /// How often a wait looks at what no event reports: a child that exited, the summary reader's matches, a signal.
 constexpr std::chrono::milliseconds kPoll{20};
 
-Orchestrator::Summary to_core(const msg::EpisodeSummary& s) {
-  Orchestrator::Summary out;
-  out.run_id = s.run_id().to_string();
-  out.status = from_msg(s.status());
-  out.message = s.message().to_string();
-  out.steps = s.steps();
-  out.ise = s.ise();
-  out.ise_axis = s.ise_axis();
-  out.iae = s.iae();
-  out.itae = s.itae();
-  out.final_error = s.final_error();
-  out.max_error = s.max_error();
-  const msg::LoopStatistics& l = s.loop();
-  out.loop.period_mean_us = l.period_mean_us();
-  out.loop.period_p50_us = l.period_p50_us();
-  out.loop.period_p99_us = l.period_p99_us();
-  out.loop.period_max_us = l.period_max_us();
-  out.loop.jitter_mean_us = l.jitter_mean_us();
-  out.loop.jitter_p99_us = l.jitter_p99_us();
-  out.loop.jitter_max_us = l.jitter_max_us();
-  out.loop.exec_mean_us = l.exec_mean_us();
-  out.loop.exec_p99_us = l.exec_p99_us();
-  out.loop.exec_max_us = l.exec_max_us();
-  out.loop.late_commands = l.late_commands();
-  out.loop.missing_commands = l.missing_commands();
-  out.rejected_samples = s.rejected_samples();
-  out.rejected_injections = s.rejected_injections();
-  out.controller_faults = s.controller_faults();
-  out.wall_time_s = s.wall_time_s();
-  return out;
-}
-
 }  // namespace
 
 /// The orchestrator's Waiter: a wait ends when a reader fed an event, or after kPoll to look at the rest.
@@ -65,7 +33,7 @@ struct RunSession::Impl final : Orchestrator::Waiter {
     }
     episode = &node.make_writer(topics::kEpisode);
     summary_reader = &node.make_reader(topics::kSummary, [this](const msg::EpisodeSummary& s) {
-      orchestrator.on_summary(to_core(s));
+      orchestrator.on_summary(from_msg(s));
       wake();
     });
     node.make_reader(topics::kHealth, [this](const msg::ParticipantHealth& h) {

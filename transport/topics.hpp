@@ -11,7 +11,7 @@ namespace pma::net {
 /// QoS kinds (docs/dds.md, "QoS"): all RELIABLE and TRANSIENT_LOCAL, KEEP_LAST per instance.
 ///   stream  a run's per-step samples, kept whole for a reader that matches late;
 ///   queue   a run's requests (injections, gains, evaluations), every one reaching a late joiner;
-///   latest  the current state only (control, summary, acks, health).
+///   latest  the current state only (control, summary, acks, health, run claims).
 enum class TopicKind { stream, queue, latest };
 
 /// One row of the table: the topic's name and QoS kind, its sample type carried by PubSubType.
@@ -36,6 +36,8 @@ inline constexpr Topic<msg::GainsAckPubSubType>           kGainsAck          {"p
 inline constexpr Topic<msg::EpisodeControlPubSubType>     kEpisode           {"pma/episode",              TopicKind::latest};
 inline constexpr Topic<msg::EpisodeSummaryPubSubType>     kSummary           {"pma/summary",              TopicKind::latest};
 inline constexpr Topic<msg::ParticipantHealthPubSubType>  kHealth            {"pma/health",               TopicKind::latest};
+inline constexpr Topic<msg::RunClaimPubSubType>           kRunClaim          {"pma/run_claim",            TopicKind::latest};
+inline constexpr Topic<msg::ClaimAckPubSubType>           kClaimAck          {"pma/claim_ack",            TopicKind::latest};
 inline constexpr Topic<msg::StudySpecPubSubType>          kStudy             {"pma/study",                TopicKind::latest};
 inline constexpr Topic<msg::EvaluationRequestPubSubType>  kEvaluationRequest {"pma/evaluation_request",   TopicKind::queue};
 inline constexpr Topic<msg::EvaluationResultPubSubType>   kEvaluationResult  {"pma/evaluation_result",    TopicKind::queue};

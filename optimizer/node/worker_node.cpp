@@ -323,7 +323,7 @@ struct WorkerNode::Impl {
         const runtime::Orchestrator::Summary s = dds->run(spec->objective->with_gains(r.x()));
         if (s.status == runtime::RunStatus::ok) {
           out.status(msg::EVALUATION_OK);
-          out.ise(s.ise);
+          out.ise(s.metrics.ise);
         } else if (s.status == runtime::RunStatus::diverged) {
           out.status(msg::EVALUATION_DIVERGED);
           out.ise(std::numeric_limits<double>::infinity());

@@ -65,10 +65,10 @@ Orchestrator::Summary summary_of(const std::string& run_id, double ise) {
   s.run_id = run_id;
   s.status = RunStatus::ok;
   s.steps = 300;
-  s.ise = ise;
-  s.ise_axis = {ise / 4.0, 3.0 * ise / 4.0};
-  s.loop.period_p99_us = 17.5;
-  s.loop.late_commands = 2;
+  s.metrics.ise = ise;
+  s.metrics.ise_axis = {ise / 4.0, 3.0 * ise / 4.0};
+  s.period.p99 = 17.5;
+  s.late_commands = 2;
   s.wall_time_s = 0.25;
   return s;
 }
@@ -165,9 +165,9 @@ TEST_F(OrchestratorTest, HappyPathStartsWaitsForEveryoneSendsStartOnceThenStop) 
   EXPECT_EQ(time_of("STOP r1"), 6.5);   // not before the monitor's done, which came after the summary
   ASSERT_TRUE(r.summary.has_value());
   EXPECT_EQ(r.summary->run_id, "r1");
-  EXPECT_EQ(r.summary->ise, 3.125e-4);  // copied as received
-  EXPECT_EQ(r.summary->ise_axis, (std::vector<double>{3.125e-4 / 4.0, 3.0 * 3.125e-4 / 4.0}));
-  EXPECT_EQ(r.summary->loop.late_commands, 2u);
+  EXPECT_EQ(r.summary->metrics.ise, 3.125e-4);  // copied as received
+  EXPECT_EQ(r.summary->metrics.ise_axis, (std::vector<double>{3.125e-4 / 4.0, 3.0 * 3.125e-4 / 4.0}));
+  EXPECT_EQ(r.summary->late_commands, 2u);
 }
 
 TEST_F(OrchestratorTest, StartWaitsForTheSummaryWriterToMatch) {
@@ -267,7 +267,7 @@ TEST_F(OrchestratorTest, SummaryOfAnotherRunIsIgnored) {
   const auto r = o.run(run_of("r1"));
   EXPECT_EQ(r.outcome, Outcome::completed) << r.reason;
   ASSERT_TRUE(r.summary.has_value());
-  EXPECT_EQ(r.summary->ise, 1.5);
+  EXPECT_EQ(r.summary->metrics.ise, 1.5);
   EXPECT_EQ(time_of("STOP r1"), 3.0);
 }
 
@@ -367,7 +367,7 @@ TEST_F(OrchestratorTest, AwaitedParticipantMustReportDoneForThisRun) {
   EXPECT_EQ(r.participant, "monitor");
   EXPECT_EQ(r.reason, "the monitor did not report done within 60 s");
   ASSERT_TRUE(r.summary.has_value());  // what did arrive is handed back
-  EXPECT_EQ(r.summary->ise, 1.0);
+  EXPECT_EQ(r.summary->metrics.ise, 1.0);
   EXPECT_EQ(time_of("STOP r1"), 62.0);  // the summary at 2 s, then the done timeout
 }
 

@@ -57,6 +57,21 @@ msg::EpisodeSummary distinct_summary(const std::string& run_id) {
   s.rejected_injections(24);
   s.controller_faults(25);
   s.wall_time_s(26.0);
+  s.abort_step(27);
+  s.abort_time_s(28.0);
+  s.degraded_steps(29);
+  s.clipped_commands(30);
+  s.handovers(31);
+  msg::RejectedCommands r;
+  r.unauthorised(32);
+  r.not_finite(33);
+  r.wrong_dimension(34);
+  r.beyond_u_max(35);
+  r.duplicate(36);
+  r.old_step(37);
+  r.future_step(38);
+  r.unknown_run(39);
+  s.rejected(r);
   return s;
 }
 
@@ -117,33 +132,39 @@ TEST(RunSession, RunsTheProtocolOverDdsAndConvertsEverySummaryField) {
   const auto r = session.run(episode_start("rs-1", "{}"), 20s);
   ASSERT_EQ(r.outcome, Outcome::completed) << r.reason;
   ASSERT_TRUE(r.summary.has_value());
-  const runtime::Orchestrator::Summary& s = *r.summary;
+  const runtime::RunSummary& s = *r.summary;
   EXPECT_EQ(s.run_id, "rs-1");
   EXPECT_EQ(s.status, runtime::RunStatus::diverged);
   EXPECT_EQ(s.message, "every field differs");
-  EXPECT_EQ(s.steps, 301u);
-  EXPECT_EQ(s.ise, 0.1 + 1e-17);  // bit for bit
-  EXPECT_EQ(s.ise_axis, (std::vector<double>{0.25, 0.5}));
-  EXPECT_EQ(s.iae, 2.0);
-  EXPECT_EQ(s.itae, 3.0);
-  EXPECT_EQ(s.final_error, 4.0);
-  EXPECT_EQ(s.max_error, 5.0);
-  EXPECT_EQ(s.loop.period_mean_us, 11.0);
-  EXPECT_EQ(s.loop.period_p50_us, 12.0);
-  EXPECT_EQ(s.loop.period_p99_us, 13.0);
-  EXPECT_EQ(s.loop.period_max_us, 14.0);
-  EXPECT_EQ(s.loop.jitter_mean_us, 15.0);
-  EXPECT_EQ(s.loop.jitter_p99_us, 16.0);
-  EXPECT_EQ(s.loop.jitter_max_us, 17.0);
-  EXPECT_EQ(s.loop.exec_mean_us, 18.0);
-  EXPECT_EQ(s.loop.exec_p99_us, 19.0);
-  EXPECT_EQ(s.loop.exec_max_us, 20.0);
-  EXPECT_EQ(s.loop.late_commands, 21u);
-  EXPECT_EQ(s.loop.missing_commands, 22u);
+  EXPECT_EQ(s.steps, 301);
+  EXPECT_EQ(s.metrics.ise, 0.1 + 1e-17);  // bit for bit
+  EXPECT_EQ(s.metrics.ise_axis, (std::vector<double>{0.25, 0.5}));
+  EXPECT_EQ(s.metrics.iae, 2.0);
+  EXPECT_EQ(s.metrics.itae, 3.0);
+  EXPECT_EQ(s.metrics.final_error, 4.0);
+  EXPECT_EQ(s.metrics.max_error, 5.0);
+  EXPECT_EQ(s.period.mean, 11.0);
+  EXPECT_EQ(s.period.p50, 12.0);
+  EXPECT_EQ(s.period.p99, 13.0);
+  EXPECT_EQ(s.period.max, 14.0);
+  EXPECT_EQ(s.jitter.mean, 15.0);
+  EXPECT_EQ(s.jitter.p99, 16.0);
+  EXPECT_EQ(s.jitter.max, 17.0);
+  EXPECT_EQ(s.exec.mean, 18.0);
+  EXPECT_EQ(s.exec.p99, 19.0);
+  EXPECT_EQ(s.exec.max, 20.0);
+  EXPECT_EQ(s.late_commands, 21u);
+  EXPECT_EQ(s.missing_commands, 22u);
   EXPECT_EQ(s.rejected_samples, 23u);
   EXPECT_EQ(s.rejected_injections, 24u);
   EXPECT_EQ(s.controller_faults, 25u);
   EXPECT_EQ(s.wall_time_s, 26.0);
+  EXPECT_EQ(s.abort_step, 27);
+  EXPECT_EQ(s.abort_time_s, 28.0);
+  EXPECT_EQ(s.degraded_steps, 29u);
+  EXPECT_EQ(s.clipped_commands, 30u);
+  EXPECT_EQ(s.handovers, 31u);
+  EXPECT_EQ(s.rejected, (runtime::RejectedCommands{32, 33, 34, 35, 36, 37, 38, 39}));
   EXPECT_EQ(plant.commands(2), (std::vector<std::string>{"START rs-1", "STOP rs-1"}));
 }
 

@@ -161,5 +161,83 @@ TEST(WireEnums, KeepTheOrdinalsOfTheIdl) {
   EXPECT_EQ(std::vector<std::uint32_t>({msg::WORKER_READY, msg::WORKER_LEAVING}), std::vector<std::uint32_t>({0, 1}));
 }
 
+// The one conversion of a run's summary: every field carried, distinct values so that a swap shows, and the
+// message cut to its bound.
+TEST(SummaryConversion, EveryFieldRoundTripsThroughTheMessage) {
+  runtime::RunSummary s;
+  s.run_id = "r-1";
+  s.status = RunStatus::aborted;
+  s.message = std::string(300, 'x');
+  s.steps = 412;
+  s.metrics.ise = 0.1 + 1e-17;
+  s.metrics.ise_axis = {0.25, 0.5};
+  s.metrics.iae = 2.0;
+  s.metrics.itae = 3.0;
+  s.metrics.final_error = 4.0;
+  s.metrics.max_error = 5.0;
+  s.period = {11.0, 12.0, 13.0, 14.0, 0};
+  s.jitter = {15.0, 0.0, 16.0, 17.0, 0};
+  s.exec = {18.0, 0.0, 19.0, 20.0, 0};
+  s.late_commands = 21;
+  s.missing_commands = 22;
+  s.rejected_samples = 23;
+  s.rejected_injections = 24;
+  s.controller_faults = 25;
+  s.wall_time_s = 26.0;
+  s.abort_step = 412;
+  s.abort_time_s = 4.12;
+  s.degraded_steps = 29;
+  s.clipped_commands = 30;
+  s.handovers = 31;
+  s.rejected = {32, 33, 34, 35, 36, 37, 38, 39};
+  const msg::EpisodeSummary m = to_msg(s);
+  EXPECT_EQ(m.message().size(), 256u);
+  EXPECT_EQ(m.status(), msg::RUN_ABORTED);
+  EXPECT_EQ(m.rejected().unknown_run(), 39u);
+  const runtime::RunSummary back = from_msg(m);
+  EXPECT_EQ(back.message, std::string(256, 'x'));
+  s.message = back.message;
+  EXPECT_EQ(back.run_id, s.run_id);
+  EXPECT_EQ(back.status, s.status);
+  EXPECT_EQ(back.steps, s.steps);
+  EXPECT_EQ(back.metrics.ise, s.metrics.ise);
+  EXPECT_EQ(back.metrics.ise_axis, s.metrics.ise_axis);
+  EXPECT_EQ(back.metrics.iae, s.metrics.iae);
+  EXPECT_EQ(back.metrics.itae, s.metrics.itae);
+  EXPECT_EQ(back.metrics.final_error, s.metrics.final_error);
+  EXPECT_EQ(back.metrics.max_error, s.metrics.max_error);
+  for (const auto& [got, want] :
+       {std::pair{back.period, s.period}, std::pair{back.jitter, s.jitter}, std::pair{back.exec, s.exec}}) {
+    EXPECT_EQ(got.mean, want.mean);
+    EXPECT_EQ(got.p50, want.p50);
+    EXPECT_EQ(got.p99, want.p99);
+    EXPECT_EQ(got.max, want.max);
+  }
+  EXPECT_EQ(back.late_commands, 21u);
+  EXPECT_EQ(back.missing_commands, 22u);
+  EXPECT_EQ(back.rejected_samples, 23u);
+  EXPECT_EQ(back.rejected_injections, 24u);
+  EXPECT_EQ(back.controller_faults, 25u);
+  EXPECT_EQ(back.wall_time_s, 26.0);
+  EXPECT_EQ(back.abort_step, 412);
+  EXPECT_EQ(back.abort_time_s, 4.12);
+  EXPECT_EQ(back.degraded_steps, 29u);
+  EXPECT_EQ(back.clipped_commands, 30u);
+  EXPECT_EQ(back.handovers, 31u);
+  EXPECT_EQ(back.rejected, s.rejected);
+}
+
+TEST(RunClaims, AClaimAndAStartCarryWhatTheyAreGiven) {
+  const msg::RunClaim c = run_claim("r-1", msg::ROLE_CONTROLLER, "0a0b0c0d0e0f101112131415", 42, 7, true);
+  EXPECT_EQ(c.run_id().to_string(), "r-1");
+  EXPECT_EQ(c.participant().to_string(), "0a0b0c0d0e0f101112131415");
+  EXPECT_EQ(c.role(), msg::ROLE_CONTROLLER);
+  EXPECT_EQ(c.pid(), 42);
+  EXPECT_EQ(c.token(), 7u);
+  EXPECT_TRUE(c.take_over());
+  EXPECT_FALSE(episode_start("r-1", "{}").require_monitor());
+  EXPECT_TRUE(episode_start("r-1", "{}", false, 1.0, 1.0, 0.0, true).require_monitor());
+}
+
 }  // namespace
 }  // namespace pma::net
