@@ -1,6 +1,7 @@
 #include "runtime/plant_loop.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
@@ -20,13 +21,35 @@ void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("PlantLoop: " + what);
 }
 
+/// The shortest text that reads back as x: 4.12, 1e+308, inf.
+std::string number(double x) {
+  char text[32];
+  const auto [end, error] = std::to_chars(text, text + sizeof text, x);
+  return error == std::errc{} ? std::string(text, end) : std::string("?");
+}
+
+/// "1 period", "3 periods".
+std::string periods(std::int64_t n) { return std::to_string(n) + (n == 1 ? " period" : " periods"); }
+
+std::string vector_text(const std::vector<double>& v) {
+  std::string text = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) text += (i == 0 ? "" : ", ") + number(v[i]);
+  return text + "]";
+}
+
+constexpr std::string_view kRejectionNames[] = {"unauthorised source", "not finite", "wrong dimension", "beyond u_max",
+                                                "duplicate",           "old step",   "future step"};
+
 }  // namespace
 
-RunSummary RunSummary::failure(std::string message) {
-  RunSummary s;
-  s.status = RunStatus::failed;
-  s.message = std::move(message);
-  return s;
+std::string SourceId::hex() const {
+  constexpr char kDigits[] = "0123456789abcdef";
+  std::string text;
+  for (std::size_t i = 0; i < size && i < bytes.size(); ++i) {
+    text += kDigits[bytes[i] >> 4];
+    text += kDigits[bytes[i] & 0xf];
+  }
+  return text;
 }
 
 PlantLoop::PlantLoop(PlantLoopParts parts, PlantLoopConfig config, PlantLoopOutput& output, Now now)
@@ -49,6 +72,7 @@ PlantLoop::PlantLoop(PlantLoopParts parts, PlantLoopConfig config, PlantLoopOutp
   require(metrics_.dim() == dim_, "expected a target of dimension " + std::to_string(dim_));
   require(config_.divergence_bound > 0.0, "the divergence bound must be > 0");
   require(config_.command_timeout.count() > 0, "the command timeout must be > 0");
+  require(config_.claim_timeout.count() > 0, "the claim timeout must be > 0");
   require(std::isfinite(config_.pace_steps_per_s) && config_.pace_steps_per_s >= 0.0,
           "the pace must be finite and >= 0");
   require(static_cast<bool>(now_), "no clock given");
@@ -60,45 +84,164 @@ PlantLoop::PlantLoop(PlantLoopParts parts, PlantLoopConfig config, PlantLoopOutp
     tick_ = seconds(tick_s);
     deadline_ = seconds(tick_s * config_.deadline_fraction);
   }
+  const runtime::PlantSafety& safety = config_.safety;
+  require(safety.command_timeout_periods >= 1, "command_timeout_periods must be >= 1");
+  const Eigen::VectorXd& u_max = safety.u_max;
+  require(u_max.size() == 0 || u_max.size() == 1 || u_max.size() == d,
+          "expected u_max of 1 or " + std::to_string(dim_) + " entries, got " + std::to_string(u_max.size()));
+  for (Eigen::Index i = 0; i < u_max.size(); ++i) {
+    require(std::isfinite(u_max[i]) && u_max[i] > 0.0, "every entry of u_max must be finite and > 0");
+  }
+  if (u_max.size() > 0) {
+    u_max_.resize(dim_);
+    for (std::size_t i = 0; i < dim_; ++i) u_max_[i] = u_max[u_max.size() == 1 ? 0 : static_cast<Eigen::Index>(i)];
+  }
+  if (safety.safe_command == runtime::SafeCommandKind::value) {
+    require(safety.safe_value.size() == d && safety.safe_value.allFinite(),
+            "expected a safe command of " + std::to_string(dim_) + " finite entries");
+    safe_.assign(safety.safe_value.data(), safety.safe_value.data() + d);
+    for (std::size_t i = 0; i < u_max_.size(); ++i) {
+      require(std::abs(safe_[i]) <= u_max_[i], "the safe command must be within u_max");
+    }
+  }
   u_.assign(dim_, 0.0);
   d_.assign(dim_, 0.0);
+  created_ = now_();
 }
 
 PlantLoop::TimePoint PlantLoop::pace_at(std::int64_t k) const {
   return t0_ + seconds(static_cast<double>(k) / config_.pace_steps_per_s);
 }
 
-void PlantLoop::begin() {
-  if (begun_) throw std::logic_error("PlantLoop::begin: called twice");
-  begun_ = true;
-  t0_ = now_();
-  last_tick_ = t0_;
-  k_ = 0;
-  commands_.erase(commands_.begin(), commands_.lower_bound(0));
-  try {
-    if (publish_step()) waiting_since_ = now_();
-  } catch (const std::exception& e) {
-    end(RunStatus::failed, e.what());
+bool PlantLoop::served() const { return controller_.has_value() && (!config_.require_monitor || monitor_claimed_); }
+
+ClaimUse PlantLoop::refuse(const PlantClaim& claim, std::string reason) {
+  output_.note(LoopNote{published_, true, "claim of " + claim.participant + " refused: " + reason});
+  output_.publish_claim_ack(ClaimAck{claim.participant, claim.token, false, -1, std::move(reason)});
+  return ClaimUse::refused;
+}
+
+ClaimUse PlantLoop::on_claim(const PlantClaim& c) {
+  const std::string run = "run '" + config_.run_id + "'";
+  if (over_ || stop_requested_) return refuse(c, run + " has ended");
+  if (c.role == ClaimRole::monitor) {
+    if (monitor_claimed_) return ClaimUse::repeated;
+    monitor_claimed_ = true;
+    output_.note(LoopNote{published_, false, "claimed by the monitor " + c.participant});
+    output_.publish_claim_ack(ClaimAck{c.participant, c.token, true, -1, {}});
+    return ClaimUse::taken;
   }
+  const auto same = [&](const std::optional<Claimant>& who) {
+    return who && who->source == c.source && who->token == c.token;
+  };
+  if (same(controller_) || same(taking_over_)) return ClaimUse::repeated;
+  if (!c.take_over) {
+    if (controller_) {
+      return refuse(c, run + " is served by the controller " + controller_->participant +
+                           "; another controller must ask to take it over");
+    }
+    controller_ = Claimant{c.source, c.participant, c.token};
+    output_.note(LoopNote{published_, false, "claimed by the controller " + c.participant});
+    output_.publish_claim_ack(ClaimAck{c.participant, c.token, true, 0, {}});
+    return ClaimUse::taken;
+  }
+  if (lockstep()) return refuse(c, run + " is a lockstep run: only a real-time run can be taken over");
+  if (!begun_) return refuse(c, run + " has not begun: there is nothing to take over");
+  if (taking_over_) return refuse(c, "a take-over of " + run + " by " + taking_over_->participant + " is pending");
+  if (controller_->source == c.source) return refuse(c, c.participant + " already serves " + run);
+  taking_over_ = Claimant{c.source, c.participant, c.token};
+  output_.note(LoopNote{published_, false,
+                        "take-over requested by the controller " + c.participant + ": it replaces " +
+                            controller_->participant + " at the next tick"});
+  return ClaimUse::pending;
+}
+
+CommandUse PlantLoop::reject(Rejection why, const PlantCommand& c, const std::string& detail) {
+  std::uint64_t* counters[] = {&rejected_.unauthorised, &rejected_.not_finite, &rejected_.wrong_dimension,
+                               &rejected_.beyond_u_max, &rejected_.duplicate,  &rejected_.old_step,
+                               &rejected_.future_step};
+  const auto kind = static_cast<std::size_t>(why);
+  ++*counters[kind];
+  const auto bit = static_cast<std::uint8_t>(1u << kind);
+  if ((noted_kinds_ & bit) == 0) {  // logged once per kind and run: a flood of bad samples stays one line
+    noted_kinds_ = static_cast<std::uint8_t>(noted_kinds_ | bit);
+    const std::string name(kRejectionNames[kind]);
+    output_.note(LoopNote{published_, true,
+                          "command for step " + std::to_string(c.step) + " rejected (" + name + "): " + detail +
+                              "; further " + name + " commands of this run are only counted"});
+  }
+  return CommandUse::rejected;
+}
+
+std::span<const double> PlantLoop::bounded(std::span<const double> u, std::vector<double>& into, bool& beyond) {
+  beyond = false;
+  if (u_max_.empty()) return u;
+  for (std::size_t i = 0; i < dim_; ++i) beyond = beyond || std::abs(u[i]) > u_max_[i];
+  if (!beyond || config_.safety.u_limit == runtime::CommandLimit::refuse) return u;
+  into.resize(dim_);
+  for (std::size_t i = 0; i < dim_; ++i) into[i] = std::clamp(u[i], -u_max_[i], u_max_[i]);
+  return into;
 }
 
 CommandUse PlantLoop::on_command(const PlantCommand& c, bool may_step) {
   if (over_ || stop_requested_) return CommandUse::ignored;
   const TimePoint arrival = now_();
-  if (begun_ && c.step < k_) {
-    ++late_;  // real time: it arrived after its tick
-    return CommandUse::late;
+  // Who sent it first: whatever a stranger sends is only an unauthorised command.
+  if (!controller_) {
+    return reject(Rejection::unauthorised, c,
+                  "participant " + c.source.hex() + " holds no claim of run '" + config_.run_id +
+                      "', which no controller has claimed yet");
   }
-  if (begun_ && may_step && lockstep() && !paced() && c.step == k_) {
-    step_lockstep(c.u, c.exec_time_us, c.held_non_finite);
+  if (c.source != controller_->source) {
+    return reject(Rejection::unauthorised, c,
+                  "participant " + c.source.hex() + " is not the run's controller " + controller_->participant);
+  }
+  if (c.token != controller_->token) {
+    return reject(Rejection::unauthorised, c, "its token is not the one of the controller's claim");
+  }
+  if (!begun_ || c.step > k_) {
+    return reject(Rejection::future_step, c,
+                  begun_ ? "the latest state is step " + std::to_string(k_) : std::string("no state published yet"));
+  }
+  if (c.step < k_) {
+    if (!lockstep()) {
+      ++late_;  // it arrived after its tick
+      return CommandUse::late;
+    }
+    return reject(Rejection::old_step, c, "the plant is at step " + std::to_string(k_));
+  }
+  if (has_queued_) return reject(Rejection::duplicate, c, "step " + std::to_string(k_) + " has its command already");
+  if (const std::string bad = check_sample(c.u, dim_, "command u"); !bad.empty()) {
+    return reject(c.u.size() != dim_ ? Rejection::wrong_dimension : Rejection::not_finite, c, bad);
+  }
+  bool beyond = false;
+  const std::span<const double> u = bounded(c.u, clipped_, beyond);
+  if (beyond) {
+    if (config_.safety.u_limit == runtime::CommandLimit::refuse) {
+      std::string what;
+      for (std::size_t i = 0; i < dim_ && what.empty(); ++i) {
+        if (std::abs(c.u[i]) > u_max_[i]) {
+          what = "u[" + std::to_string(i) + "] = " + number(c.u[i]) + " is beyond u_max " + number(u_max_[i]);
+        }
+      }
+      return reject(Rejection::beyond_u_max, c, what);
+    }
+    ++clipped_count_;
+  }
+  if (may_step && lockstep() && !paced()) {
+    step_lockstep(u, c.exec_time_us, c.held_non_finite);
     return CommandUse::stepped;
   }
-  QueuedCommand& q = commands_[c.step];
-  q.u.assign(c.u.begin(), c.u.end());
-  q.exec_time_us = c.exec_time_us;
-  q.held_non_finite = c.held_non_finite;
-  q.arrival = arrival;
+  queued_.u.assign(u.begin(), u.end());
+  queued_.exec_time_us = c.exec_time_us;
+  queued_.held_non_finite = c.held_non_finite;
+  queued_.arrival = arrival;
+  has_queued_ = true;
   return CommandUse::queued;
+}
+
+void PlantLoop::count_command_for_unknown_run() {
+  if (!over_) ++rejected_.unknown_run;
 }
 
 InjectionAck PlantLoop::inject(const PlantInjection& in) {
@@ -141,20 +284,32 @@ void PlantLoop::request_stop(RunStatus as) {
 }
 
 void PlantLoop::poll() {
-  if (!begun_ || finished_) return;
+  if (finished_) return;
   if (!over_) {
     const TimePoint now = now_();
     try {
       if (stop_requested_) {
-        end(stop_as_, std::string(runtime::to_string(stop_as_)) + " at step " + std::to_string(k_));
+        const std::string as(runtime::to_string(stop_as_));
+        end(stop_as_, begun_ ? as + " at step " + std::to_string(k_) : as + " before step 0");
+      } else if (!begun_) {
+        if (served()) {
+          begin();
+        } else if (now >= created_ + config_.claim_timeout) {
+          end(RunStatus::failed, std::string(controller_ ? "no monitor" : "no controller") + " took run '" +
+                                     config_.run_id + "' within " + std::to_string(config_.claim_timeout.count()) +
+                                     " ms");
+        }
       } else if (!lockstep()) {
         if (now >= t0_ + (k_ + 1) * tick_) tick(now);
-      } else if (const auto it = commands_.find(k_); it != commands_.end() && (!paced() || now >= pace_at(k_))) {
-        const QueuedCommand& q = it->second;
-        step_lockstep(q.u, q.exec_time_us, q.held_non_finite);
+      } else if (has_queued_ && (!paced() || now >= pace_at(k_))) {
+        step_lockstep(queued_.u, queued_.exec_time_us, queued_.held_non_finite);
       } else if (now >= waiting_since_ + config_.command_timeout) {
-        end(RunStatus::failed, "no command for step " + std::to_string(k_) + " within " +
-                                   std::to_string(config_.command_timeout.count()) + " ms");
+        // Lockstep time stands still between steps: the plant stays where it is, which is its safe state.
+        abort_step_ = k_;
+        end(RunStatus::aborted, "aborted at step " + std::to_string(k_) + " (t = " + number(time_of(k_)) +
+                                    " s): no command for step " + std::to_string(k_) + " within " +
+                                    std::to_string(config_.command_timeout.count()) + " ms; the plant stays at state " +
+                                    std::to_string(k_));
       }
     } catch (const std::exception& e) {
       end(RunStatus::failed, e.what());
@@ -164,21 +319,24 @@ void PlantLoop::poll() {
 }
 
 PlantLoop::TimePoint PlantLoop::wake_at() const {
-  if (!begun_ || over_ || stop_requested_) return TimePoint::min();
+  if (over_ || stop_requested_) return TimePoint::min();
+  if (!begun_) return served() ? TimePoint::min() : created_ + config_.claim_timeout;
   if (!lockstep()) return t0_ + (k_ + 1) * tick_;
-  if (commands_.count(k_) != 0) return paced() ? pace_at(k_) : TimePoint::min();
+  if (has_queued_) return paced() ? pace_at(k_) : TimePoint::min();
   return waiting_since_ + config_.command_timeout;
 }
 
-// u_k: a valid command replaces it, an invalid one is rejected with its reason and the last valid u_k is held.
+void PlantLoop::begin() {
+  begun_ = true;
+  t0_ = now_();
+  last_tick_ = t0_;
+  k_ = 0;
+  if (publish_step()) waiting_since_ = now_();
+}
+
+// u_k: a command that passed every check.
 void PlantLoop::take_command(std::span<const double> u, double exec_time_us, bool held_non_finite) {
-  const std::string bad = check_sample(u, dim_, "command u");
-  if (bad.empty()) {
-    std::copy(u.begin(), u.end(), u_.begin());
-  } else {
-    ++rejected_samples_;
-    output_.command_rejected(k_, bad);
-  }
+  std::copy(u.begin(), u.end(), u_.begin());
   exec_.add(exec_time_us);
   faults_ += held_non_finite ? 1 : 0;
 }
@@ -207,19 +365,27 @@ bool PlantLoop::advance() {
 }
 
 // Step k's state goes out: metrics, then the sample (the reference first, in real time). False when the run is
-// over: its last step, or the state not published.
+// over: its last step, a metric that is no longer finite, or the state not published.
 bool PlantLoop::publish_step() {
   const std::span<const double> ref{reference_.col(k_).data(), dim_};
   metrics_.add(k_, plant_.state(), ref);
   published_at_ = now_();
   // Lockstep: every side takes xi*_k from the resolved scenario, which saves one message a step.
   if (!lockstep()) output_.publish_reference(k_, ref);
-  const PlantStateView view{k_, static_cast<double>(k_) * config_.h, plant_.state(), u_applied_, d_applied_};
+  const PlantStateView view{k_, time_of(k_), plant_.state(), u_applied_, d_applied_};
   if (!output_.publish_state(view)) {
     end(RunStatus::failed, "state " + std::to_string(k_) + " not written");
     return false;
   }
   published_ = k_;
+  // A state within a huge divergence bound can still square to infinity: such a run has diverged, never ok.
+  const MetricsSums& m = metrics_.sums();
+  if (!std::isfinite(m.sum_sq) || !std::isfinite(m.sum_abs) || !std::isfinite(m.sum_t_abs) ||
+      !std::isfinite(m.last_final_sq)) {
+    end(RunStatus::diverged, "the tracking metrics are not finite at step " + std::to_string(k_) + " (ISE " +
+                                 number(config_.h * m.sum_sq) + ")");
+    return false;
+  }
   if (k_ >= config_.steps) {
     end(RunStatus::ok, {});
     return false;
@@ -229,13 +395,13 @@ bool PlantLoop::publish_step() {
 
 void PlantLoop::step_lockstep(std::span<const double> u, double exec_time_us, bool held_non_finite) {
   try {
-    take_command(u, exec_time_us, held_non_finite);  // before the erase below: u may be a queued command's
+    take_command(u, exec_time_us, held_non_finite);  // before the queue is released: u may be the queued command
+    has_queued_ = false;
     if (!advance()) return;
     const TimePoint now = now_();
     period_.add(micros(now - last_tick_));
     last_tick_ = now;
     ++k_;
-    commands_.erase(commands_.begin(), commands_.lower_bound(k_));
     if (!publish_step()) return;
     waiting_since_ = paced() ? std::max(now_(), pace_at(k_)) : now_();
   } catch (const std::exception& e) {
@@ -244,22 +410,77 @@ void PlantLoop::step_lockstep(std::span<const double> u, double exec_time_us, bo
 }
 
 // Real time: tick k + 1 is due; the plant steps from k with the command of k if it came (late or not), else with
-// the last one held.
+// the last one held, and after command_timeout_periods ticks in a row without one, with the safe command.
 void PlantLoop::tick(TimePoint now) {
   period_.add(micros(now - last_tick_));
   jitter_.add(std::abs(micros(now - (t0_ + (k_ + 1) * tick_))));
-  const auto it = commands_.find(k_);
-  if (it == commands_.end()) {
-    ++missing_;
+  const runtime::PlantSafety& safety = config_.safety;
+  bool aborting = false;
+  if (has_queued_) {
+    take_command(queued_.u, queued_.exec_time_us, queued_.held_non_finite);
+    if (queued_.arrival - published_at_ > deadline_) ++late_;
+    has_queued_ = false;
+    missing_in_row_ = 0;
+    if (safe_engaged_) {
+      safe_engaged_ = false;
+      output_.note(LoopNote{k_, false,
+                            "commands resumed at step " + std::to_string(k_) + " after " +
+                                std::to_string(k_ - safe_since_) + " steps under the safe command"});
+    }
   } else {
-    take_command(it->second.u, it->second.exec_time_us, it->second.held_non_finite);
-    if (it->second.arrival - published_at_ > deadline_) ++late_;
+    ++missing_;
+    // A tick that follows its state at once (the plant catching up after a stall of its own) gave the controller
+    // no time to answer: it does not count towards the watchdog.
+    if (now - published_at_ >= tick_ / 2) ++missing_in_row_;
+    if (missing_in_row_ >= safety.command_timeout_periods) {
+      if (!safe_engaged_) {
+        if (safety.safe_command == runtime::SafeCommandKind::zero) std::fill(u_.begin(), u_.end(), 0.0);
+        if (safety.safe_command == runtime::SafeCommandKind::value) std::copy(safe_.begin(), safe_.end(), u_.begin());
+        if (safety.on_command_loss == runtime::CommandLoss::abort) {
+          aborting = true;
+        } else {
+          safe_engaged_ = true;
+          safe_since_ = k_;
+          output_.note(LoopNote{k_, true,
+                                "no command for " + periods(missing_in_row_) + ": safe command " +
+                                    std::string(runtime::to_string(safety.safe_command)) + " applied from step " +
+                                    std::to_string(k_) + " until commands return"});
+        }
+      }
+      if (!aborting) ++degraded_;
+    }
   }
-  commands_.erase(commands_.begin(), commands_.upper_bound(k_));
   if (!advance()) return;
   last_tick_ = now;
   ++k_;
+  if (aborting) {
+    // The state reached under the safe command is the last one, published below: where the plant stays.
+    abort_step_ = k_;
+    const std::string safe = safety.safe_command == runtime::SafeCommandKind::value
+                                 ? vector_text(safe_)
+                                 : std::string(runtime::to_string(safety.safe_command));
+    end(RunStatus::aborted, "aborted at step " + std::to_string(k_) + " (t = " + number(time_of(k_)) +
+                                " s): no command for " + periods(missing_in_row_) + "; safe command " + safe +
+                                " applied");
+  } else {
+    hand_over();
+  }
   publish_step();
+}
+
+// A pending take-over takes effect: from this step on, only the new controller's commands count.
+void PlantLoop::hand_over() {
+  if (!taking_over_) return;
+  const Claimant previous = std::move(*controller_);
+  controller_ = std::move(taking_over_);
+  taking_over_.reset();
+  ++handovers_;
+  output_.note(LoopNote{k_, false,
+                        "handover at step " + std::to_string(k_) + ": the controller " + previous.participant +
+                            " is replaced by " + controller_->participant});
+  output_.publish_claim_ack(ClaimAck{controller_->participant, controller_->token, true, k_, {}});
+  output_.publish_claim_ack(ClaimAck{previous.participant, previous.token, false, k_,
+                                     "taken over by " + controller_->participant + " at step " + std::to_string(k_)});
 }
 
 void PlantLoop::end(RunStatus status, std::string message) {
@@ -270,9 +491,21 @@ void PlantLoop::end(RunStatus status, std::string message) {
 }
 
 void PlantLoop::publish_summary() {
+  if (taking_over_) {  // the run ended before the tick that would have switched to it
+    const PlantClaim pending{ClaimRole::controller, taking_over_->source, taking_over_->participant,
+                             taking_over_->token, true};
+    taking_over_.reset();
+    refuse(pending,
+           "run '" + config_.run_id + "' ended " + std::string(runtime::to_string(status_)) + " before the take-over");
+  }
   RunSummary& s = summary_;
+  s.run_id = config_.run_id;
   s.status = status_;
   s.message = message_;
+  if (s.status == RunStatus::ok && degraded_ > 0) {
+    s.message = std::to_string(degraded_) + " steps under the safe command " +
+                std::string(runtime::to_string(config_.safety.safe_command));
+  }
   s.steps = std::max<std::int64_t>(published_, 0);
   s.metrics = metrics_.result();
   s.period = period_.summary();
@@ -280,10 +513,16 @@ void PlantLoop::publish_summary() {
   s.exec = exec_.summary();
   s.late_commands = late_;
   s.missing_commands = missing_;
-  s.rejected_samples = rejected_samples_;
+  s.rejected = rejected_;
+  s.rejected_samples = rejected_.total();
   s.rejected_injections = rejected_injections_;
   s.controller_faults = faults_;
-  s.wall_time_s = std::chrono::duration<double>(now_() - t0_).count();
+  s.wall_time_s = begun_ ? std::chrono::duration<double>(now_() - t0_).count() : 0.0;
+  s.abort_step = abort_step_;
+  s.abort_time_s = abort_step_ >= 0 ? time_of(abort_step_) : -1.0;
+  s.degraded_steps = degraded_;
+  s.clipped_commands = clipped_count_;
+  s.handovers = handovers_;
   finished_ = true;
   output_.publish_summary(s);
 }

@@ -139,6 +139,10 @@ Scenario build_scenario(const YAML::Node& root, ConfigSource raw_source, const s
   read_section(top, "plant", source, [&](ConfigMap& p) {
     plant_table().read(p, s.plant, ctx);
     build_model(p, s);
+    read_section(p, "safety", source, [&](ConfigMap& safety) {
+      read_plant_safety(safety, s.plant.safety, ctx);
+      safety.finish();
+    });
     p.finish();
   });
   read_section(top, "reference", source, [&](ConfigMap& r) {
@@ -232,6 +236,7 @@ nlohmann::json disturbance_to_json(const DisturbanceSpec& d) { return disturbanc
 nlohmann::json scenario_to_json(const Scenario& s) {
   nlohmann::json j = scenario_table().to_json(s);
   j["plant"] = plant_table().to_json(s.plant);
+  j["plant"]["safety"] = plant_safety_to_json(s.plant.safety);
   j["reference"] = reference_table().to_json(s.reference);
   j["controller"] = controller_table().to_json(s.controller);
   nlohmann::json disturbances = nlohmann::json::array();

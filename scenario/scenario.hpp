@@ -25,6 +25,7 @@
 #include "plant/core/ds_plant.hpp"
 #include "plant/core/dynamical_system.hpp"
 #include "plant/core/gmm.hpp"
+#include "runtime/plant_safety.hpp"
 
 namespace pma {
 
@@ -47,6 +48,7 @@ struct PlantSpec {
   PlantModelSpec model;
   double mu = 1.0;
   double divergence_bound = 1e6;
+  runtime::PlantSafety safety;  ///< a run over DDS only (plant.safety)
 };
 
 /// The exact DS rolled out with the plant's step: f(xi) = A (xi - xi_f) (docs/math.md §3).

@@ -70,8 +70,10 @@ const schema::Table<Scenario>& scenario_table() {
 }
 
 std::vector<schema::TableDoc> scenario_parameter_docs() {
-  return {scenario_table().doc(), plant_table().doc("plant."), reference_table().doc("reference."),
-          controller_table().doc("controller."), disturbance_table().doc("disturbances[i].")};
+  schema::TableDoc plant = plant_table().doc("plant.");
+  plant.sections.push_back(plant_safety_table().doc("plant.safety."));
+  return {scenario_table().doc(), plant, reference_table().doc("reference."), controller_table().doc("controller."),
+          disturbance_table().doc("disturbances[i].")};
 }
 
 }  // namespace pma

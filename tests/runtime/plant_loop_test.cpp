@@ -41,9 +41,25 @@ struct Recorder final : PlantLoopOutput {
   std::vector<State> states;
   std::vector<std::int64_t> references;
   std::vector<InjectionAck> acks;
+  std::vector<ClaimAck> claim_acks;
   std::vector<RunSummary> summaries;
-  std::vector<std::pair<std::int64_t, std::string>> rejected;
+  std::vector<LoopNote> notes;
   std::optional<std::int64_t> refuse_state;  // publish_state answers false for this step
+
+  /// The notes that are warnings, as text.
+  [[nodiscard]] std::vector<std::string> warnings() const {
+    std::vector<std::string> w;
+    for (const LoopNote& n : notes) {
+      if (n.warning) w.push_back(n.text);
+    }
+    return w;
+  }
+  [[nodiscard]] bool noted(const std::string& text) const {
+    for (const LoopNote& n : notes) {
+      if (n.text == text) return true;
+    }
+    return false;
+  }
 
   bool publish_state(const PlantStateView& s) override {
     if (refuse_state == s.step) return false;
@@ -56,8 +72,9 @@ struct Recorder final : PlantLoopOutput {
   }
   void publish_reference(std::int64_t step, std::span<const double>) override { references.push_back(step); }
   void publish_ack(const InjectionAck& ack) override { acks.push_back(ack); }
+  void publish_claim_ack(const ClaimAck& ack) override { claim_acks.push_back(ack); }
   void publish_summary(const RunSummary& s) override { summaries.push_back(s); }
-  void command_rejected(std::int64_t step, const std::string& reason) override { rejected.emplace_back(step, reason); }
+  void note(const LoopNote& n) override { notes.push_back(n); }
 };
 
 bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
@@ -103,8 +120,37 @@ struct Small {
   }
 };
 
+/// A source as the plant node makes one: 12 bytes of a GUID prefix, here all n.
+SourceId source(std::uint8_t n) {
+  SourceId id;
+  id.bytes.fill(0);
+  std::fill(id.bytes.begin(), id.bytes.begin() + 12, n);
+  id.size = 12;
+  return id;
+}
+
+const SourceId kController = source(0x0a);
+constexpr std::uint64_t kToken = 77;
+
+PlantClaim controller_claim(const SourceId& from = kController, std::uint64_t token = kToken, bool take_over = false) {
+  return PlantClaim{ClaimRole::controller, from, from.hex(), token, take_over};
+}
+
+/// The run's controller claims it and step 0 goes out.
+void serve(PlantLoop& loop) {
+  ASSERT_EQ(loop.on_claim(controller_claim()), ClaimUse::taken);
+  ASSERT_EQ(loop.wake_at(), TimePoint::min());
+  loop.poll();
+  ASSERT_TRUE(loop.begun());
+}
+
+/// u_k of the run's controller.
 PlantCommand command(std::int64_t k, const std::vector<double>& u, double exec_us = 0.0, bool held = false) {
-  return PlantCommand{k, u, exec_us, held};
+  return PlantCommand{k, u, exec_us, held, kController, kToken};
+}
+
+PlantCommand from(const SourceId& who, std::uint64_t token, std::int64_t k, const std::vector<double>& u) {
+  return PlantCommand{k, u, 0.0, false, who, token};
 }
 
 // The lockstep loop, driven as a plant participant drives it, against the scenario's controller: every published
@@ -131,7 +177,7 @@ TEST(PlantLoop, LockstepIsBitIdenticalToRunEpisode) {
       PlantLoop loop(parts_of(s), config_of(s), out, clock.now());
       auto controller = make_controller(s);
       std::vector<double> u(s.dim());
-      loop.begin();
+      serve(loop);
       for (std::int64_t k = 0; k < s.steps; ++k) {
         ASSERT_EQ(out.states.size(), static_cast<std::size_t>(k + 1)) << file << " step " << k;
         const UpdateStatus st =
@@ -193,19 +239,23 @@ TEST(PlantLoop, LockstepIsBitIdenticalToRunEpisode) {
       EXPECT_EQ(r.jitter.count, 0u);
       EXPECT_DOUBLE_EQ(r.wall_time_s, 1e-4 * static_cast<double>(s.steps));
       EXPECT_TRUE(out.references.empty()) << "lockstep publishes no reference";
-      EXPECT_TRUE(out.rejected.empty());
+      EXPECT_TRUE(out.warnings().empty());
+      EXPECT_EQ(r.rejected, RejectedCommands{});
+      EXPECT_EQ(r.abort_step, -1);
+      EXPECT_EQ(r.abort_time_s, -1.0);
     }
   }
 }
 
-TEST(PlantLoop, LockstepTimesOutCommandTimeoutAfterTheLastStep) {
+// The lockstep command timeout aborts the run where it stands (time stands still between lockstep steps).
+TEST(PlantLoop, LockstepCommandTimeoutAbortsTheRunAtItsStep) {
   Small small;
   FakeClock clock;
   Recorder out;
   PlantLoopConfig config = small.config();
   config.command_timeout = 400ms;
   PlantLoop loop(small.parts(), config, out, clock.now());
-  loop.begin();
+  serve(loop);
   EXPECT_EQ(loop.wake_at(), clock.t + 400ms);
   clock.t += 50ms;
   ASSERT_EQ(loop.on_command(command(0, {0.0, 0.0}), true), CommandUse::stepped);
@@ -217,10 +267,15 @@ TEST(PlantLoop, LockstepTimesOutCommandTimeoutAfterTheLastStep) {
   clock.t = due;
   loop.poll();
   ASSERT_EQ(out.summaries.size(), 1u);
-  EXPECT_EQ(out.summaries[0].status, RunStatus::failed);
-  EXPECT_EQ(out.summaries[0].message, "no command for step 1 within 400 ms");
-  EXPECT_EQ(out.summaries[0].steps, 1);
-  EXPECT_EQ(to_string(out.summaries[0].status), std::string("failed"));
+  const RunSummary& r = out.summaries[0];
+  EXPECT_EQ(r.status, RunStatus::aborted);
+  EXPECT_EQ(r.message,
+            "aborted at step 1 (t = 0.01 s): no command for step 1 within 400 ms; the plant stays at state 1");
+  EXPECT_EQ(r.steps, 1);
+  EXPECT_EQ(r.abort_step, 1);
+  EXPECT_EQ(r.abort_time_s, 0.01);
+  EXPECT_EQ(out.states.size(), 2u);
+  EXPECT_EQ(r.run_id, "small");
 }
 
 TEST(PlantLoop, PacedLockstepStepsNoEarlierThanThePace) {
@@ -231,7 +286,7 @@ TEST(PlantLoop, PacedLockstepStepsNoEarlierThanThePace) {
   config.pace_steps_per_s = 100.0;  // step k + 1 not before t0 + k * 10 ms
   PlantLoop loop(small.parts(), config, out, clock.now());
   const TimePoint t0 = clock.t;
-  loop.begin();
+  serve(loop);
   clock.t += 1ms;
   // Paced, the command always waits for poll, even when the caller could step.
   ASSERT_EQ(loop.on_command(command(0, {1.0, 1.0}), true), CommandUse::queued);
@@ -260,7 +315,7 @@ TEST(PlantLoop, RealTimeCountsLateAndMissingCommandsAndHoldsTheLast) {
   config.deadline_fraction = 0.5;
   PlantLoop loop(small.parts(), config, out, clock.now());
   const TimePoint t0 = clock.t;
-  loop.begin();
+  serve(loop);
   ASSERT_EQ(out.references, (std::vector<std::int64_t>{0}));
   EXPECT_EQ(loop.wake_at(), t0 + 10ms);
   const std::vector<double> u0{1.0, -1.0}, u1{2.0, 0.5}, u3{-3.0, 4.0};
@@ -310,29 +365,98 @@ TEST(PlantLoop, RealTimeCountsLateAndMissingCommandsAndHoldsTheLast) {
   EXPECT_DOUBLE_EQ(r.exec.mean, 20.0);
 }
 
-TEST(PlantLoop, RejectedCommandsAreCountedAndTheLastValidOneHeld) {
+// Every kind of bad command, into a lockstep run: each is rejected and counted by its kind, noted once per kind,
+// and never steps the plant nor replaces the authorised command; the trajectory is the clean run's.
+TEST(PlantLoop, RejectedCommandsAreCountedByKindAndNeverReplaceTheAuthorisedOne) {
   Small small(3);
   FakeClock clock;
   Recorder out;
   PlantLoop loop(small.parts(), small.config(), out, clock.now());
-  loop.begin();
-  const std::vector<double> zero{0.0, 0.0}, good{0.5, 0.25};
-  loop.on_command(command(0, {1.0, 2.0, 3.0}), true);
-  loop.on_command(command(1, good), true);
-  loop.on_command(command(2, {std::numeric_limits<double>::infinity(), 0.0}, 0.0, true), true);
+  const std::vector<double> zero{0.0, 0.0}, good{0.5, 0.25}, other{-1.0, 2.0};
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(loop.on_command(command(0, good), true), CommandUse::rejected);  // nobody claimed the run yet
+  serve(loop);
+  const SourceId rogue = source(0x66);
+  EXPECT_EQ(loop.on_command(from(rogue, kToken, 0, other), true), CommandUse::rejected);  // the right token, elsewhere
+  EXPECT_EQ(loop.on_command(from(rogue, 5, 0, other), true), CommandUse::rejected);
+  EXPECT_EQ(loop.on_command(from(kController, 5, 0, other), true), CommandUse::rejected);  // a foreign token
+  EXPECT_EQ(loop.on_command(command(1, other), true), CommandUse::rejected);               // future
+  EXPECT_EQ(loop.on_command(command(0, {1.0, 2.0, 3.0}), true), CommandUse::rejected);     // dimension
+  EXPECT_EQ(loop.on_command(command(0, {nan, 0.0}), true), CommandUse::rejected);
+  EXPECT_EQ(loop.on_command(command(0, {std::numeric_limits<double>::infinity(), 0.0}), true), CommandUse::rejected);
+  EXPECT_EQ(out.states.size(), 1u) << "no rejected command steps the plant";
+  EXPECT_EQ(loop.on_command(command(0, good), true), CommandUse::stepped);
+  EXPECT_EQ(loop.on_command(command(0, other), true), CommandUse::rejected);  // old
+  // Queued (the caller may not step now): a second one for the step is a duplicate, and the first one is taken.
+  EXPECT_EQ(loop.on_command(command(1, good), false), CommandUse::queued);
+  EXPECT_EQ(loop.on_command(command(1, other), false), CommandUse::rejected);
+  loop.poll();
+  EXPECT_EQ(loop.on_command(command(2, good, 0.0, true), true), CommandUse::stepped);
   loop.poll();
   ASSERT_EQ(out.states.size(), 4u);
-  EXPECT_EQ(out.states[1].u_applied, zero);  // nothing valid yet: u = 0
-  EXPECT_EQ(out.states[2].u_applied, good);
-  EXPECT_EQ(out.states[3].u_applied, good);  // held
-  EXPECT_EQ(out.states[3].xi, Small::step(Small::step(zero, good, zero), good, zero));
-  ASSERT_EQ(out.rejected.size(), 2u);
-  EXPECT_EQ(out.rejected[0], (std::pair<std::int64_t, std::string>{0, "command u has dimension 3, expected 2"}));
-  EXPECT_EQ(out.rejected[1], (std::pair<std::int64_t, std::string>{2, "command u[0] is not finite (inf)"}));
+  for (std::size_t k = 1; k < 4; ++k) EXPECT_EQ(out.states[k].u_applied, good) << "state " << k;
+  EXPECT_EQ(out.states[3].xi, Small::step(Small::step(Small::step(zero, good, zero), good, zero), good, zero));
   ASSERT_EQ(out.summaries.size(), 1u);
-  EXPECT_EQ(out.summaries[0].status, RunStatus::ok);
-  EXPECT_EQ(out.summaries[0].rejected_samples, 2u);
-  EXPECT_EQ(out.summaries[0].controller_faults, 1u);
+  const RunSummary& r = out.summaries[0];
+  EXPECT_EQ(r.status, RunStatus::ok);
+  RejectedCommands expected;
+  expected.unauthorised = 4;
+  expected.future_step = 1;
+  expected.wrong_dimension = 1;
+  expected.not_finite = 2;
+  expected.old_step = 1;
+  expected.duplicate = 1;
+  EXPECT_EQ(r.rejected, expected);
+  EXPECT_EQ(r.rejected_samples, 10u);
+  EXPECT_EQ(r.controller_faults, 1u);
+  EXPECT_EQ(out.warnings(),
+            (std::vector<std::string>{
+                "command for step 0 rejected (unauthorised source): participant 0a0a0a0a0a0a0a0a0a0a0a0a holds no "
+                "claim of run 'small', which no controller has claimed yet; further unauthorised source commands of "
+                "this run are only counted",
+                "command for step 1 rejected (future step): the latest state is step 0; further future step commands "
+                "of this run are only counted",
+                "command for step 0 rejected (wrong dimension): command u has dimension 3, expected 2; further wrong "
+                "dimension commands of this run are only counted",
+                "command for step 0 rejected (not finite): command u[0] is not finite (nan); further not finite "
+                "commands of this run are only counted",
+                "command for step 0 rejected (old step): the plant is at step 1; further old step commands of this "
+                "run are only counted",
+                "command for step 1 rejected (duplicate): step 1 has its command already; further duplicate commands "
+                "of this run are only counted"}));
+}
+
+// u_limit clip: a command beyond u_max is applied clipped to it and counted; refuse: it is rejected like any
+// invalid command (the run waits for a valid one).
+TEST(PlantLoop, CommandsBeyondUMaxAreClippedOrRefused) {
+  for (const runtime::CommandLimit limit : {runtime::CommandLimit::clip, runtime::CommandLimit::refuse}) {
+    Small small(2);
+    FakeClock clock;
+    Recorder out;
+    PlantLoopConfig config = small.config();
+    config.safety.u_max = Eigen::Vector2d(1.0, 2.0);
+    config.safety.u_limit = limit;
+    PlantLoop loop(small.parts(), config, out, clock.now());
+    serve(loop);
+    const bool clip = limit == runtime::CommandLimit::clip;
+    EXPECT_EQ(loop.on_command(command(0, {1e308, -3.0}), true), clip ? CommandUse::stepped : CommandUse::rejected);
+    if (!clip) {
+      EXPECT_EQ(loop.on_command(command(0, {0.5, -2.0}), true), CommandUse::stepped);  // at the bound: valid
+    }
+    EXPECT_EQ(loop.on_command(command(1, {-1.0, 2.0}), true), CommandUse::stepped);
+    loop.poll();
+    ASSERT_EQ(out.states.size(), 3u);
+    EXPECT_EQ(out.states[1].u_applied, clip ? (std::vector<double>{1.0, -2.0}) : (std::vector<double>{0.5, -2.0}));
+    EXPECT_EQ(out.states[2].u_applied, (std::vector<double>{-1.0, 2.0}));
+    ASSERT_EQ(out.summaries.size(), 1u);
+    EXPECT_EQ(out.summaries[0].clipped_commands, clip ? 1u : 0u);
+    EXPECT_EQ(out.summaries[0].rejected.beyond_u_max, clip ? 0u : 1u);
+    if (!clip) {
+      EXPECT_EQ(out.warnings(), (std::vector<std::string>{
+                                    "command for step 0 rejected (beyond u_max): u[0] = 1e+308 is beyond u_max 1; "
+                                    "further beyond u_max commands of this run are only counted"}));
+    }
+  }
 }
 
 TEST(PlantLoop, InjectionsAreValidatedCountedAndAppliedAtExactlyTheirSteps) {
@@ -343,7 +467,7 @@ TEST(PlantLoop, InjectionsAreValidatedCountedAndAppliedAtExactlyTheirSteps) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   // Before begin (no state published yet), a window from step 0 is in the future.
   EXPECT_TRUE(loop.inject(PlantInjection{1, 0, 0, 2, std::vector<double>{0.5, 0.0}}).accepted);
-  loop.begin();
+  serve(loop);
   const std::vector<double> zero{0.0, 0.0};
   loop.on_command(command(0, zero), true);
   loop.on_command(command(1, zero), true);               // state 2 published
@@ -398,7 +522,7 @@ TEST(PlantLoop, DivergenceEndsTheRunDiverged) {
   PlantLoopConfig config = small.config();
   config.divergence_bound = 25.0;
   PlantLoop loop(small.parts(), config, out, clock.now());
-  loop.begin();
+  serve(loop);
   const std::vector<double> big{1000.0, 0.0};
   EXPECT_EQ(loop.on_command(command(0, big), true), CommandUse::stepped);
   EXPECT_EQ(loop.on_command(command(1, big), true), CommandUse::stepped);
@@ -422,7 +546,7 @@ TEST(PlantLoop, StopRequestEndsTheRunStopped) {
   FakeClock clock;
   Recorder out;
   PlantLoop loop(small.parts(), small.config(), out, clock.now());
-  loop.begin();
+  serve(loop);
   for (std::int64_t k = 0; k < 3; ++k) loop.on_command(command(k, {0.0, 0.0}), true);
   loop.request_stop();
   EXPECT_EQ(loop.on_command(command(3, {0.0, 0.0}), true), CommandUse::ignored);
@@ -444,7 +568,7 @@ TEST(PlantLoop, AStateNotPublishedFailsTheRun) {
   Recorder out;
   out.refuse_state = 2;
   PlantLoop loop(small.parts(), small.config(), out, clock.now());
-  loop.begin();
+  serve(loop);
   loop.on_command(command(0, {0.0, 0.0}), true);
   loop.on_command(command(1, {0.0, 0.0}), true);
   loop.poll();
@@ -454,20 +578,24 @@ TEST(PlantLoop, AStateNotPublishedFailsTheRun) {
   EXPECT_EQ(out.summaries[0].steps, 1);
 }
 
-TEST(PlantLoop, CommandsBeforeBeginWaitForIt) {
+// A command for step 0 before state 0 went out answers nothing: a future step.
+TEST(PlantLoop, CommandsBeforeStepZeroAreFutureSteps) {
   Small small(2);
   FakeClock clock;
   Recorder out;
   PlantLoop loop(small.parts(), small.config(), out, clock.now());
-  EXPECT_EQ(loop.on_command(command(0, {1.0, 1.0}), true), CommandUse::queued);
-  loop.poll();  // nothing before begin
+  ASSERT_EQ(loop.on_claim(controller_claim()), ClaimUse::taken);
+  EXPECT_EQ(loop.on_command(command(0, {1.0, 1.0}), true), CommandUse::rejected);
   EXPECT_TRUE(out.states.empty());
-  loop.begin();
-  EXPECT_EQ(loop.wake_at(), TimePoint::min());
   loop.poll();
+  ASSERT_EQ(out.states.size(), 1u);
+  EXPECT_EQ(loop.on_command(command(0, {1.0, 1.0}), true), CommandUse::stepped);
   ASSERT_EQ(out.states.size(), 2u);
   EXPECT_EQ(out.states[1].u_applied, (std::vector<double>{1.0, 1.0}));
-  EXPECT_THROW(loop.begin(), std::logic_error);
+  loop.on_command(command(1, {1.0, 1.0}), true);
+  loop.poll();
+  ASSERT_EQ(out.summaries.size(), 1u);
+  EXPECT_EQ(out.summaries[0].rejected.future_step, 1u);
 }
 
 TEST(PlantLoop, RejectsInconsistentParts) {
@@ -489,6 +617,25 @@ TEST(PlantLoop, RejectsInconsistentParts) {
   PlantLoopConfig lockstep_scale = small.config();
   lockstep_scale.time_scale = 0.0;  // unused in lockstep
   EXPECT_NO_THROW(PlantLoop(small.parts(), lockstep_scale, out, clock.now()));
+  PlantLoopConfig no_periods = small.config();
+  no_periods.safety.command_timeout_periods = 0;
+  EXPECT_THROW(PlantLoop(small.parts(), no_periods, out, clock.now()), std::invalid_argument);
+  PlantLoopConfig three_bounds = small.config();
+  three_bounds.safety.u_max = Eigen::Vector3d(1.0, 1.0, 1.0);
+  EXPECT_THROW(PlantLoop(small.parts(), three_bounds, out, clock.now()), std::invalid_argument);
+  PlantLoopConfig zero_bound = small.config();
+  zero_bound.safety.u_max = Eigen::VectorXd::Zero(1);
+  EXPECT_THROW(PlantLoop(small.parts(), zero_bound, out, clock.now()), std::invalid_argument);
+  PlantLoopConfig safe_beyond = small.config();
+  safe_beyond.safety.u_max = Eigen::VectorXd::Constant(1, 1.0);
+  safe_beyond.safety.safe_command = runtime::SafeCommandKind::value;
+  safe_beyond.safety.safe_value = Eigen::Vector2d(0.5, 1.5);
+  EXPECT_THROW(PlantLoop(small.parts(), safe_beyond, out, clock.now()), std::invalid_argument);
+  safe_beyond.safety.safe_value = Eigen::Vector2d(0.5, -1.0);
+  EXPECT_NO_THROW(PlantLoop(small.parts(), safe_beyond, out, clock.now()));
+  PlantLoopConfig no_claim_wait = small.config();
+  no_claim_wait.claim_timeout = 0ms;
+  EXPECT_THROW(PlantLoop(small.parts(), no_claim_wait, out, clock.now()), std::invalid_argument);
 }
 
 TEST(PlantLoop, StopOfAnInterruptedOrchestratorEndsTheRunInterruptedAndNoOtherStatusIsTakenFromAStop) {
@@ -500,7 +647,7 @@ TEST(PlantLoop, StopOfAnInterruptedOrchestratorEndsTheRunInterruptedAndNoOtherSt
     FakeClock clock;
     Recorder out;
     PlantLoop loop(small.parts(), small.config(), out, clock.now());
-    loop.begin();
+    serve(loop);
     loop.on_command(command(0, {0.0, 0.0}), true);
     loop.request_stop(asked);
     loop.poll();
@@ -508,6 +655,380 @@ TEST(PlantLoop, StopOfAnInterruptedOrchestratorEndsTheRunInterruptedAndNoOtherSt
     EXPECT_EQ(out.summaries[0].status, ended) << runtime::to_string(asked);
     EXPECT_EQ(out.summaries[0].message, std::string(runtime::to_string(ended)) + " at step 1");
   }
+}
+
+// Step 0 waits for the run's controller, and for a monitor when the run requires one; the clock starts then.
+TEST(PlantLoop, StepZeroWaitsUntilTheRunIsServed) {
+  Small small;
+  FakeClock clock;
+  Recorder out;
+  PlantLoopConfig config = small.config(LoopMode::realtime);
+  config.require_monitor = true;
+  config.claim_timeout = 5000ms;
+  const TimePoint created = clock.t;
+  PlantLoop loop(small.parts(), config, out, clock.now());
+  EXPECT_EQ(loop.wake_at(), created + 5000ms);
+  clock.t += 1s;
+  loop.poll();
+  EXPECT_TRUE(out.states.empty());
+  EXPECT_EQ(loop.on_claim(controller_claim()), ClaimUse::taken);
+  ASSERT_EQ(out.claim_acks.size(), 1u);
+  EXPECT_TRUE(out.claim_acks[0].accepted);
+  EXPECT_EQ(out.claim_acks[0].from_step, 0);
+  EXPECT_EQ(out.claim_acks[0].token, kToken);
+  EXPECT_EQ(out.claim_acks[0].participant, "0a0a0a0a0a0a0a0a0a0a0a0a");
+  EXPECT_FALSE(loop.served());
+  EXPECT_EQ(loop.wake_at(), created + 5000ms);
+  loop.poll();
+  EXPECT_TRUE(out.states.empty()) << "the monitor has not claimed the run";
+  EXPECT_EQ(loop.on_claim(controller_claim()), ClaimUse::repeated);
+  const SourceId monitor = source(0x33);
+  EXPECT_EQ(loop.on_claim(PlantClaim{ClaimRole::monitor, monitor, monitor.hex(), 0, false}), ClaimUse::taken);
+  EXPECT_TRUE(loop.served());
+  EXPECT_EQ(loop.wake_at(), TimePoint::min());
+  clock.t += 3ms;
+  const TimePoint t0 = clock.t;
+  loop.poll();
+  ASSERT_EQ(out.states.size(), 1u);
+  EXPECT_EQ(out.references, (std::vector<std::int64_t>{0}));
+  EXPECT_EQ(loop.wake_at(), t0 + 10ms) << "the first tick counts from step 0, not from START";
+  EXPECT_TRUE(out.noted("claimed by the controller 0a0a0a0a0a0a0a0a0a0a0a0a"));
+  EXPECT_TRUE(out.noted("claimed by the monitor 333333333333333333333333"));
+}
+
+// Nobody claims the run: it fails at the claim timeout, before any state (and so before any command is due).
+TEST(PlantLoop, NoClaimWithinTheClaimTimeoutFailsTheRunBeforeStepZero) {
+  for (const bool controller_came : {false, true}) {
+    Small small;
+    FakeClock clock;
+    Recorder out;
+    PlantLoopConfig config = small.config();
+    config.require_monitor = true;
+    config.claim_timeout = 5000ms;
+    PlantLoop loop(small.parts(), config, out, clock.now());
+    if (controller_came) loop.on_claim(controller_claim());
+    clock.t += 4999ms;
+    loop.poll();
+    EXPECT_FALSE(loop.over());
+    clock.t += 1ms;
+    loop.poll();
+    ASSERT_EQ(out.summaries.size(), 1u);
+    const RunSummary& r = out.summaries[0];
+    EXPECT_EQ(r.status, RunStatus::failed);
+    EXPECT_EQ(r.message,
+              std::string(controller_came ? "no monitor" : "no controller") + " took run 'small' within 5000 ms");
+    EXPECT_EQ(r.steps, 0);
+    EXPECT_EQ(r.wall_time_s, 0.0);
+    EXPECT_TRUE(out.states.empty());
+    EXPECT_EQ(loop.on_claim(controller_claim(source(0x44), 1)), ClaimUse::refused);
+    EXPECT_EQ(out.claim_acks.back().reason, "run 'small' has ended");
+  }
+}
+
+TEST(PlantLoop, AStopBeforeStepZeroEndsTheRunThere) {
+  Small small;
+  FakeClock clock;
+  Recorder out;
+  PlantLoop loop(small.parts(), small.config(), out, clock.now());
+  loop.request_stop();
+  EXPECT_EQ(loop.wake_at(), TimePoint::min());
+  loop.poll();
+  ASSERT_EQ(out.summaries.size(), 1u);
+  EXPECT_EQ(out.summaries[0].status, RunStatus::stopped);
+  EXPECT_EQ(out.summaries[0].message, "stopped before step 0");
+  EXPECT_TRUE(out.states.empty());
+}
+
+// A second controller that does not ask to take over is refused; what it sends is unauthorised.
+TEST(PlantLoop, ASecondControllerIsRefusedAndItsCommandsAreUnauthorised) {
+  Small small(2);
+  FakeClock clock;
+  Recorder out;
+  PlantLoop loop(small.parts(), small.config(), out, clock.now());
+  serve(loop);
+  const SourceId second = source(0x0b);
+  EXPECT_EQ(loop.on_claim(controller_claim(second, 99)), ClaimUse::refused);
+  ASSERT_EQ(out.claim_acks.size(), 2u);
+  EXPECT_FALSE(out.claim_acks[1].accepted);
+  EXPECT_EQ(out.claim_acks[1].participant, second.hex());
+  EXPECT_EQ(out.claim_acks[1].reason,
+            "run 'small' is served by the controller 0a0a0a0a0a0a0a0a0a0a0a0a; another controller must ask to take it "
+            "over");
+  EXPECT_EQ(loop.on_command(from(second, 99, 0, {5.0, 5.0}), true), CommandUse::rejected);
+  EXPECT_EQ(loop.on_command(command(0, {1.0, 1.0}), true), CommandUse::stepped);
+  EXPECT_EQ(loop.on_command(command(1, {1.0, 1.0}), true), CommandUse::stepped);
+  loop.poll();
+  ASSERT_EQ(out.summaries.size(), 1u);
+  EXPECT_EQ(out.summaries[0].rejected.unauthorised, 1u);
+  EXPECT_EQ(out.states[1].u_applied, (std::vector<double>{1.0, 1.0}));
+}
+
+// Real time: a controller that stops answering; after command_timeout_periods ticks without a command the safe
+// command is applied at that tick and the run ends aborted there, its last state published. Ticks at t0 + 10 ms k.
+TEST(PlantLoop, RealTimeWatchdogAbortsWithTheSafeCommandAfterTheTimeoutPeriods) {
+  Small small;
+  FakeClock clock;
+  Recorder out;
+  PlantLoopConfig config = small.config(LoopMode::realtime);  // 3 periods, zero, abort: the defaults
+  PlantLoop loop(small.parts(), config, out, clock.now());
+  const TimePoint t0 = clock.t;
+  serve(loop);
+  const std::vector<double> u{2.0, -1.0}, zero{0.0, 0.0};
+  for (std::int64_t k = 0; k < 2; ++k) {
+    clock.t = t0 + k * 10ms + 1ms;
+    ASSERT_EQ(loop.on_command(command(k, u), true), CommandUse::queued);
+    clock.t = t0 + (k + 1) * 10ms;
+    loop.poll();
+  }
+  for (std::int64_t k = 3; k <= 4; ++k) {  // ticks 3 and 4: one and two missing commands, u held
+    clock.t = t0 + k * 10ms;
+    loop.poll();
+    EXPECT_FALSE(loop.over()) << "tick " << k;
+  }
+  clock.t = t0 + 50ms;  // the third missing command in a row
+  loop.poll();
+  ASSERT_TRUE(loop.finished());
+  ASSERT_EQ(out.states.size(), 6u);
+  std::vector<double> xi = zero;
+  const std::vector<std::vector<double>> applied{u, u, u, u, zero};
+  for (std::size_t k = 0; k < applied.size(); ++k) {
+    xi = Small::step(xi, applied[k], zero);
+    EXPECT_EQ(out.states[k + 1].u_applied, applied[k]) << "state " << k + 1;
+    EXPECT_EQ(out.states[k + 1].xi, xi) << "state " << k + 1;
+  }
+  ASSERT_EQ(out.summaries.size(), 1u);
+  const RunSummary& r = out.summaries[0];
+  EXPECT_EQ(r.status, RunStatus::aborted);
+  EXPECT_EQ(r.message, "aborted at step 5 (t = 0.05 s): no command for 3 periods; safe command zero applied");
+  EXPECT_EQ(r.steps, 5);
+  EXPECT_EQ(r.abort_step, 5);
+  EXPECT_EQ(r.abort_time_s, 0.05);
+  EXPECT_EQ(r.missing_commands, 3u);
+  EXPECT_EQ(r.degraded_steps, 0u);
+  clock.t = t0 + 60ms;
+  loop.poll();
+  EXPECT_EQ(out.states.size(), 6u) << "nothing after the abort";
+}
+
+// A plant that stalls and catches up ticks at once after its state: the controller had no time to answer, and
+// such ticks are missing commands but do not count towards the watchdog.
+TEST(PlantLoop, CatchUpTicksAfterAStallOfThePlantDoNotFireTheWatchdog) {
+  Small small;
+  FakeClock clock;
+  Recorder out;
+  PlantLoop loop(small.parts(), small.config(LoopMode::realtime), out, clock.now());
+  const TimePoint t0 = clock.t;
+  serve(loop);
+  clock.t = t0 + 1ms;
+  loop.on_command(command(0, {1.0, 1.0}), true);
+  clock.t = t0 + 45ms;  // a stall of the plant: ticks 1..4 are all due
+  for (int i = 0; i < 4; ++i) loop.poll();
+  ASSERT_EQ(out.states.size(), 5u);
+  EXPECT_FALSE(loop.over()) << "none of the three missing commands had time";
+  clock.t = t0 + 46ms;
+  loop.on_command(command(4, {1.0, 1.0}), true);
+  for (std::int64_t k = 5; k <= 10; ++k) {
+    clock.t = t0 + k * 10ms;
+    loop.poll();
+    if (k < 10) loop.on_command(command(k, {1.0, 1.0}), true);
+  }
+  loop.poll();
+  ASSERT_EQ(out.summaries.size(), 1u);
+  EXPECT_EQ(out.summaries[0].status, RunStatus::ok);
+  EXPECT_EQ(out.summaries[0].missing_commands, 3u);
+}
+
+// degrade: the run goes on under the safe command (here a vector) until commands return, then on them; every step
+// under it is counted, and the engagement and the return are in the record.
+TEST(PlantLoop, RealTimeWatchdogDegradesUntilCommandsReturn) {
+  Small small(8);
+  FakeClock clock;
+  Recorder out;
+  PlantLoopConfig config = small.config(LoopMode::realtime);
+  config.safety.command_timeout_periods = 2;
+  config.safety.on_command_loss = runtime::CommandLoss::degrade;
+  config.safety.safe_command = runtime::SafeCommandKind::value;
+  config.safety.safe_value = Eigen::Vector2d(0.25, -0.5);
+  PlantLoop loop(small.parts(), config, out, clock.now());
+  const TimePoint t0 = clock.t;
+  serve(loop);
+  const std::vector<double> u{1.0, 1.0}, safe{0.25, -0.5}, zero{0.0, 0.0};
+  // Commands for steps 0 and 5..7 only: ticks 2 (held), 3, 4, 5 (safe) are without one.
+  for (std::int64_t k = 0; k < 8; ++k) {
+    if (k == 0 || k >= 5) {
+      clock.t = t0 + k * 10ms + 1ms;
+      ASSERT_EQ(loop.on_command(command(k, u), true), CommandUse::queued) << k;
+    }
+    clock.t = t0 + (k + 1) * 10ms;
+    loop.poll();
+  }
+  loop.poll();
+  ASSERT_TRUE(loop.finished());
+  ASSERT_EQ(out.states.size(), 9u);
+  const std::vector<std::vector<double>> applied{u, u, safe, safe, safe, u, u, u};
+  std::vector<double> xi = zero;
+  for (std::size_t k = 0; k < applied.size(); ++k) {
+    xi = Small::step(xi, applied[k], zero);
+    EXPECT_EQ(out.states[k + 1].u_applied, applied[k]) << "state " << k + 1;
+    EXPECT_EQ(out.states[k + 1].xi, xi) << "state " << k + 1;
+  }
+  ASSERT_EQ(out.summaries.size(), 1u);
+  const RunSummary& r = out.summaries[0];
+  EXPECT_EQ(r.status, RunStatus::ok);
+  EXPECT_EQ(r.message, "3 steps under the safe command value");
+  EXPECT_EQ(r.degraded_steps, 3u);
+  EXPECT_EQ(r.missing_commands, 4u);
+  EXPECT_EQ(r.abort_step, -1);
+  EXPECT_TRUE(out.noted("no command for 2 periods: safe command value applied from step 2 until commands return"));
+  EXPECT_TRUE(out.noted("commands resumed at step 5 after 3 steps under the safe command"));
+}
+
+// hold: the safe command is the last command applied.
+TEST(PlantLoop, TheHoldSafeCommandKeepsTheLastCommand) {
+  Small small(4);
+  FakeClock clock;
+  Recorder out;
+  PlantLoopConfig config = small.config(LoopMode::realtime);
+  config.safety.command_timeout_periods = 1;
+  config.safety.safe_command = runtime::SafeCommandKind::hold;
+  PlantLoop loop(small.parts(), config, out, clock.now());
+  const TimePoint t0 = clock.t;
+  serve(loop);
+  clock.t = t0 + 1ms;
+  loop.on_command(command(0, {3.0, 4.0}), true);
+  clock.t = t0 + 10ms;
+  loop.poll();
+  clock.t = t0 + 20ms;
+  loop.poll();
+  ASSERT_EQ(out.summaries.size(), 1u);
+  EXPECT_EQ(out.summaries[0].message,
+            "aborted at step 2 (t = 0.02 s): no command for 1 period; safe command hold applied");
+  ASSERT_EQ(out.states.size(), 3u);
+  EXPECT_EQ(out.states[2].u_applied, (std::vector<double>{3.0, 4.0}));
+}
+
+// A take-over of a live real-time run: the new controller's claim is pending until the next tick, which still takes
+// the old controller's command; from the step that tick publishes, only the new one's commands count.
+TEST(PlantLoop, TakeOverSwitchesTheAuthorisedSourceAtTheNextTick) {
+  Small small(4);
+  FakeClock clock;
+  Recorder out;
+  PlantLoop loop(small.parts(), small.config(LoopMode::realtime), out, clock.now());
+  const TimePoint t0 = clock.t;
+  serve(loop);
+  const SourceId next = source(0x0b);
+  constexpr std::uint64_t kNext = 1234;
+  const std::vector<double> u_old{1.0, 0.0}, u_new{0.0, 1.0}, zero{0.0, 0.0};
+  clock.t = t0 + 1ms;
+  EXPECT_EQ(loop.on_claim(controller_claim(next, kNext, true)), ClaimUse::pending);
+  EXPECT_EQ(loop.on_claim(controller_claim(next, kNext, true)), ClaimUse::repeated);
+  EXPECT_EQ(loop.on_command(from(next, kNext, 0, u_new), true), CommandUse::rejected) << "not yet";
+  EXPECT_EQ(loop.on_command(command(0, u_old), true), CommandUse::queued);
+  EXPECT_EQ(loop.on_claim(controller_claim(source(0x0c), 5, true)), ClaimUse::refused);
+  EXPECT_EQ(out.claim_acks.back().reason, "a take-over of run 'small' by 0b0b0b0b0b0b0b0b0b0b0b0b is pending");
+  clock.t = t0 + 10ms;
+  loop.poll();  // tick 1: u_old, then the handover at step 1
+  ASSERT_EQ(out.claim_acks.size(), 4u);
+  EXPECT_EQ(out.claim_acks[2].participant, next.hex());
+  EXPECT_TRUE(out.claim_acks[2].accepted);
+  EXPECT_EQ(out.claim_acks[2].from_step, 1);
+  EXPECT_EQ(out.claim_acks[2].token, kNext);
+  EXPECT_EQ(out.claim_acks[3].participant, kController.hex());
+  EXPECT_FALSE(out.claim_acks[3].accepted);
+  EXPECT_EQ(out.claim_acks[3].from_step, 1);
+  EXPECT_EQ(out.claim_acks[3].reason, "taken over by 0b0b0b0b0b0b0b0b0b0b0b0b at step 1");
+  clock.t = t0 + 11ms;
+  EXPECT_EQ(loop.on_command(command(1, u_old), true), CommandUse::rejected);
+  EXPECT_EQ(loop.on_command(from(next, kNext, 1, u_new), true), CommandUse::queued);
+  for (std::int64_t k = 2; k <= 4; ++k) {
+    clock.t = t0 + k * 10ms;
+    loop.poll();
+    if (k < 4) loop.on_command(from(next, kNext, k, u_new), true);
+  }
+  loop.poll();
+  ASSERT_EQ(out.summaries.size(), 1u);
+  const RunSummary& r = out.summaries[0];
+  EXPECT_EQ(r.status, RunStatus::ok);
+  EXPECT_EQ(r.handovers, 1u);
+  EXPECT_EQ(r.rejected.unauthorised, 2u);
+  EXPECT_EQ(r.missing_commands, 0u);
+  ASSERT_EQ(out.states.size(), 5u);
+  EXPECT_EQ(out.states[1].u_applied, u_old);
+  for (std::size_t k = 2; k <= 4; ++k) EXPECT_EQ(out.states[k].u_applied, u_new) << "state " << k;
+  EXPECT_TRUE(
+      out.noted("handover at step 1: the controller 0a0a0a0a0a0a0a0a0a0a0a0a is replaced by 0b0b0b0b0b0b0b0b0b0b0b0b"));
+}
+
+TEST(PlantLoop, TakeOversOfLockstepRunsRunsNotBegunAndRunsOverAreRefused) {
+  const SourceId next = source(0x0b);
+  {
+    Small small;
+    FakeClock clock;
+    Recorder out;
+    PlantLoop loop(small.parts(), small.config(), out, clock.now());
+    serve(loop);
+    EXPECT_EQ(loop.on_claim(controller_claim(next, 1, true)), ClaimUse::refused);
+    EXPECT_EQ(out.claim_acks.back().reason, "run 'small' is a lockstep run: only a real-time run can be taken over");
+  }
+  {
+    Small small;
+    FakeClock clock;
+    Recorder out;
+    PlantLoop loop(small.parts(), small.config(LoopMode::realtime), out, clock.now());
+    EXPECT_EQ(loop.on_claim(controller_claim(next, 1, true)), ClaimUse::refused);
+    EXPECT_EQ(out.claim_acks.back().reason, "run 'small' has not begun: there is nothing to take over");
+    serve(loop);
+    EXPECT_EQ(loop.on_claim(controller_claim(kController, 2, true)), ClaimUse::refused);
+    EXPECT_EQ(out.claim_acks.back().reason, "0a0a0a0a0a0a0a0a0a0a0a0a already serves run 'small'");
+    EXPECT_EQ(loop.on_claim(controller_claim(next, 1, true)), ClaimUse::pending);
+    loop.request_stop();
+    loop.poll();  // the run ends before the tick that would have switched
+    ASSERT_EQ(out.summaries.size(), 1u);
+    EXPECT_EQ(out.summaries[0].handovers, 0u);
+    EXPECT_FALSE(out.claim_acks.back().accepted);
+    EXPECT_EQ(out.claim_acks.back().participant, next.hex());
+    EXPECT_EQ(out.claim_acks.back().reason, "run 'small' ended stopped before the take-over");
+    EXPECT_EQ(loop.on_claim(controller_claim(source(0x0c), 3, true)), ClaimUse::refused);
+    EXPECT_EQ(out.claim_acks.back().reason, "run 'small' has ended");
+  }
+}
+
+// With a huge divergence bound a state can be finite and its squared error not: the run ends diverged (the state is
+// published, its ISE is infinite), never ok. xi_1 = h u = 1e305 within the bound 1e308; |e|^2 = 1e610.
+TEST(PlantLoop, ANonFiniteMetricEndsTheRunDiverged) {
+  Small small;
+  FakeClock clock;
+  Recorder out;
+  PlantLoopConfig config = small.config();
+  config.divergence_bound = 1e308;
+  PlantLoop loop(small.parts(), config, out, clock.now());
+  serve(loop);
+  EXPECT_EQ(loop.on_command(command(0, {1e307, 0.0}), true), CommandUse::stepped);
+  EXPECT_TRUE(loop.over());
+  loop.poll();
+  ASSERT_EQ(out.states.size(), 2u);
+  EXPECT_EQ(out.states[1].xi[0], 1e305);
+  ASSERT_EQ(out.summaries.size(), 1u);
+  EXPECT_EQ(out.summaries[0].status, RunStatus::diverged);
+  EXPECT_EQ(out.summaries[0].message, "the tracking metrics are not finite at step 1 (ISE inf)");
+  EXPECT_EQ(out.summaries[0].steps, 1);
+  EXPECT_TRUE(std::isinf(out.summaries[0].metrics.ise));
+}
+
+TEST(PlantLoop, CommandsForUnknownRunsAreCountedInTheLiveRun) {
+  Small small(1);
+  FakeClock clock;
+  Recorder out;
+  PlantLoop loop(small.parts(), small.config(), out, clock.now());
+  serve(loop);
+  loop.count_command_for_unknown_run();
+  loop.count_command_for_unknown_run();
+  loop.on_command(command(0, {0.0, 0.0}), true);
+  loop.poll();
+  loop.count_command_for_unknown_run();  // after the end: not this run's
+  ASSERT_EQ(out.summaries.size(), 1u);
+  EXPECT_EQ(out.summaries[0].rejected.unknown_run, 2u);
+  EXPECT_EQ(out.summaries[0].rejected_samples, 2u);
 }
 
 }  // namespace
