@@ -30,15 +30,23 @@ void add_node_commands(CLI::App& app) {
   });
 
   auto controller = std::make_shared<DdsCliOptions>();
+  auto take_over = std::make_shared<std::string>();
   CLI::App* c = app.add_subcommand("controller",
                                    "Run the controller participant (the scenario's PMA or "
                                    "baseline law) for every run started on the domain, until SIGTERM.");
   add_dds_options(c, *controller, true, true);
-  c->callback([controller] {
+  c->add_option("--take-over", *take_over,
+                "Take over the live real-time run RUN from its controller: serve only it, from the step the plant "
+                "hands over (the law starts fresh there), and exit when it ends; exit 1 when refused")
+      ->type_name("RUN")
+      ->check(check_run_id, "RUN_ID");
+  c->callback([controller, take_over] {
     ControllerNodeOptions o;
     o.domain = controller->domain;
     o.transport = controller->parsed_transport();
     o.runs = {controller->runs.begin(), controller->runs.end()};
+    o.take_over = *take_over;
+    if (!take_over->empty()) o.runs = {*take_over};
     o.run_prefixes = controller->run_prefixes;
     o.partition = controller->partition;
     ControllerNode(o).serve();

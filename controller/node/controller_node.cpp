@@ -1,13 +1,19 @@
 #include "controller/node/controller_node.hpp"
 
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <map>
 #include <mutex>
 #include <optional>
+#include <random>
 #include <set>
+#include <stdexcept>
+#include <thread>
 
 #include "controller/core/pma.hpp"
 #include "idl/pmaPubSubTypes.h"
@@ -35,6 +41,8 @@ struct ControllerRun {
   std::vector<PendingGains> pending;  // accepted, waiting for their step
   std::vector<double> u;
   msg::Command command;
+  std::uint64_t token = 0;                 // of this controller's claim: carried in every command
+  bool granted = false;                    // the plant took the claim: answer from next_step on
   bool local_reference = false;            // lockstep: xi*_k from the scenario, not from pma/reference
   std::set<std::uint32_t> acked_requests;  // each ack is an instance of pma/gains_ack, unregistered at the end
   [[nodiscard]] bool complete() const { return next_step > scenario.steps; }  // every state 0..N answered
@@ -55,6 +63,8 @@ struct ControllerNode::Impl {
   net::DdsNode node;
   net::Writer<msg::Command>& command_writer;
   net::Writer<msg::GainsAck>& ack_writer;
+  net::Writer<msg::RunClaim>& claim_writer;
+  const std::string participant;  // this participant's GUID prefix: names its claims
   net::HealthReporter health;
   std::mutex mutex;  // one lock for every run: callbacks of different readers may run concurrently
   // Live runs, the samples of runs not started yet, the finished ones (their START, states and summaries are
@@ -71,11 +81,24 @@ struct ControllerNode::Impl {
   static constexpr std::size_t kRememberedRuns = 4096;
   static constexpr std::size_t kMaxStrayAcks = 64;
 
+  std::mt19937_64 tokens{std::random_device{}()};
+
+  /// A take-over's progress (options.take_over), under `mutex`; serve() waits for `ended`.
+  struct TakeOver {
+    std::chrono::steady_clock::time_point since = std::chrono::steady_clock::now();  // the wait in progress began
+    bool started = false;  // its START arrived and the claim went out
+    bool granted = false;
+    std::optional<std::string> failure;
+    std::atomic<bool> ended{false};
+  } take_over;
+
   explicit Impl(ControllerNodeOptions o)
       : options(std::move(o)),
         node(options.domain, "pma-controller", options.transport, options.partition),
         command_writer(node.make_writer(net::topics::kCommand)),
         ack_writer(node.make_writer(net::topics::kGainsAck)),
+        claim_writer(node.make_writer(net::topics::kRunClaim)),
+        participant(node.guid()),
         health(node, msg::ROLE_CONTROLLER),
         runs(RunFilter{options.runs, options.run_prefixes},
              RunTableLimits{
@@ -88,11 +111,15 @@ struct ControllerNode::Impl {
       on_sample(s.run_id().to_string(), static_cast<std::int64_t>(s.step()), s.xi(), false);
     });
     node.make_reader(net::topics::kGains, [this](const msg::GainsUpdate& g) { on_gains(g); });
+    node.make_reader(net::topics::kClaimAck, [this](const msg::ClaimAck& a) { on_claim_ack(a); });
     // The plant's summary ends a run it finished early (failed, stopped, diverged) or whose last state never came.
     node.make_reader(net::topics::kSummary, [this](const msg::EpisodeSummary& s) {
       const std::string id = s.run_id().to_string();
       if (!serves(id)) return;
       std::lock_guard lock(mutex);
+      if (taking_over(id) && !take_over.granted) {
+        end_take_over("run '" + id + "' has ended (" + std::string(net::to_string(s.status())) + ")");
+      }
       end_run(id);
     });
     health.report(runtime::ParticipantState::ready, options.runs.size() == 1 ? *options.runs.begin() : "");
@@ -104,18 +131,42 @@ struct ControllerNode::Impl {
   }
 
   bool serves(const std::string& id) const { return runs.serves(id); }  // the filter never changes: no lock
+  bool taking_over(const std::string& id) const { return !options.take_over.empty() && id == options.take_over; }
+
+  /// The take-over is over (under `mutex`): refused or timed out with `failure`, else its run ended.
+  void end_take_over(std::optional<std::string> failure = std::nullopt) {
+    if (take_over.ended.load()) return;
+    if (failure) spdlog::error("take-over of run {} refused: {}", options.take_over, *failure);
+    take_over.failure = std::move(failure);
+    take_over.ended.store(true);
+  }
+
+  /// A take-over that waited too long (called by serve(), under `mutex`).
+  void check_take_over(std::chrono::steady_clock::time_point now) {
+    if (take_over.ended.load() || take_over.granted || now - take_over.since < options.take_over_timeout) return;
+    const std::string ms = std::to_string(options.take_over_timeout.count()) + " ms";
+    end_take_over(take_over.started
+                      ? "no plant answered the take-over claim within " + ms
+                      : "no live run '" + options.take_over + "' on the domain (no START of it within " + ms + ")");
+    end_run(options.take_over);
+  }
 
   /// Ends a run (under `mutex`): unregisters its instances, after everything it wrote (the plant got every
   /// command), frees its state and remembers its id. Also for a run not live here (its summary came first), so
   /// that a START delivered later does not start a run that nobody will step.
   void end_run(const std::string& id) {
     std::optional<ControllerRun> ended = runs.finish(id);
+    if (taking_over(id)) end_take_over(take_over.failure);
     if (!ended) return;
     ++commands_held;
     unregisters.post([this, id, acked = std::move(ended->acked_requests)] {
       msg::Command command_key;
       command_key.run_id(id);
       command_writer.unregister(command_key);
+      msg::RunClaim claim_key;
+      claim_key.run_id(id);
+      claim_key.participant(participant);
+      claim_writer.unregister(claim_key);
       for (const std::uint32_t request : acked) {  // rare, and written by a callback: never held off
         msg::GainsAck ack_key;
         ack_key.run_id(id);
@@ -143,6 +194,7 @@ struct ControllerNode::Impl {
     if (!serves(id)) return;
     std::lock_guard lock(mutex);
     if (e.command() == msg::EPISODE_STOP) {
+      if (taking_over(id) && !take_over.granted) end_take_over("run '" + id + "' has ended (STOP)");
       if (runs.standing(id) == RunStanding::live) {
         end_run(id);
       } else {
@@ -151,6 +203,11 @@ struct ControllerNode::Impl {
       return;
     }
     if (runs.standing(id) != RunStanding::unknown) return;  // being served, or a re-delivered START
+    if (taking_over(id) && e.mode() == msg::LOOP_LOCKSTEP) {
+      end_take_over("run '" + id + "' is a lockstep run: only a real-time run can be taken over");
+      runs.finish(id);
+      return;
+    }
     try {
       ControllerRun run;
       run.scenario = load_scenario_text(e.scenario_json().to_string(), id);
@@ -158,7 +215,20 @@ struct ControllerNode::Impl {
       run.u.assign(run.scenario.dim(), 0.0);
       run.local_reference = e.mode() == msg::LOOP_LOCKSTEP;
       run.command.run_id(id);
+      do {
+        run.token = tokens();
+      } while (run.token == 0);
+      run.command.claim_token(run.token);
       spdlog::info("run {}: {} controller, d = {}", id, run.controller->name(), run.scenario.dim());
+      // The plant takes commands only from the claim it took: the claim goes out once the law exists.
+      if (!claim_writer.write(
+              net::run_claim(id, msg::ROLE_CONTROLLER, participant, ::getpid(), run.token, taking_over(id)))) {
+        spdlog::error("run {}: claim not written", id);
+      }
+      if (taking_over(id)) {
+        take_over.started = true;
+        take_over.since = std::chrono::steady_clock::now();
+      }
       auto started = runs.start(id, std::move(run));
       health.report(runtime::ParticipantState::running, id);
       for (const EarlySample& sample : started.early) {
@@ -168,7 +238,37 @@ struct ControllerNode::Impl {
     } catch (const std::exception& ex) {
       spdlog::error("run {}: cannot build the controller: {}", id, ex.what());
       health.report(runtime::ParticipantState::failed, id, ex.what());
+      if (taking_over(id)) end_take_over(std::string("cannot build the controller: ") + ex.what());
     }
+  }
+
+  /// The plant's answer to a claim of this participant: answer from its step on, or stop serving the run.
+  void on_claim_ack(const msg::ClaimAck& a) {
+    const std::string id = a.run_id().to_string();
+    if (!serves(id) || a.participant().to_string() != participant) return;
+    std::lock_guard lock(mutex);
+    ControllerRun* run = runs.find(id);
+    if (run == nullptr || run->token != a.token()) return;  // an ack of an earlier claim
+    if (!a.accepted()) {
+      spdlog::warn("run {}: no longer served here: {}", id, a.reason().to_string());
+      if (taking_over(id) && !take_over.granted) end_take_over(a.reason().to_string());
+      end_run(id);
+      return;
+    }
+    if (run->granted) return;
+    run->granted = true;
+    const std::int64_t from = std::max<std::int64_t>(a.from_step(), 0);
+    if (taking_over(id)) {
+      take_over.granted = true;
+      spdlog::info("run {}: taken over at step {}; the {} law starts fresh there (its internal state from zero)", id,
+                   from, run->controller->name());
+    }
+    // States before the handover were answered by the previous controller.
+    run->next_step = std::max(run->next_step, from);
+    run->states.erase(run->states.begin(), run->states.lower_bound(run->next_step));
+    run->references.erase(run->references.begin(), run->references.lower_bound(run->next_step));
+    answer_ready(id, *run);
+    if (run->complete()) end_run(id);
   }
 
   void on_sample(const std::string& id, std::int64_t step, const std::vector<double>& values, bool is_reference) {
@@ -203,7 +303,7 @@ struct ControllerNode::Impl {
 
   // Answers every step whose state and reference both arrived, in order.
   void answer_ready(const std::string& id, ControllerRun& run) {
-    while (commands_held == 0) {
+    while (commands_held == 0 && run.granted) {
       const auto s = run.states.find(run.next_step);
       const auto r = run.references.find(run.next_step);
       if (s == run.states.end() || r == run.references.end()) return;
@@ -296,9 +396,30 @@ ControllerNode::ControllerNode(ControllerNodeOptions options) : impl_(std::make_
 ControllerNode::~ControllerNode() = default;
 
 void ControllerNode::serve() {
+  Impl& impl = *impl_;
   std::atomic<bool> never{false};
-  net::wait_for_shutdown(never);
+  if (impl.options.take_over.empty()) {
+    net::wait_for_shutdown(never);
+  } else {
+    spdlog::info("controller: taking over run {}", impl.options.take_over);
+    std::thread watch([&impl] {
+      while (!impl.take_over.ended.load() && !net::shutdown_requested()) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        std::lock_guard lock(impl.mutex);
+        impl.check_take_over(std::chrono::steady_clock::now());
+      }
+    });
+    net::wait_for_shutdown(impl.take_over.ended);
+    {
+      std::lock_guard lock(impl.mutex);
+      impl.end_take_over(impl.take_over.failure);  // a signal: the watch thread leaves
+    }
+    watch.join();
+  }
   spdlog::info("controller: shutting down (peak RSS {:.1f} MiB)", net::peak_rss_mib());
+  std::lock_guard lock(impl.mutex);
+  if (impl.take_over.failure)
+    throw std::runtime_error("take-over of run " + impl.options.take_over + " refused: " + *impl.take_over.failure);
 }
 
 }  // namespace pma

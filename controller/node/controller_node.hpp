@@ -5,11 +5,21 @@
 /// Reads   pma/episode       EpisodeControl   latest  START builds the controller from the resolved scenario
 ///         pma/plant_state   PlantState       stream  xi_k (validated: dimension, finite)
 ///         pma/reference     ReferenceSample  stream  xi*_k in real time; in lockstep xi*_k is the scenario's
+///         pma/claim_ack     ClaimAck         latest  the plant's answer to this controller's claims
 ///         pma/gains         GainsUpdate      queue   new PMA gains, validated, applied from a stated step
 ///         pma/summary       EpisodeSummary   latest  the plant's end of a run (any status)
-/// Writes  pma/command       Command          stream  u_k, once both xi_k and xi*_k arrived, in step order
+/// Writes  pma/run_claim     RunClaim         latest  once a run's law is built: this participant, a token per run
+///         pma/command       Command          stream  u_k, once both xi_k and xi*_k arrived, in step order, with the
+///                                                    claim's token
 ///         pma/gains_ack     GainsAck         latest  accepted (with the step it applies from) or refused
 ///         pma/health        ParticipantHealth latest
+///
+/// Claims (docs/dds.md, "Claims and command authorisation"): a run is answered only once the plant took this
+/// controller's claim, from the step its ack names; a refused claim (another controller serves the run) or a revoked
+/// one (the run was taken over) ends the run here. With take_over, the controller serves that one live real-time
+/// run: it claims it with take_over set, answers from the step the plant hands over with a law that starts fresh
+/// there, and leaves when the run ends; a lockstep run, a run that has ended, none within take_over_timeout, or a
+/// refusal by the plant make serve() throw with the reason.
 ///
 /// Lifecycle: a run ends here when its last state (step N) is answered, when the plant's summary of it arrives
 /// (a run the plant ended early: failed, stopped, diverged) or on STOP, whichever comes first. Its command and
@@ -20,6 +30,7 @@
 /// unregister waits for the plant's acknowledgments on a thread of its own; meanwhile (a few ms) no command of any
 /// run is written (see net::Writer::unregister), so a tuning worker's next run may start that much later.
 
+#include <chrono>
 #include <memory>
 #include <set>
 #include <string>
@@ -32,9 +43,11 @@ namespace pma {
 struct ControllerNodeOptions {
   int domain = 0;
   net::Transport transport = net::Transport::shm;
-  std::string partition;                  ///< DDS partition of every endpoint ("": the default partition)
-  std::set<std::string> runs;             ///< run ids to serve; with run_prefixes also empty: every run
-  std::vector<std::string> run_prefixes;  ///< also serve every run whose id starts with one of these
+  std::string partition;                               ///< DDS partition of every endpoint ("": the default partition)
+  std::set<std::string> runs;                          ///< run ids to serve; with run_prefixes also empty: every run
+  std::vector<std::string> run_prefixes;               ///< also serve every run whose id starts with one of these
+  std::string take_over;                               ///< a live real-time run to take over (then the only run served)
+  std::chrono::milliseconds take_over_timeout{15000};  ///< the longest wait for its START, then for the plant's ack
 };
 
 class ControllerNode {
@@ -44,7 +57,8 @@ class ControllerNode {
   ControllerNode(const ControllerNode&) = delete;
   ControllerNode& operator=(const ControllerNode&) = delete;
 
-  /// Serves runs until SIGINT/SIGTERM.
+  /// Serves runs until SIGINT/SIGTERM; with take_over, until that run ends (throws std::runtime_error with the
+  /// reason when the take-over is refused or times out).
   void serve();
 
  private:

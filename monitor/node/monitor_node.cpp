@@ -114,12 +114,14 @@ struct MonitorNode::Impl {
   // Declared last so they are destroyed first: no callback runs once the node is gone.
   std::unique_ptr<net::DdsNode> node;
   std::unique_ptr<net::HealthReporter> health;
+  net::Writer<msg::RunClaim>* claim_writer = nullptr;
 
   explicit Impl(MonitorNodeOptions o)
       : options(std::move(o)), status(options.status_line && ::isatty(STDERR_FILENO) == 1) {
     for (const std::string& id : options.runs) validate_run_folder(id);
     node = std::make_unique<net::DdsNode>(options.domain, "pma-monitor", options.transport);
     health = std::make_unique<net::HealthReporter>(*node, msg::ROLE_MONITOR);
+    claim_writer = &node->make_writer(net::topics::kRunClaim);
     node->make_reader(net::topics::kEpisode, [this](const msg::EpisodeControl& e) { on_episode(e); });
     auto& state_reader = node->make_reader(net::topics::kState, [this](const msg::PlantState& s) { on_state(s); });
     node->make_reader(net::topics::kReference, [this](const msg::ReferenceSample& r) { on_reference(r); });
@@ -365,6 +367,8 @@ struct MonitorNode::Impl {
     run.scenario = std::move(scenario);
     run.phase = Phase::recording;
     health->report(runtime::ParticipantState::running, run.id);
+    // The plant begins a run whose START requires a monitor only once one claimed it (docs/dds.md).
+    claim_writer->write(net::run_claim(run.id, msg::ROLE_MONITOR, node->guid(), ::getpid()));
     if (!status.live()) {
       status.log(spdlog::level::info,
                  fmt::format("run {}: recording scenario {} ({} controller, {} steps, d = {}) into {}", run.id, s.name,

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <condition_variable>
 #include <mutex>
 #include <optional>
@@ -22,37 +23,19 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-msg::EpisodeSummary to_message(const std::string& id, const RunSummary& s) {
-  msg::EpisodeSummary m;
-  m.run_id(id);
-  m.status(net::to_msg(s.status));
-  m.message(net::bounded(s.message, 256));
-  m.steps(static_cast<std::uint64_t>(s.steps));
-  m.ise(s.metrics.ise);
-  m.ise_axis(s.metrics.ise_axis);
-  m.iae(s.metrics.iae);
-  m.itae(s.metrics.itae);
-  m.final_error(s.metrics.final_error);
-  m.max_error(s.metrics.max_error);
-  msg::LoopStatistics& loop = m.loop();
-  loop.period_mean_us(s.period.mean);
-  loop.period_p50_us(s.period.p50);
-  loop.period_p99_us(s.period.p99);
-  loop.period_max_us(s.period.max);
-  loop.jitter_mean_us(s.jitter.mean);
-  loop.jitter_p99_us(s.jitter.p99);
-  loop.jitter_max_us(s.jitter.max);
-  loop.exec_mean_us(s.exec.mean);
-  loop.exec_p99_us(s.exec.p99);
-  loop.exec_max_us(s.exec.max);
-  loop.late_commands(s.late_commands);
-  loop.missing_commands(s.missing_commands);
-  m.rejected_samples(s.rejected_samples);
-  m.rejected_injections(s.rejected_injections);
-  m.controller_faults(s.controller_faults);
-  m.wall_time_s(s.wall_time_s);
-  return m;
+/// The loop's view of a sample's writer: its participant's GUID prefix.
+SourceId source_of(const net::SampleOrigin& origin) {
+  SourceId id;
+  std::copy(origin.participant.begin(), origin.participant.end(), id.bytes.begin());
+  id.size = static_cast<std::uint8_t>(origin.participant.size());
+  return id;
 }
+
+/// A claim of a served run whose START has not been processed yet (readers run on separate threads).
+struct EarlyClaim {
+  msg::RunClaim claim;
+  net::SampleOrigin origin;
+};
 
 std::string_view run_id_of(const auto& sample) { return {sample.run_id().c_str(), sample.run_id().size()}; }
 
@@ -63,6 +46,7 @@ struct PlantNode::Impl {
   struct Retired {  // a finished run whose instances are unregistered when the next run ends (see finish)
     std::string id;
     std::set<std::uint32_t> acked_injections;
+    std::set<std::string> acked_claims;  // participants
   };
 
   PlantNodeOptions options;
@@ -71,43 +55,49 @@ struct PlantNode::Impl {
   net::Writer<msg::PlantState>& state_writer;
   net::Writer<msg::DisturbanceAck>& ack_writer;
   net::Writer<msg::EpisodeSummary>& summary_writer;
+  net::Writer<msg::ClaimAck>& claim_ack_writer;
   net::HealthReporter health;
-  net::Reader<msg::Command>* command_reader = nullptr;
 
   std::mutex runs_mutex;
   std::condition_variable run_ended;
-  RunTable<std::shared_ptr<Session>> runs;  // under runs_mutex
-  std::vector<std::thread> exited;          // threads of finished runs, joined at the next START
+  RunTable<std::shared_ptr<Session>, EarlyClaim> runs;  // under runs_mutex
+  FinishedRuns unknown_logged{kRememberedRuns};         // under runs_mutex: unknown runs whose commands were logged
+  std::vector<std::thread> exited;                      // threads of finished runs, joined at the next START
   bool closing = false;
   std::mutex stray_mutex;
   StrayAcks<msg::DisturbanceAck> stray_acks{kMaxStrayAcks};
+  StrayAcks<msg::ClaimAck> stray_claim_acks{kMaxStrayAcks};
   net::UnregisterQueue unregisters;  // for the callbacks, which must not wait for acknowledgments themselves
   std::mutex retired_mutex;
   std::optional<Retired> retired;
 
   static constexpr std::size_t kRememberedRuns = 4096;
   static constexpr std::size_t kMaxStrayAcks = 64;
+  static constexpr std::size_t kMaxEarlyRuns = 64;
+  static constexpr std::size_t kMaxEarlyClaims = 8;
 
   explicit Impl(PlantNodeOptions o);
   ~Impl();
 
   void on_episode(const msg::EpisodeControl& e);
-  void on_command(const msg::Command& c);
+  void on_command(const msg::Command& c, const net::SampleOrigin& origin);
+  void on_claim(const msg::RunClaim& c, const net::SampleOrigin& origin);
   void on_disturbance(const msg::DisturbanceInjection& d);
   std::shared_ptr<Session> find(std::string_view id);
   void join_exited();
-  void write_summary(const std::string& id, const RunSummary& summary);
+  void write_summary(const RunSummary& summary);
   void write_stray_ack(const msg::DisturbanceAck& ack);
+  void write_stray_claim_ack(const msg::ClaimAck& ack);
   void finish(Session& session);
   void unregister_run(const Retired& r);
   void unregister_summary(const std::string& id);
 };
 
-/// One run: its PlantLoop and what the callbacks and the run's thread share, under one lock. The thread waits for
-/// the controller, begins the loop and polls it when it is due; the command callback hands it u_k, and, unpaced in
-/// lockstep, lets the loop take the step there (one wake-up less per step: this thread is woken only when the
-/// loop's next due time comes earlier). Every call into the loop, and so every write it makes, is made under the
-/// lock.
+/// One run: its PlantLoop and what the callbacks and the run's thread share, under one lock. The thread polls the
+/// loop when it is due (step 0 once the run's claims came, the ticks, the timeouts); the claim callback hands it the
+/// claims, the command callback u_k with its source, and, unpaced in lockstep, lets the loop take the step there
+/// (one wake-up less per step: this thread is woken only when the loop's next due time comes earlier). Every call
+/// into the loop, and so every write it makes, is made under the lock.
 class PlantNode::Impl::Session final : public PlantLoopOutput {
  public:
   Session(Impl& node, std::string id, const msg::EpisodeControl& start);
@@ -116,20 +106,23 @@ class PlantNode::Impl::Session final : public PlantLoopOutput {
 
   /// The run's thread: runs the loop (or reports why it cannot), then hands the run to Impl::finish.
   void serve();
-  void on_command(const msg::Command& c);
+  void on_command(const msg::Command& c, const net::SampleOrigin& origin);
+  void on_claim(const msg::RunClaim& c, const net::SampleOrigin& origin);
+  void count_command_for_unknown_run();
   void on_disturbance(const msg::DisturbanceInjection& d);
   void request_stop(RunStatus as = RunStatus::stopped);
-  /// From now on this run's acks are stray ones (Impl::write_stray_ack); returns the injections acknowledged so far,
-  /// whose instances are unregistered with the run's.
-  std::set<std::uint32_t> close();
+  /// From now on this run's acks are stray ones (Impl::write_stray_ack); returns the run's acknowledged injections
+  /// and claims, whose instances are unregistered with the run's.
+  Retired close();
 
   std::thread thread;  // under node.runs_mutex: handed over to be joined when the run ends
 
   bool publish_state(const PlantStateView& s) override;
   void publish_reference(std::int64_t step, std::span<const double> xi_ref) override;
   void publish_ack(const InjectionAck& ack) override;
+  void publish_claim_ack(const ClaimAck& ack) override;
   void publish_summary(const RunSummary& summary) override;
-  void command_rejected(std::int64_t step, const std::string& reason) override;
+  void note(const LoopNote& note) override;
 
  private:
   RunSummary run();
@@ -139,10 +132,11 @@ class PlantNode::Impl::Session final : public PlantLoopOutput {
   std::string refused_;  // START refused: the thread only reports it
   std::mutex mutex_;
   std::condition_variable wake_;
-  std::unique_ptr<PlantLoop> loop_;  // under mutex_
-  std::set<std::uint32_t> acked_;    // under mutex_: each ack is an instance of pma/disturbance_ack
-  bool closed_ = false;              // under mutex_
-  msg::PlantState state_;            // reused: no allocation per step
+  std::unique_ptr<PlantLoop> loop_;   // under mutex_
+  std::set<std::uint32_t> acked_;     // under mutex_: each ack is an instance of pma/disturbance_ack
+  std::set<std::string> claim_acks_;  // under mutex_: the participants acked on pma/claim_ack
+  bool closed_ = false;               // under mutex_
+  msg::PlantState state_;             // reused: no allocation per step
   msg::ReferenceSample reference_;
 };
 
@@ -170,6 +164,9 @@ PlantNode::Impl::Session::Session(Impl& node, std::string id, const msg::Episode
     c.deadline_fraction = start.deadline_fraction();
     c.pace_steps_per_s = start.pace_steps_per_s();
     c.command_timeout = node_.options.command_timeout;
+    c.claim_timeout = node_.options.match_timeout;
+    c.require_monitor = start.require_monitor();
+    c.safety = s.plant.safety;
     PlantLoopParts parts{make_plant(s), std::move(s.reference_samples), s.schedule, s.target};
     loop_ = std::make_unique<PlantLoop>(std::move(parts), std::move(c), *this, [] { return Clock::now(); });
   } catch (const std::exception& ex) {
@@ -183,8 +180,8 @@ void PlantNode::Impl::Session::serve() {
     summary = run();
   } else {
     spdlog::error("run {}: {}", id_, refused_);
-    summary = RunSummary::failure(refused_);
-    node_.write_summary(id_, summary);
+    summary = RunSummary::failure(id_, refused_);
+    node_.write_summary(summary);
   }
   const std::string status(runtime::to_string(summary.status));
   spdlog::info("run {}: {} after {} steps, ISE {:.6e}{}", id_, status, summary.steps, summary.metrics.ise,
@@ -202,20 +199,9 @@ RunSummary PlantNode::Impl::Session::run() {
   const PlantLoopConfig& c = loop_->config();  // immutable: read without the lock
   const bool lockstep = c.mode == LoopMode::lockstep;
   node_.health.report(runtime::ParticipantState::running, id_);
-  spdlog::info("run {}: {} episode of {} steps (h = {})", id_, lockstep ? "lockstep" : "real-time", c.steps, c.h);
-  // A controller before step 0 (TRANSIENT_LOCAL then covers any reader matching later).
-  const auto timeout = node_.options.match_timeout;
-  if (!node_.state_writer.matches().wait_for(1, timeout) ||
-      (!lockstep && !node_.reference_writer.matches().wait_for(1, timeout)) ||
-      !node_.command_reader->matches().wait_for(1, timeout)) {
-    const std::string why = "no controller matched within " + std::to_string(timeout.count()) + " ms";
-    spdlog::error("run {}: {}", id_, why);
-    RunSummary failed = RunSummary::failure(why);
-    node_.write_summary(id_, failed);
-    return failed;
-  }
+  spdlog::info("run {}: {} episode of {} steps (h = {}); waiting for its controller's claim{}", id_,
+               lockstep ? "lockstep" : "real-time", c.steps, c.h, c.require_monitor ? " and a monitor's" : "");
   std::unique_lock lock(mutex_);
-  loop_->begin();
   while (!loop_->finished()) {
     if (const auto due = loop_->wake_at(); due > Clock::now()) wake_.wait_until(lock, due);
     // While another run's end holds the state writer (Impl::finish), a write would wait under this lock, and a
@@ -230,14 +216,41 @@ RunSummary PlantNode::Impl::Session::run() {
   return loop_->summary();
 }
 
-void PlantNode::Impl::Session::on_command(const msg::Command& c) {
+void PlantNode::Impl::Session::on_command(const msg::Command& c, const net::SampleOrigin& origin) {
   std::lock_guard lock(mutex_);
   if (!loop_) return;
   const auto due = loop_->wake_at();
   // The step is left to the run's thread while the state writer is held (see run()): this thread must stay free.
-  loop_->on_command(PlantCommand{static_cast<std::int64_t>(c.step()), c.u(), c.exec_time_us(), c.held_non_finite()},
+  loop_->on_command(PlantCommand{static_cast<std::int64_t>(c.step()), c.u(), c.exec_time_us(), c.held_non_finite(),
+                                 source_of(origin), c.claim_token()},
                     !node_.state_writer.writes_held());
   if (loop_->wake_at() < due) wake_.notify_all();
+}
+
+void PlantNode::Impl::Session::on_claim(const msg::RunClaim& c, const net::SampleOrigin& origin) {
+  std::lock_guard lock(mutex_);
+  const std::string participant = c.participant().to_string();
+  const auto refuse = [&](const std::string& reason) {
+    spdlog::warn("run {}: claim of {} (pid {}) refused: {}", id_, participant, c.pid(), reason);
+    publish_claim_ack(ClaimAck{participant, c.token(), false, -1, reason});
+  };
+  // The source is the writer's participant: a claim in another participant's name would hand it that one's run.
+  if (participant != origin.participant_text()) {
+    return refuse("the claim names participant " + participant + " but was written by " + origin.participant_text());
+  }
+  if (!loop_) return refuse("run '" + id_ + "' did not start: " + refused_);
+  if (c.role() != msg::ROLE_CONTROLLER && c.role() != msg::ROLE_MONITOR) {
+    return refuse("only a controller or a monitor claims a run");
+  }
+  const auto due = loop_->wake_at();
+  loop_->on_claim(PlantClaim{c.role() == msg::ROLE_MONITOR ? ClaimRole::monitor : ClaimRole::controller,
+                             source_of(origin), participant, c.token(), c.take_over()});
+  if (loop_->wake_at() < due) wake_.notify_all();
+}
+
+void PlantNode::Impl::Session::count_command_for_unknown_run() {
+  std::lock_guard lock(mutex_);
+  if (loop_) loop_->count_command_for_unknown_run();
 }
 
 void PlantNode::Impl::Session::on_disturbance(const msg::DisturbanceInjection& d) {
@@ -267,10 +280,10 @@ void PlantNode::Impl::Session::request_stop(RunStatus as) {
   wake_.notify_all();
 }
 
-std::set<std::uint32_t> PlantNode::Impl::Session::close() {
+PlantNode::Impl::Retired PlantNode::Impl::Session::close() {
   std::lock_guard lock(mutex_);
   closed_ = true;
-  return std::move(acked_);
+  return Retired{id_, std::move(acked_), std::move(claim_acks_)};
 }
 
 bool PlantNode::Impl::Session::publish_state(const PlantStateView& s) {
@@ -306,10 +319,32 @@ void PlantNode::Impl::Session::publish_ack(const InjectionAck& a) {
   if (!node_.ack_writer.write(ack)) spdlog::error("run {}: ack of disturbance {} not written", id_, a.injection_id);
 }
 
-void PlantNode::Impl::Session::publish_summary(const RunSummary& summary) { node_.write_summary(id_, summary); }
+// Under mutex_, as publish_ack.
+void PlantNode::Impl::Session::publish_claim_ack(const ClaimAck& a) {
+  msg::ClaimAck ack;
+  ack.run_id(id_);
+  ack.participant(net::bounded(a.participant, 32));
+  ack.token(a.token);
+  ack.accepted(a.accepted);
+  ack.from_step(a.from_step);
+  ack.reason(net::bounded(a.reason, 256));
+  if (closed_) {
+    node_.write_stray_claim_ack(ack);
+    return;
+  }
+  claim_acks_.insert(ack.participant().to_string());
+  if (!node_.claim_ack_writer.write(ack))
+    spdlog::error("run {}: ack of the claim of {} not written", id_, a.participant);
+}
 
-void PlantNode::Impl::Session::command_rejected(std::int64_t step, const std::string& reason) {
-  spdlog::warn("run {}: command {} rejected: {}", id_, step, reason);
+void PlantNode::Impl::Session::publish_summary(const RunSummary& summary) { node_.write_summary(summary); }
+
+void PlantNode::Impl::Session::note(const LoopNote& n) {
+  if (n.warning) {
+    spdlog::warn("run {}: {}", id_, n.text);
+  } else {
+    spdlog::info("run {}: {}", id_, n.text);
+  }
 }
 
 // --- Impl ----------------------------------------------------------------------------------------------------------
@@ -321,9 +356,14 @@ PlantNode::Impl::Impl(PlantNodeOptions o)
       state_writer(node.make_writer(net::topics::kState)),
       ack_writer(node.make_writer(net::topics::kDisturbanceAck)),
       summary_writer(node.make_writer(net::topics::kSummary)),
+      claim_ack_writer(node.make_writer(net::topics::kClaimAck)),
       health(node, msg::ROLE_PLANT),
-      runs(RunFilter{options.runs, options.run_prefixes}, RunTableLimits{.finished = kRememberedRuns}) {
-  command_reader = &node.make_reader(net::topics::kCommand, [this](const msg::Command& c) { on_command(c); });
+      runs(RunFilter{options.runs, options.run_prefixes},
+           RunTableLimits{.finished = kRememberedRuns, .early_runs = kMaxEarlyRuns, .early_samples = kMaxEarlyClaims}) {
+  node.make_reader_with_origin(net::topics::kCommand,
+                               [this](const msg::Command& c, const net::SampleOrigin& from) { on_command(c, from); });
+  node.make_reader_with_origin(net::topics::kRunClaim,
+                               [this](const msg::RunClaim& c, const net::SampleOrigin& from) { on_claim(c, from); });
   node.make_reader(net::topics::kDisturbance, [this](const msg::DisturbanceInjection& d) { on_disturbance(d); });
   node.make_reader(net::topics::kEpisode, [this](const msg::EpisodeControl& e) { on_episode(e); });
   health.report(runtime::ParticipantState::ready, options.runs.size() == 1 ? *options.runs.begin() : "");
@@ -377,20 +417,67 @@ void PlantNode::Impl::on_episode(const msg::EpisodeControl& e) {
   auto session = std::make_shared<Session>(*this, id, e);
   std::lock_guard lock(runs_mutex);
   if (!starts()) return;
-  runs.start(id, session);
+  for (const EarlyClaim& early : runs.start(id, session).early) session->on_claim(early.claim, early.origin);
   try {
     session->thread = std::thread([session] { session->serve(); });
   } catch (const std::system_error& ex) {
     runs.finish(id);
     const std::string message = std::string("cannot start the run's thread: ") + ex.what();
-    write_summary(id, RunSummary::failure(message));
+    write_summary(RunSummary::failure(id, message));
     health.report(runtime::ParticipantState::failed, id, message);
     unregisters.post([this, id] { unregister_summary(id); });
   }
 }
 
-void PlantNode::Impl::on_command(const msg::Command& c) {
-  if (auto session = find(run_id_of(c))) session->on_command(c);
+void PlantNode::Impl::on_command(const msg::Command& c, const net::SampleOrigin& origin) {
+  if (auto session = find(run_id_of(c))) {
+    session->on_command(c, origin);
+    return;
+  }
+  // A command for a run served here that never started: a stray writer. Finished runs get late commands normally.
+  const std::string id = c.run_id().to_string();
+  std::vector<std::shared_ptr<Session>> live;
+  {
+    std::lock_guard lock(runs_mutex);
+    if (runs.standing(id) != RunStanding::unknown) return;
+    if (!unknown_logged.contains(id)) {
+      unknown_logged.insert(id);
+      spdlog::warn(
+          "command for unknown run '{}' (step {}, from participant {}) rejected; counted in the live runs' "
+          "summaries, further ones of this run only counted",
+          id, c.step(), origin.participant_text());
+    }
+    for (auto& [live_id, session] : runs.live()) live.push_back(session);
+  }
+  for (const auto& session : live) session->count_command_for_unknown_run();
+}
+
+void PlantNode::Impl::on_claim(const msg::RunClaim& c, const net::SampleOrigin& origin) {
+  const std::string id = c.run_id().to_string();
+  if (!runs.serves(id)) return;
+  std::shared_ptr<Session> session;
+  {
+    std::lock_guard lock(runs_mutex);
+    if (auto* live = runs.find(id)) {
+      session = *live;
+    } else if (runs.standing(id) == RunStanding::unknown) {
+      runs.hold_early(id, EarlyClaim{c, origin});  // its START may still be on its way
+      return;
+    }
+  }
+  if (session) {
+    session->on_claim(c, origin);
+    return;
+  }
+  msg::ClaimAck ack;
+  ack.run_id(c.run_id());
+  ack.participant(c.participant());
+  ack.token(c.token());
+  ack.accepted(false);
+  ack.from_step(-1);
+  ack.reason("run '" + id + "' has ended");
+  spdlog::warn("run {}: claim of {} refused: {}", id, c.participant().to_string(), ack.reason().to_string());
+  write_stray_claim_ack(ack);
 }
 
 void PlantNode::Impl::on_disturbance(const msg::DisturbanceInjection& d) {
@@ -412,8 +499,8 @@ void PlantNode::Impl::on_disturbance(const msg::DisturbanceInjection& d) {
   write_stray_ack(ack);
 }
 
-void PlantNode::Impl::write_summary(const std::string& id, const RunSummary& summary) {
-  if (!summary_writer.write(to_message(id, summary))) spdlog::error("run {}: summary not written", id);
+void PlantNode::Impl::write_summary(const RunSummary& summary) {
+  if (!summary_writer.write(net::to_msg(summary))) spdlog::error("run {}: summary not written", summary.run_id);
 }
 
 /// Acks for runs not (or no longer) served here: kept for a late-matching injector, the oldest unregistered.
@@ -425,11 +512,22 @@ void PlantNode::Impl::write_stray_ack(const msg::DisturbanceAck& ack) {
   if (auto oldest = stray_acks.push(ack)) unregisters.post([this, key = *oldest] { ack_writer.unregister(key); });
 }
 
+void PlantNode::Impl::write_stray_claim_ack(const msg::ClaimAck& ack) {
+  std::lock_guard lock(stray_mutex);
+  if (!claim_ack_writer.write(ack)) {
+    spdlog::error("run {}: ack of the claim of {} not written", ack.run_id().to_string(),
+                  ack.participant().to_string());
+  }
+  if (auto oldest = stray_claim_acks.push(ack)) {
+    unregisters.post([this, key = *oldest] { claim_ack_writer.unregister(key); });
+  }
+}
+
 /// The end of a run, after its summary was written: unregisters the previous finished run's instances (this one's
 /// wait for the next run's end) and hands the run's thread over to be joined; the session itself is freed when its
 /// thread returns.
 void PlantNode::Impl::finish(Session& session) {
-  Retired ended{session.id(), session.close()};
+  Retired ended = session.close();
   // The run's instances stay registered until the next run ends, so that a reader matching late (a monitor whose
   // discovery of this plant lagged) still gets the whole run from the writers' history.
   std::optional<Retired> previous;
@@ -464,6 +562,12 @@ void PlantNode::Impl::unregister_run(const Retired& r) {
     ack_key.run_id(r.id);
     ack_key.injection_id(injection);
     ack_writer.unregister(ack_key);
+  }
+  for (const std::string& participant : r.acked_claims) {  // written by the claim callback and the run's thread
+    msg::ClaimAck claim_key;
+    claim_key.run_id(r.id);
+    claim_key.participant(participant);
+    claim_ack_writer.unregister(claim_key);
   }
 }
 
