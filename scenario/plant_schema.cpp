@@ -88,7 +88,7 @@ schema::Table<PlantSafety> make_safety_table() {
       .describe("real time: ticks in a row without a command before the safe command is applied")
       .unit("periods")
       .range(Range::at_least(1.0));
-  t.documented(schema::FieldDoc{"safe_command", "choice or list of d numbers", "zero", false, "zero, hold, [d numbers]",
+  t.documented(schema::FieldDoc{"safe_command", "choice or list of d numbers", "zero", true, "zero, hold, [d numbers]",
                                 "",
                                 "what the plant applies then: u = 0, the last command, or this vector (within "
                                 "u_max)"});
