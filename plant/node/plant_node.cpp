@@ -235,8 +235,11 @@ void PlantNode::Impl::Session::on_claim(const msg::RunClaim& c, const net::Sampl
     publish_claim_ack(ClaimAck{participant, c.token(), false, -1, reason});
   };
   // The source is the writer's participant: a claim in another participant's name would hand it that one's run.
+  // Not acked: the ack would go to the participant it names, which did not write it.
   if (participant != origin.participant_text()) {
-    return refuse("the claim names participant " + participant + " but was written by " + origin.participant_text());
+    spdlog::warn("run {}: claim in the name of {} refused: it was written by {}", id_, participant,
+                 origin.participant_text());
+    return;
   }
   if (!loop_) return refuse("run '" + id_ + "' did not start: " + refused_);
   if (c.role() != msg::ROLE_CONTROLLER && c.role() != msg::ROLE_MONITOR) {
@@ -469,6 +472,7 @@ void PlantNode::Impl::on_claim(const msg::RunClaim& c, const net::SampleOrigin& 
     session->on_claim(c, origin);
     return;
   }
+  if (c.participant().to_string() != origin.participant_text()) return;  // forged: see Session::on_claim
   msg::ClaimAck ack;
   ack.run_id(c.run_id());
   ack.participant(c.participant());

@@ -127,6 +127,7 @@ TEST(Runtime, PlantRejectsBadSamplesWithAReasonAndACounter) {
   std::optional<msg::DisturbanceAck> ack;
   auto& episode = node.make_writer(net::topics::kEpisode);
   auto& command = node.make_writer(net::topics::kCommand);
+  auto& claims = node.make_writer(net::topics::kRunClaim);
   auto& inject = node.make_writer(net::topics::kDisturbance);
   node.make_reader(net::topics::kState, [&](const msg::PlantState& s) {
     std::lock_guard lock(m);
@@ -148,6 +149,7 @@ TEST(Runtime, PlantRejectsBadSamplesWithAReasonAndACounter) {
   ASSERT_TRUE(command.matches().wait_for(1, 20s));
   Scenario s = load_scenario_text("name: bad_inputs\nt_final: 0.05\ncontroller: {type: open_loop}\n", "bad_inputs");
   ASSERT_TRUE(episode.write(start_message("bad_inputs", s)));
+  ASSERT_TRUE(claim_as_controller(node, claims, "bad_inputs", 7));
 
   auto wait_state = [&](std::uint64_t k) {
     std::unique_lock lock(m);
@@ -158,6 +160,7 @@ TEST(Runtime, PlantRejectsBadSamplesWithAReasonAndACounter) {
     c.run_id("bad_inputs");
     c.step(k);
     c.u(std::move(u));
+    c.claim_token(7);
     ASSERT_TRUE(command.write(c));
   };
   ASSERT_TRUE(wait_state(0));
@@ -177,11 +180,10 @@ TEST(Runtime, PlantRejectsBadSamplesWithAReasonAndACounter) {
     EXPECT_FALSE(ack->accepted());
     EXPECT_NE(ack->reason().to_string().find("not finite"), std::string::npos) << ack->reason().to_string();
   }
-  send(0, {1.0, 2.0, 3.0});  // wrong dimension: rejected, the plant holds u = 0
-  ASSERT_TRUE(wait_state(1));
-  send(1, {std::numeric_limits<double>::infinity(), 0.0});  // non-finite: rejected
-  ASSERT_TRUE(wait_state(2));
-  for (std::uint64_t k = 2; k < 5; ++k) {
+  // Rejected, and neither steps the plant nor replaces the valid command that follows.
+  send(0, {1.0, 2.0, 3.0});                                 // wrong dimension
+  send(0, {std::numeric_limits<double>::infinity(), 0.0});  // non-finite
+  for (std::uint64_t k = 0; k < 5; ++k) {
     send(k, {0.0, 0.0});
     if (k < 4) {
       ASSERT_TRUE(wait_state(k + 1));
@@ -191,6 +193,8 @@ TEST(Runtime, PlantRejectsBadSamplesWithAReasonAndACounter) {
   ASSERT_TRUE(cv.wait_for(lock, 20s, [&] { return summary.has_value(); }));
   EXPECT_EQ(std::string(net::to_string(summary->status())), "ok");
   EXPECT_EQ(summary->rejected_samples(), 2u);
+  EXPECT_EQ(summary->rejected().wrong_dimension(), 1u);
+  EXPECT_EQ(summary->rejected().not_finite(), 1u);
   EXPECT_EQ(summary->rejected_injections(), 1u);
   // Nothing bad was applied: with u = 0 the state follows the open loop exactly.
   EXPECT_EQ(states[1].u_applied(), (std::vector<double>{0.0, 0.0}));
@@ -198,12 +202,14 @@ TEST(Runtime, PlantRejectsBadSamplesWithAReasonAndACounter) {
   lock.unlock();
   plant->stop(5s);
   const std::string log = slurp(dir.path() / "plant.log");
-  EXPECT_NE(log.find("command 0 rejected: command u has dimension 3, expected 2"), std::string::npos) << log;
-  EXPECT_NE(log.find("command 1 rejected: command u[0] is not finite"), std::string::npos) << log;
+  EXPECT_NE(log.find("command for step 0 rejected (wrong dimension): command u has dimension 3, expected 2"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("command for step 0 rejected (not finite): command u[0] is not finite"), std::string::npos) << log;
 }
 
-// Lockstep: a controller that stops answering fails the run command_timeout after the last command it sent.
-TEST(Runtime, LockstepRunFailsWhenTheControllerFallsSilent) {
+// Lockstep: a controller that stops answering aborts the run command_timeout after the last command it sent.
+TEST(Runtime, LockstepRunAbortsWhenTheControllerFallsSilent) {
   TestDir dir;
   auto plant = start_pma({"plant", "--domain", "134", "--run", "silent", "--command-timeout-ms", "400"},
                          dir.path() / "plant.log");
@@ -215,6 +221,7 @@ TEST(Runtime, LockstepRunFailsWhenTheControllerFallsSilent) {
   std::chrono::steady_clock::time_point summary_time;
   auto& episode = node.make_writer(net::topics::kEpisode);
   auto& command = node.make_writer(net::topics::kCommand);
+  auto& claims = node.make_writer(net::topics::kRunClaim);
   node.make_reader(net::topics::kState, [&](const msg::PlantState& s) {
     std::lock_guard lock(m);
     states[s.step()] = std::chrono::steady_clock::now();
@@ -229,6 +236,7 @@ TEST(Runtime, LockstepRunFailsWhenTheControllerFallsSilent) {
   ASSERT_TRUE(command.matches().wait_for(1, 20s));
   const Scenario s = load_scenario_text("name: silent\nt_final: 0.1\ncontroller: {type: open_loop}\n", "silent");
   ASSERT_TRUE(episode.write(start_message("silent", s)));
+  ASSERT_TRUE(claim_as_controller(node, claims, "silent", 9));
   std::unique_lock lock(m);
   for (std::uint64_t k = 0; k < 3; ++k) {  // answers steps 0, 1 and 2, then nothing
     ASSERT_TRUE(cv.wait_for(lock, 20s, [&] { return states.count(k) != 0; })) << "state " << k;
@@ -236,12 +244,15 @@ TEST(Runtime, LockstepRunFailsWhenTheControllerFallsSilent) {
     c.run_id("silent");
     c.step(k);
     c.u({0.0, 0.0});
+    c.claim_token(9);
     ASSERT_TRUE(command.write(c));
   }
   ASSERT_TRUE(cv.wait_for(lock, 20s, [&] { return summary.has_value(); }));
-  EXPECT_EQ(std::string(net::to_string(summary->status())), "failed");
-  EXPECT_EQ(summary->message().to_string(), "no command for step 3 within 400 ms");
+  EXPECT_EQ(std::string(net::to_string(summary->status())), "aborted");
+  EXPECT_EQ(summary->message().to_string(),
+            "aborted at step 3 (t = 0.03 s): no command for step 3 within 400 ms; the plant stays at state 3");
   EXPECT_EQ(summary->steps(), 3u);
+  EXPECT_EQ(summary->abort_step(), 3);
   ASSERT_EQ(states.count(3), 1u);
   EXPECT_EQ(states.count(4), 0u);
   // Counted from the last step: both arrival times are this process's; 100 ms for a late delivery of state 3.
