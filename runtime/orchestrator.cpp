@@ -59,7 +59,10 @@ Orchestrator::Result Orchestrator::run(const Run& run) {
     await_run(run, result);
     if (result.outcome != Outcome::completed) {
       if (hooks_.on_failure) hooks_.on_failure(result);
-      send_stop(run.id, result.outcome == Outcome::interrupted ? RunStatus::interrupted : RunStatus::stopped);
+      // A lost participant aborts the run (the plant ends at once, its record says so); a signal interrupts it.
+      send_stop(run.id, result.outcome == Outcome::interrupted ? RunStatus::interrupted
+                        : result.outcome == Outcome::exited    ? RunStatus::aborted
+                                                               : RunStatus::stopped);
       if (result.outcome != Outcome::start_refused) wind_down(run, result);
     }
   } catch (...) {

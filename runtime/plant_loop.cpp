@@ -280,7 +280,7 @@ InjectionAck PlantLoop::inject(const PlantInjection& in) {
 
 void PlantLoop::request_stop(RunStatus as) {
   stop_requested_ = true;
-  stop_as_ = as == RunStatus::interrupted ? RunStatus::interrupted : RunStatus::stopped;
+  stop_as_ = as == RunStatus::interrupted || as == RunStatus::aborted ? as : RunStatus::stopped;
 }
 
 void PlantLoop::poll() {
@@ -289,8 +289,10 @@ void PlantLoop::poll() {
     const TimePoint now = now_();
     try {
       if (stop_requested_) {
-        const std::string as(runtime::to_string(stop_as_));
-        end(stop_as_, begun_ ? as + " at step " + std::to_string(k_) : as + " before step 0");
+        std::string why(runtime::to_string(stop_as_));
+        why += begun_ ? " at step " + std::to_string(k_) : " before step 0";
+        if (stop_as_ == RunStatus::aborted) why += " by its orchestrator: a participant of the run was lost";
+        end(stop_as_, why);
       } else if (!begun_) {
         if (served()) {
           begin();

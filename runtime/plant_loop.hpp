@@ -229,8 +229,9 @@ class PlantLoop {
   /// next step on), counts it when not, and publishes the ack, which it returns.
   InjectionAck inject(const PlantInjection& injection);
 
-  /// The run ends at the next poll (or on its own, if it ends first), with `as`: stopped, or interrupted when its
-  /// orchestrator was interrupted; any other status counts as stopped.
+  /// The run ends at the next poll (or on its own, if it ends first), with `as`: stopped, interrupted when its
+  /// orchestrator was interrupted, aborted when its orchestrator lost a participant of the run; any other status
+  /// counts as stopped.
   void request_stop(RunStatus as = RunStatus::stopped);
 
   /// Does what is due at now(): step 0 once served (the run's clock starts), the claim timeout, a stop, a real-time

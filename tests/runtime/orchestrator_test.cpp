@@ -496,7 +496,7 @@ TEST_F(OrchestratorFailureTest, KilledParticipantIsReportedAtOnceThenStopAndTheR
   clock.at(3s, [&] { o.on_participant_exited("controller", 102, "was killed by SIGKILL"); });
   // The plant ends the run on STOP and publishes its summary; the monitor writes the files of what it saw.
   on_publish_start = [&](const std::string&) {
-    clock.at(3100ms, [&] { o.on_summary(stopped_summary(RunStatus::stopped)); });
+    clock.at(3100ms, [&] { o.on_summary(stopped_summary(RunStatus::aborted)); });
     clock.at(3600ms, [&] { o.on_health(103, ParticipantState::done, "r1"); });
   };
   const auto r = o.run(run_of("r1", 60s, {"monitor"}));
@@ -508,10 +508,10 @@ TEST_F(OrchestratorFailureTest, KilledParticipantIsReportedAtOnceThenStopAndTheR
   EXPECT_EQ(failures[0].at, 3.0);
   EXPECT_EQ(failures[0].result.reason, r.reason);
   EXPECT_EQ(time_of("STOP r1"), 3.0);
-  EXPECT_EQ(stop_statuses, std::vector<RunStatus>{RunStatus::stopped});
+  EXPECT_EQ(stop_statuses, std::vector<RunStatus>{RunStatus::aborted});  // a lost participant aborts the run
   EXPECT_EQ(clock.elapsed(), 3.6);  // the monitor's done, well within the 2 s wind-down
   ASSERT_TRUE(r.summary.has_value());
-  EXPECT_EQ(r.summary->status, RunStatus::stopped);
+  EXPECT_EQ(r.summary->status, RunStatus::aborted);
   EXPECT_EQ(r.summary->steps, 120u);
 }
 

@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "episode/episode.hpp"
@@ -638,11 +639,13 @@ TEST(PlantLoop, RejectsInconsistentParts) {
   EXPECT_THROW(PlantLoop(small.parts(), no_claim_wait, out, clock.now()), std::invalid_argument);
 }
 
-TEST(PlantLoop, StopOfAnInterruptedOrchestratorEndsTheRunInterruptedAndNoOtherStatusIsTakenFromAStop) {
-  for (const auto& [asked, ended] :
-       std::vector<std::pair<RunStatus, RunStatus>>{{RunStatus::interrupted, RunStatus::interrupted},
-                                                    {RunStatus::ok, RunStatus::stopped},
-                                                    {RunStatus::aborted, RunStatus::stopped}}) {
+TEST(PlantLoop, StopEndsTheRunInterruptedOrAbortedWhenAskedAndStoppedForAnyOtherStatus) {
+  const std::string lost = " by its orchestrator: a participant of the run was lost";
+  for (const auto& [asked, ended, why] : std::vector<std::tuple<RunStatus, RunStatus, std::string>>{
+           {RunStatus::interrupted, RunStatus::interrupted, "interrupted at step 1"},
+           {RunStatus::aborted, RunStatus::aborted, "aborted at step 1" + lost},
+           {RunStatus::ok, RunStatus::stopped, "stopped at step 1"},
+           {RunStatus::diverged, RunStatus::stopped, "stopped at step 1"}}) {
     Small small;
     FakeClock clock;
     Recorder out;
@@ -653,7 +656,7 @@ TEST(PlantLoop, StopOfAnInterruptedOrchestratorEndsTheRunInterruptedAndNoOtherSt
     loop.poll();
     ASSERT_EQ(out.summaries.size(), 1u);
     EXPECT_EQ(out.summaries[0].status, ended) << runtime::to_string(asked);
-    EXPECT_EQ(out.summaries[0].message, std::string(runtime::to_string(ended)) + " at step 1");
+    EXPECT_EQ(out.summaries[0].message, why);
   }
 }
 
