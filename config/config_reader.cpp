@@ -1,6 +1,8 @@
 #include "config/config_reader.hpp"
 
 #include <cmath>
+#include <fstream>
+#include <map>
 #include <sstream>
 
 namespace pma {
@@ -18,6 +20,79 @@ std::vector<std::string> split_key(const std::string& key) {
   return parts;
 }
 
+/// The 1-based line of the n-th (1-based) line that starts with the document marker "---", or 0. At column 0 the
+/// marker always starts a document, even after a block scalar, so a plain scan finds every one.
+int marker_line(const std::string& text, int n) {
+  std::istringstream in(text);
+  int line_no = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++line_no;
+    if (line.rfind("---", 0) == 0 && (line.size() == 3 || line[3] == ' ' || line[3] == '\t' || line[3] == '\r') &&
+        --n == 0) {
+      return line_no;
+    }
+  }
+  return 0;
+}
+
+/// Where a YAML text came from, for messages: "file:line" for a file (or a labelled text), the bare label for a
+/// --set value (whose lines mean nothing to the user); `path` is the dotted key the text sits at.
+struct TextOrigin {
+  std::string label;
+  bool lines = true;
+  std::string path;
+  [[nodiscard]] std::string at(int line) const {
+    return lines && line > 0 ? label + ":" + std::to_string(line) : label;
+  }
+};
+
+/// Refuses a key given twice in one mapping, anywhere below `node` (yaml-cpp keeps both and finds the first).
+void check_unique_keys(const YAML::Node& node, const std::string& path, const TextOrigin& origin) {
+  if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      check_unique_keys(node[i], path.empty() ? std::to_string(i) : path + "." + std::to_string(i), origin);
+    }
+    return;
+  }
+  if (!node.IsMap()) return;
+  std::map<std::string, int> first_line;
+  for (const auto& entry : node) {
+    if (!entry.first.IsScalar()) continue;
+    const std::string key = entry.first.Scalar();
+    const std::string full = path.empty() ? key : path + "." + key;
+    const int line = entry.first.Mark().line + 1;
+    if (const auto [it, fresh] = first_line.try_emplace(key, line); !fresh) {
+      throw ConfigError(origin.at(line) + ": " + full + ": expected each key once in a mapping, got it again" +
+                        (origin.lines ? " (first on line " + std::to_string(it->second) + ")" : std::string()));
+    }
+    check_unique_keys(entry.second, full, origin);
+  }
+}
+
+/// The only document of `text` (a null node when there is none), with unique keys; ConfigError naming the origin
+/// and the line otherwise. A second document would be ignored by every reader, so it is refused.
+YAML::Node parse_one_document(const std::string& text, const TextOrigin& origin) {
+  std::vector<YAML::Node> documents;
+  try {
+    documents = YAML::LoadAll(text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(origin.at(e.mark.line + 1) + ": " + (origin.path.empty() ? "" : origin.path + ": ") +
+                      "expected valid YAML: " + e.msg);
+  }
+  if (documents.empty()) return YAML::Node(YAML::NodeType::Null);
+  if (documents.size() > 1) {
+    // The marker that starts the second document: the second "---" when the first document opens with one.
+    const int first_marker = marker_line(text, 1);
+    const int first_content = documents[0].Mark().line + 1;
+    const bool opens_with_marker = first_marker > 0 && (first_content <= 0 || first_marker <= first_content);
+    throw ConfigError(origin.at(marker_line(text, opens_with_marker ? 2 : 1)) + ": " +
+                      (origin.path.empty() ? "" : origin.path + ": ") +
+                      "expected one YAML document, got a second one (a line '---' starts another document)");
+  }
+  check_unique_keys(documents[0], origin.path, origin);
+  return documents[0];
+}
+
 }  // namespace
 
 std::string ConfigSource::locate(const std::string& key, const YAML::Node& node) const {
@@ -33,10 +108,12 @@ YAML::Node load_yaml_file(const std::filesystem::path& file) {
   if (!std::filesystem::is_regular_file(file, ec)) {
     throw ConfigError(file.string() + ": expected a readable YAML file, but it does not exist or is not a file");
   }
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (!in && !in.eof()) throw ConfigError(file.string() + ": cannot read the file");
   try {
-    return YAML::LoadFile(file.string());
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(file.string() + ":" + std::to_string(e.mark.line + 1) + ": expected valid YAML: " + e.msg);
+    return parse_one_document(text.str(), TextOrigin{file.string(), true, ""});
   } catch (const YAML::Exception& e) {
     throw ConfigError(file.string() + ": cannot read: " + e.what());
   }
@@ -53,12 +130,7 @@ YAML::Node load_yaml_with_overrides(const std::filesystem::path& file, const std
     const auto eq = text.find('=');
     if (eq == std::string::npos || eq == 0) throw ConfigError(label + ": expected key=value");
     const std::string key = text.substr(0, eq);
-    YAML::Node value;
-    try {
-      value = YAML::Load(text.substr(eq + 1));
-    } catch (const YAML::Exception& e) {
-      throw ConfigError(label + ": " + key + ": expected a YAML value: " + e.what());
-    }
+    const YAML::Node value = parse_one_document(text.substr(eq + 1), TextOrigin{label, false, key});
     const std::vector<std::string> parts = split_key(key);
     YAML::Node node = root;
     for (std::size_t i = 0; i < parts.size(); ++i) {
@@ -97,12 +169,7 @@ YAML::Node load_yaml_with_overrides(const std::filesystem::path& file, const std
 
 YAML::Node load_yaml_text(const std::string& text, const std::string& label, ConfigSource& source) {
   source.file = label;
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(label + ":" + std::to_string(e.mark.line + 1) + ": expected valid YAML: " + e.msg);
-  }
+  const YAML::Node root = parse_one_document(text, TextOrigin{label, true, ""});
   if (!root.IsMap()) throw ConfigError(label + ": expected a YAML mapping at the top level");
   return root;
 }

@@ -76,5 +76,41 @@ TEST(ConfigReader, FileErrors) {
               HasSubstr("list.yaml: expected a YAML mapping at the top level"));
 }
 
+TEST(ConfigReader, KeyGivenTwiceIsRefusedWithBothLines) {
+  TempDir dir;
+  EXPECT_EQ(
+      error_of([&] { root_of(dir.write("top.yaml", "kp: 1\nki: 2\nkp: 3\n")); }),
+      dir.path().string() + "/top.yaml:3: kp: expected each key once in a mapping, got it again (first on line 1)");
+  EXPECT_THAT(error_of([&] { root_of(dir.write("deep.yaml", "a: 1\nb:\n  x: 1\n  y: 2\n  x: 3\n")); }),
+              HasSubstr("deep.yaml:5: b.x: expected each key once in a mapping, got it again (first on line 3)"));
+  EXPECT_THAT(error_of([&] { root_of(dir.write("list.yaml", "l:\n  - {p: 1}\n  - {p: 1, q: 2, p: 3}\n")); }),
+              HasSubstr("list.yaml:3: l.1.p: expected each key once in a mapping, got it again (first on line 3)"));
+  // The same key in two different mappings is no repeat.
+  ConfigMap m = root_of(dir.write("ok.yaml", "a: {x: 1}\nb: {x: 2}\n"));
+  EXPECT_EQ(m.map("b").number("x"), 2.0);
+  // A --set value and a text received from elsewhere are held to the same rule.
+  EXPECT_EQ(error_of([&] { root_of(dir.path() / "ok.yaml", {"c={k: 1, k: 2}"}); }),
+            "--set c={k: 1, k: 2}: c.k: expected each key once in a mapping, got it again");
+  ConfigSource source;
+  EXPECT_EQ(error_of([&] { load_yaml_text("{\"h\": 0.01, \"h\": 0.02}", "resolved", source); }),
+            "resolved:1: h: expected each key once in a mapping, got it again (first on line 1)");
+}
+
+TEST(ConfigReader, SecondDocumentIsRefusedAtItsMarker) {
+  TempDir dir;
+  EXPECT_EQ(error_of([&] { root_of(dir.write("two.yaml", "a: 1\n---\nb: 2\n")); }),
+            dir.path().string() +
+                "/two.yaml:2: expected one YAML document, got a second one (a line '---' starts another document)");
+  EXPECT_THAT(error_of([&] { root_of(dir.write("opened.yaml", "---\na: 1\n---\nb: 2\n")); }),
+              HasSubstr("opened.yaml:3: expected one YAML document, got a second one"));
+  EXPECT_THAT(error_of([&] { root_of(dir.write("trailing.yaml", "# c\na: 1\n--- \n")); }),
+              HasSubstr("trailing.yaml:3: expected one YAML document, got a second one"));
+  // One document, opened and closed by its markers, is fine.
+  EXPECT_EQ(root_of(dir.write("one.yaml", "---\na: 1\n...\n")).number("a"), 1.0);
+  ConfigSource source;
+  EXPECT_THAT(error_of([&] { load_yaml_text("a: 1\n---\na: 2\n", "resolved", source); }),
+              HasSubstr("resolved:2: expected one YAML document"));
+}
+
 }  // namespace
 }  // namespace pma
