@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -110,10 +111,16 @@ struct TableDoc {
 /// The tables as plain text for --help: one line per key, with its full dotted path.
 [[nodiscard]] std::string render_help(const std::vector<TableDoc>& tables);
 
-/// The first value that breaks its table: the dotted key and what was expected.
+/// The first value that breaks its table: the dotted key, what was expected and, for a number, the value found
+/// (as number_text writes it; empty otherwise).
 struct Violation {
   std::string key;
   std::string expected;
+  std::string got;
+  /// "<prefix><key>: expected <expected>[, got <got>]", the form of ConfigMap's messages without the file.
+  [[nodiscard]] std::string message(const std::string& prefix = "") const {
+    return prefix + key + ": expected " + expected + (got.empty() ? "" : ", got " + got);
+  }
 };
 
 /// "{d}" in `text` replaced by ctx.dim.
@@ -385,7 +392,7 @@ class Table {
       if (f.options->applies && !f.options->applies(object)) continue;
       if (auto v = f.validate(object, ctx)) return v;
       for (const Check<T>& c : f.options->checks) {
-        if (auto expected = c.violated(object)) return Violation{c.key.empty() ? f.key : c.key, *expected};
+        if (auto expected = c.violated(object)) return Violation{c.key.empty() ? f.key : c.key, *expected, ""};
       }
     }
     return std::nullopt;
@@ -446,6 +453,18 @@ inline void show_default(FieldDoc& d, const std::string& value) {
 }
 
 std::string number_expectation(const Range& range, bool integer);
+
+/// The range an integer key of type I accepts: the declared one, bounded below by 0 for an unsigned type.
+template <std::integral I>
+Range integer_range(Range r) {
+  if constexpr (std::is_unsigned_v<I>) {
+    if (!r.min || *r.min < 0.0) {
+      r.min = 0.0;
+      r.min_open = false;
+    }
+  }
+  return r;
+}
 std::string vector_expectation(std::optional<std::size_t> n);
 std::string vector_text(const Eigen::VectorXd& v);
 std::string matrix_text(const Eigen::MatrixXd& m);
@@ -507,8 +526,9 @@ Declared<T> Table<T>::number(std::string key, Access<T, double> access) {
   };
   f.write = [key, access](const T& t, nlohmann::json& j) { j[key] = access.get(t); };
   f.validate = [key, access, o](const T& t, const Context&) -> std::optional<Violation> {
-    if (o->range.contains(access.get(t))) return std::nullopt;
-    return Violation{key, o->expectation(detail::number_expectation(o->range, false))};
+    const double v = access.get(t);
+    if (o->range.contains(v)) return std::nullopt;
+    return Violation{key, o->expectation(detail::number_expectation(o->range, false)), number_text(v)};
   };
   return Declared<T>(o);
 }
@@ -519,22 +539,32 @@ Declared<T> Table<T>::integer(std::string key, Access<T, I> access) {
   const I held = access.get(prototype_);
   Field<T>& f = add(key, [held](FieldDoc& d, const Options<T>& o) {
     d.type = "integer";
-    d.allowed = o.range.text();
+    d.allowed = detail::integer_range<I>(o.range).text();
     detail::show_default(d, std::to_string(held));
   });
   auto o = f.options;
   f.read = [key, access, o](ConfigMap& m, T& t, Context&) {
     const std::int64_t v = o->required ? m.integer(key) : m.integer(key, static_cast<std::int64_t>(access.get(t)));
-    if (!o->range.contains(static_cast<double>(v))) {
-      m.fail(key, o->expectation(detail::number_expectation(o->range, true)));
+    Range range = detail::integer_range<I>(o->range);
+    if (!range.contains(static_cast<double>(v)) || !std::in_range<I>(v)) {
+      // A value the type cannot hold would wrap around (-1 as 2^64 - 1): the message names the type's limit too.
+      if (std::cmp_greater(v, std::numeric_limits<I>::max()) && !range.max) {
+        range.max = static_cast<double>(std::numeric_limits<I>::max());
+      }
+      if (std::cmp_less(v, std::numeric_limits<I>::min()) && !range.min) {
+        range.min = static_cast<double>(std::numeric_limits<I>::min());
+      }
+      m.fail(key, o->expectation(detail::number_expectation(range, true)));
     }
     access.set(t, static_cast<I>(v));
     run_checks(*o, m, key, t);
   };
   f.write = [key, access](const T& t, nlohmann::json& j) { j[key] = access.get(t); };
   f.validate = [key, access, o](const T& t, const Context&) -> std::optional<Violation> {
-    if (o->range.contains(static_cast<double>(access.get(t)))) return std::nullopt;
-    return Violation{key, o->expectation(detail::number_expectation(o->range, true))};
+    const Range range = detail::integer_range<I>(o->range);
+    const I v = access.get(t);
+    if (range.contains(static_cast<double>(v))) return std::nullopt;
+    return Violation{key, o->expectation(detail::number_expectation(range, true)), std::to_string(v)};
   };
   return Declared<T>(o);
 }
@@ -602,7 +632,7 @@ Declared<T> Table<T>::choice(std::string key, Access<T, V> access, std::vector<s
   };
   f.validate = [key, access, choices, o, one_of](const T& t, const Context&) -> std::optional<Violation> {
     if (detail::name_of(choices, access.get(t)) != nullptr) return std::nullopt;
-    return Violation{key, o->expectation(one_of)};
+    return Violation{key, o->expectation(one_of), ""};
   };
   return Declared<T>(o);
 }
@@ -674,7 +704,7 @@ Declared<T> Table<T>::vector(std::string key, Access<T, Eigen::VectorXd> access,
     if (v.size() > 0 && o->length.fits(static_cast<std::size_t>(v.size()), ctx) && v.allFinite()) {
       return std::nullopt;
     }
-    return Violation{key, detail::vector_expectation(o->length.resolve(ctx))};
+    return Violation{key, detail::vector_expectation(o->length.resolve(ctx)), ""};
   };
   return Declared<T>(o);
 }
@@ -719,7 +749,7 @@ Declared<T> Table<T>::matrix(std::string key, Access<T, Eigen::MatrixXd> access,
     }
     const auto n = o->length.resolve(ctx);
     const std::string side = n ? std::to_string(*n) : std::string("n");
-    return Violation{key, "a " + side + " x " + side + " matrix of finite numbers"};
+    return Violation{key, "a " + side + " x " + side + " matrix of finite numbers", ""};
   };
   return Declared<T>(o);
 }
@@ -740,7 +770,7 @@ Declared<T> Table<T>::path(std::string key, Access<T, std::filesystem::path> acc
   };
   f.validate = [key, access](const T& t, const Context&) -> std::optional<Violation> {
     if (!access.get(t).empty()) return std::nullopt;
-    return Violation{key, "a file path"};
+    return Violation{key, "a file path", ""};
   };
   return Declared<T>(o);
 }
@@ -769,7 +799,7 @@ Declared<T> Table<T>::axes(std::string key, Access<T, std::vector<std::size_t>> 
   f.write = [key, access](const T& t, nlohmann::json& j) { j[key] = access.get(t); };
   f.validate = [key, access, o](const T& t, const Context& ctx) -> std::optional<Violation> {
     for (const std::size_t axis : access.get(t)) {
-      if (axis >= ctx.dim) return Violation{key, with_dim(o->expectation("axis indices in [0, {d})"), ctx)};
+      if (axis >= ctx.dim) return Violation{key, with_dim(o->expectation("axis indices in [0, {d})"), ctx), ""};
     }
     return std::nullopt;
   };
@@ -814,7 +844,7 @@ Declared<T> Table<T>::mapping(std::string key, Table<S> table, std::type_identit
   };
   f.write = [key, shared, access](const T& t, nlohmann::json& j) { j[key] = shared->to_json(access.get(t)); };
   f.validate = [key, shared, access](const T& t, const Context& ctx) -> std::optional<Violation> {
-    if (auto v = shared->validate(access.get(t), ctx)) return Violation{key + "." + v->key, v->expected};
+    if (auto v = shared->validate(access.get(t), ctx)) return Violation{key + "." + v->key, v->expected, v->got};
     return std::nullopt;
   };
   return Declared<T>(o);
@@ -869,7 +899,7 @@ Declared<T> Table<T>::list(std::string key, Table<E> table, std::type_identity_t
     const std::vector<E> values = access.get(t);
     for (std::size_t i = 0; i < values.size(); ++i) {
       if (auto v = shared->validate(values[i], ctx)) {
-        return Violation{key + "." + std::to_string(i) + "." + v->key, v->expected};
+        return Violation{key + "." + std::to_string(i) + "." + v->key, v->expected, v->got};
       }
     }
     return std::nullopt;

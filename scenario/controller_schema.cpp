@@ -2,8 +2,10 @@
 #include <Eigen/Cholesky>
 #include <array>
 #include <cmath>
+#include <stdexcept>
 #include <string_view>
 
+#include "scenario/gains_check.hpp"
 #include "scenario/schemas.hpp"
 
 namespace pma {
@@ -22,28 +24,42 @@ std::string type_of() {
   return std::string(kControllerTypes[ControllerSpec(A{}).index()]);
 }
 
+// Every PMA gain is > 0 (docs/math.md §2, §6): u = S U / output_scale is positive feedback when K_p K_i or k_alpha
+// is negative, exp(-k_beta s_k) grows when k_beta < 0 (with k_beta = 0, U grows without bound: both diverge), and
+// K_p or K_i = 0 is u = 0, the open loop. The optimizer's default box is inside these ranges.
 schema::Table<PmaGains> gains_table() {
   schema::Table<PmaGains> t("PMA gains", "One gain set {K_p, K_i, k_alpha, k_beta} (docs/math.md §2).");
-  t.number("kp", &PmaGains::kp).describe("K_p, the gain of the internal recursion U").tunable();
-  t.number("ki", &PmaGains::ki).describe("K_i, the gain of the integral term S").tunable();
-  t.number("k_alpha", &PmaGains::k_alpha).describe("k_alpha, the amplitude of k_alpha exp(-k_beta s_k)").tunable();
-  t.number("k_beta", &PmaGains::k_beta).describe("k_beta, the decay rate of that term").tunable();
+  t.number("kp", &PmaGains::kp).describe("K_p, the gain of the internal recursion U").tunable().range(Range::above(0));
+  t.number("ki", &PmaGains::ki).describe("K_i, the gain of the integral term S").tunable().range(Range::above(0));
+  t.number("k_alpha", &PmaGains::k_alpha)
+      .describe("k_alpha, the amplitude of k_alpha exp(-k_beta s_k)")
+      .tunable()
+      .range(Range::above(0));
+  t.number("k_beta", &PmaGains::k_beta)
+      .describe("k_beta, the decay rate of that term")
+      .tunable()
+      .range(Range::above(0));
   return t;
+}
+
+const schema::Table<PmaGains>& pma_gains_table() {
+  static const schema::Table<PmaGains> table = gains_table();
+  return table;
 }
 
 schema::Table<PmaParams> make_pma_table() {
   schema::Table<PmaParams> t("the para-model agent (PMA)",
                              "u_k = S_k U_k / output_scale, one loop per axis (docs/math.md §2).");
   // The shared gains are the keys of the controller mapping itself; per_axis entries start from them.
-  t.embed(gains_table(), Access<PmaParams, PmaGains>([](const PmaParams& p) { return p.gains.front(); },
-                                                     [](PmaParams& p, PmaGains g) { p.gains = {g}; }));
+  t.embed(pma_gains_table(), Access<PmaParams, PmaGains>([](const PmaParams& p) { return p.gains.front(); },
+                                                         [](PmaParams& p, PmaGains g) { p.gains = {g}; }));
   schema::ListOptions<PmaParams, PmaGains> per_axis;
   per_axis.prototype = [](const PmaParams& p) { return p.gains.front(); };
   per_axis.empty_keeps = true;
   const Access<PmaParams, std::vector<PmaGains>> every_axis(
       [](const PmaParams& p) { return p.gains; },
       [](PmaParams& p, std::vector<PmaGains> g) { p.gains = std::move(g); });
-  t.list("per_axis", gains_table(), every_axis, per_axis)
+  t.list("per_axis", pma_gains_table(), every_axis, per_axis)
       .describe("one gain set per axis; a key left out takes the shared value")
       .default_text("the shared gains on every axis")
       .length(Length::dim())
@@ -95,16 +111,18 @@ schema::Table<IpiParams> ipi_table() {
   t.number("alpha", &IpiParams::alpha)
       .describe("alpha, the ultra-local model's input gain")
       .check([](const IpiParams& p) { return p.alpha != 0.0; }, "a non-zero number");
-  t.number("kp", &IpiParams::kp).describe("K_P");
-  t.number("ki", &IpiParams::ki).describe("K_I");
+  // The error obeys e' = -K_P e - K_I integral(e) (docs/math.md §4): a negative gain makes it grow.
+  t.number("kp", &IpiParams::kp).describe("K_P").range(Range::at_least(0));
+  t.number("ki", &IpiParams::ki).describe("K_I").range(Range::at_least(0));
   return t;
 }
 
 schema::Table<PidParams> pid_table() {
   schema::Table<PidParams> t("PID", "Per axis on e = y* - y, with output limits and anti-windup (docs/math.md §4).");
-  t.number("kp", &PidParams::kp).describe("K_p");
-  t.number("ki", &PidParams::ki).describe("K_i");
-  t.number("kd", &PidParams::kd).describe("K_d");
+  // u drives xi towards xi* only with gains >= 0 on e = y* - y (docs/math.md §4): a negative one is positive feedback.
+  t.number("kp", &PidParams::kp).describe("K_p").range(Range::at_least(0));
+  t.number("ki", &PidParams::ki).describe("K_i").range(Range::at_least(0));
+  t.number("kd", &PidParams::kd).describe("K_d").range(Range::at_least(0));
   // The unbounded defaults are infinite, which a file cannot hold: they are left out of the resolved JSON.
   t.number("u_min", &PidParams::u_min)
       .describe("the lower output limit")
@@ -148,6 +166,24 @@ const schema::Table<ControllerSpec>& controller_table() {
 
 std::string controller_type(const ControllerSpec& controller) {
   return std::string(kControllerTypes[controller.index()]);
+}
+
+void check_pma_gains(const Scenario& scenario, const std::vector<PmaGains>& gains) {
+  const auto* params = std::get_if<PmaParams>(&scenario.controller);
+  if (params == nullptr) {
+    throw std::invalid_argument("the run's controller is " + controller_type(scenario.controller) + ", not pma");
+  }
+  // The number of sets and finite values, as the live controller checks them, without touching it.
+  PmaController probe(scenario.dim(), *params);
+  probe.set_gains(gains);
+  schema::Context ctx;
+  ctx.dim = scenario.dim();
+  for (std::size_t i = 0; i < gains.size(); ++i) {
+    if (const auto v = pma_gains_table().validate(gains[i], ctx)) {
+      throw std::invalid_argument(
+          v->message(gains.size() == 1 ? "controller." : "controller.per_axis." + std::to_string(i) + "."));
+    }
+  }
 }
 
 }  // namespace pma

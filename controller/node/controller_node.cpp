@@ -13,6 +13,7 @@
 #include "idl/pmaPubSubTypes.h"
 #include "runtime/run_table.hpp"
 #include "runtime/sample_check.hpp"
+#include "scenario/gains_check.hpp"
 #include "scenario/scenario.hpp"
 #include "transport/health.hpp"
 #include "transport/messages.hpp"
@@ -265,8 +266,7 @@ struct ControllerNode::Impl {
         reason = "step " + std::to_string(from) + " is after the run's last step " + std::to_string(run.scenario.steps);
       } else {
         try {
-          PmaController probe(run.scenario.dim(), std::get<PmaParams>(run.scenario.controller));
-          probe.set_gains(gains);  // the same validation as the live one, without touching it
+          check_pma_gains(run.scenario, gains);  // a scenario file's checks and ranges, without touching the live one
           run.pending.push_back(PendingGains{from, std::move(gains), g.request_id()});
           ack.applied_from_step(from);
         } catch (const std::invalid_argument& e) {

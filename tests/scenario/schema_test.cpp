@@ -5,10 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <fstream>
 #include <memory>
+#include <stdexcept>
 #include <variant>
 
 #include "config/config_error.hpp"
+#include "scenario/gains_check.hpp"
 #include "scenario/schemas.hpp"
 #include "tests/support/test_files.hpp"
 
@@ -165,6 +169,56 @@ TEST(Schema, ValidateChecksAnObjectMadeInCode) {
   ASSERT_TRUE(v.has_value());
   EXPECT_EQ(v->key, "offset");
   EXPECT_EQ(v->expected, "a list of 2 finite numbers");
+}
+
+/// Integer keys of unsigned and narrow types, without a declared range.
+struct Counter {
+  std::uint64_t seed = 1;
+  int count = 3;
+};
+
+std::string read_counter(const std::string& yaml, Counter& counter) {
+  schema::Table<Counter> t("counter");
+  t.integer("seed", &Counter::seed);
+  t.integer("count", &Counter::count);
+  ConfigSource raw;
+  const YAML::Node root = load_yaml_text(yaml, "c.yaml", raw);
+  try {
+    ConfigMap m(root, "counter", std::make_shared<const ConfigSource>(raw));
+    schema::Context ctx;
+    t.read_all(m, counter, ctx);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Schema, AnIntegerKeyRefusesWhatItsTypeCannotHold) {
+  Counter c;
+  // -1 into a std::uint64_t would be 2^64 - 1.
+  EXPECT_EQ(read_counter("seed: -1\n", c), "c.yaml:1: counter.seed: expected an integer >= 0, got '-1'");
+  EXPECT_EQ(c.seed, 1u);
+  EXPECT_EQ(read_counter("count: 3000000000\n", c),
+            "c.yaml:1: counter.count: expected an integer <= 2147483647, got '3000000000'");
+  EXPECT_EQ(read_counter("seed: 0\ncount: -5\n", c), "");
+  EXPECT_EQ(c.seed, 0u);
+  EXPECT_EQ(c.count, -5);
+  // The implied lower bound is documented like a declared one.
+  schema::Table<Counter> t("counter");
+  t.integer("seed", &Counter::seed);
+  EXPECT_EQ(t.doc().fields.at(0).allowed, ">= 0");
+}
+
+TEST(Schema, AViolationCarriesTheNumberFound) {
+  schema::Context ctx;
+  ctx.dim = 2;
+  Motor m;
+  m.offset = Eigen::Vector2d(0.0, 0.0);
+  m.gain = -0.25;
+  const auto v = motor_table().validate(m, ctx);
+  ASSERT_TRUE(v.has_value());
+  EXPECT_EQ(v->got, "-0.25");
+  EXPECT_EQ(v->message("motor."), "motor.gain: expected a number > 0, got -0.25");
 }
 
 struct Gain {
@@ -352,6 +406,59 @@ TEST(ScenarioSchema, ControllerJsonHoldsTheChosenLawsKeysOnly) {
   EXPECT_EQ(scenario_to_json(s)["controller"],
             nlohmann::json::parse(R"({"type": "pid", "kp": 3.0, "ki": 0.0, "kd": 0.0, "u_max": 2.0})"));
   EXPECT_EQ(std::get<PidParams>(s.controller).h, s.h);  // the scenario's step reaches the law
+}
+
+TEST(ScenarioSchema, TheLawsRefuseGainsOfTheWrongSignWithTheirRange) {
+  TempDir dir;
+  const auto error = [&](const std::string& yaml) {
+    try {
+      (void)load_scenario(dir.write("g.yaml", yaml));
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::string f = (dir.path() / "g.yaml").string();
+  EXPECT_EQ(error("controller:\n  type: pma\n  k_beta: -0.1\n"),
+            f + ":3: controller.k_beta: expected a number > 0, got '-0.1'");
+  EXPECT_EQ(error("controller:\n  type: pma\n  kp: 0\n"), f + ":3: controller.kp: expected a number > 0, got '0'");
+  EXPECT_EQ(error("controller:\n  type: pma\n  per_axis: [{ki: 20}, {ki: -20}]\n"),
+            f + ":3: controller.per_axis.1.ki: expected a number > 0, got '-20'");
+  EXPECT_EQ(error("controller: {type: pma, k_alpha: -100}\n"),
+            f + ":1: controller.k_alpha: expected a number > 0, got '-100'");
+  EXPECT_EQ(error("controller:\n  type: pid\n  kd: -1\n"), f + ":3: controller.kd: expected a number >= 0, got '-1'");
+  EXPECT_EQ(error("controller:\n  type: ipi\n  ki: -0.5\n"),
+            f + ":3: controller.ki: expected a number >= 0, got '-0.5'");
+  // Zero is a gain the PID and the iPI may have (their defaults have some), but not the PMA.
+  EXPECT_EQ(error("controller: {type: pid, kp: 0, ki: 0, kd: 0}\n"), "accepted");
+  EXPECT_EQ(error("controller: {type: ipi, kp: 0}\n"), "accepted");
+  // An unsigned key of the plant: the GMR fit's seed.
+  const std::filesystem::path demos = dir.path() / "demos.csv";
+  std::ofstream(demos) << "demo,t,x0,x1\n0,0,0,0\n0,0.1,0.5,0.2\n0,0.2,1,0.6\n";
+  EXPECT_EQ(error("plant:\n  model: gmr\n  demonstrations: demos.csv\n  seed: -1\n"),
+            f + ":4: plant.seed: expected an integer >= 0, got '-1'");
+}
+
+TEST(ScenarioSchema, LiveGainsAreCheckedByTheTableOfTheFile) {
+  TempDir dir;
+  const Scenario s = load_scenario(dir.write("s.yaml", "name: live\n"));
+  const auto refusal = [&](const std::vector<PmaGains>& gains) {
+    try {
+      check_pma_gains(s, gains);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(refusal({PmaGains{1.5, 25.0, 100.0, 0.1}}), "accepted");
+  EXPECT_EQ(refusal({PmaGains{1.0, 20.0, 100.0, 0.1}, PmaGains{2.0, 10.0, 50.0, 0.2}}), "accepted");
+  EXPECT_EQ(refusal({PmaGains{1.0, 20.0, 100.0, -0.1}}), "controller.k_beta: expected a number > 0, got -0.1");
+  EXPECT_EQ(refusal({PmaGains{1.0, 20.0, 100.0, 0.1}, PmaGains{0.0, 10.0, 50.0, 0.2}}),
+            "controller.per_axis.1.kp: expected a number > 0, got 0");
+  EXPECT_EQ(refusal({PmaGains{1.0, NAN, 100.0, 0.1}}), "PMA: every gain (kp, ki, k_alpha, k_beta) must be finite");
+  EXPECT_EQ(refusal({PmaGains{}, PmaGains{}, PmaGains{}}), "PMA: expected 1 or 2 gain sets, got 3");
+  const Scenario open = load_scenario(dir.write("o.yaml", "controller: {type: open_loop}\n"));
+  EXPECT_THROW(check_pma_gains(open, {PmaGains{}}), std::invalid_argument);
 }
 
 }  // namespace

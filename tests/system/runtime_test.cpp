@@ -76,6 +76,13 @@ TEST(Runtime, GainsAreValidatedAcknowledgedAndAppliedFromTheStatedStep) {
             1);
   EXPECT_NE(slurp(dir.path() / "nan.log").find("REFUSED: PMA: every gain"), std::string::npos)
       << slurp(dir.path() / "nan.log");
+  // A gain out of its range is refused live with the words a scenario file gets (the same table).
+  EXPECT_EQ(run_pma({"gains", "--domain", "131", "--run", "03_pma_reference_1", "--gains", "1", "20", "100", "-0.1"},
+                    dir.path() / "negative.log", 30s),
+            1);
+  EXPECT_NE(slurp(dir.path() / "negative.log").find("REFUSED: controller.k_beta: expected a number > 0, got -0.1"),
+            std::string::npos)
+      << slurp(dir.path() / "negative.log");
   EXPECT_EQ(run_pma({"gains", "--domain", "131", "--run", "03_pma_reference_1", "--gains", "1", "20", "100", "0.1",
                      "--from-step", "1"},
                     dir.path() / "past.log", 30s),
