@@ -1,5 +1,6 @@
 #include "episode/episode.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <optional>
@@ -15,7 +16,20 @@
 namespace pma {
 namespace {
 
-/// docs/math.md §6: every |xi_j| <= bound (false for NaN).
+/// Whether the metric sums are still numbers (docs/math.md §6). With a large divergence bound a finite state can
+/// overflow |e|^2 or |xi - xi_f|^2; the other sums are bounded by these three (sum_abs and max_error by sum_sq, each
+/// axis's sum by sum_sq, since adding non-negative numbers is monotone in floating point).
+bool sums_finite(const MetricsSums& m) {
+  return std::isfinite(m.sum_sq) && std::isfinite(m.sum_t_abs) && std::isfinite(m.last_final_sq);
+}
+
+bool metrics_finite(const Metrics& m) {
+  bool finite = std::isfinite(m.ise) && std::isfinite(m.iae) && std::isfinite(m.itae) && std::isfinite(m.final_error) &&
+                std::isfinite(m.max_error);
+  for (const double x : m.ise_axis) finite = finite && std::isfinite(x);
+  return finite;
+}
+
 void copy_to_column(const double* from, std::size_t n, Eigen::MatrixXd& to, std::int64_t k) {
   double* col = to.col(k).data();
   for (std::size_t i = 0; i < n; ++i) col[i] = from[i];
@@ -24,13 +38,14 @@ void copy_to_column(const double* from, std::size_t n, Eigen::MatrixXd& to, std:
 /// The closed loop of run_episode (see episode.hpp), the only copy, for every step policy. A policy provides:
 ///     dim()              d
 ///     state()            xi_k, d values
-///     observe(k, ref)    metrics += (xi_k, xi*_k)
+///     observe(k, ref)    metrics += (xi_k, xi*_k); false, with the metrics as before, when they stop being finite
 ///     control(k, ref)    u_k = controller(k, xi*_k, xi_k), with the non-finite hold
 ///     command()          u_k, d values
 ///     disturbance()      where d_k is written, d values (0 when nothing is written)
 ///     advance()          xi_{k+1} = plant(xi_k, u_k, d_k); false when xi_{k+1} is not finite or out of bound
 /// kRecord (EpisodeOptions::record) and kDisturbed (a non-empty schedule) are decided once per episode, so that a
-/// step checks neither. Returns the last step observed: N, or the step before the one that diverged.
+/// step checks neither. Returns the last step observed: N, or the step before the one that diverged (-1 when the
+/// first sample already overflows the metrics).
 template <bool kRecord, bool kDisturbed, class Policy>
 std::int64_t closed_loop(Policy& p, const Eigen::MatrixXd& reference, const DisturbanceSchedule& disturbances,
                          EpisodeResult& result) {
@@ -38,7 +53,11 @@ std::int64_t closed_loop(Policy& p, const Eigen::MatrixXd& reference, const Dist
   const std::int64_t last = reference.cols() - 1;
   for (std::int64_t k = 0;; ++k) {
     const double* ref = reference.col(k).data();
-    p.observe(k, ref);
+    if (!p.observe(k, ref)) [[unlikely]] {
+      result.diverged = true;
+      result.diverged_at = k;
+      return k - 1;
+    }
     if constexpr (kRecord) copy_to_column(p.state(), n, result.trajectory.xi, k);
     if (k == last) return k;
     p.control(k, ref);
@@ -72,11 +91,20 @@ class GenericPolicy {
         bound_(bound),
         n_(plant.dim()),
         u_(n_, 0.0),
-        dist_(n_, 0.0) {}
+        dist_(n_, 0.0),
+        sum_sq_axis_before_(n_, 0.0) {}
 
   [[nodiscard]] std::size_t dim() const { return n_; }
   [[nodiscard]] const double* state() const { return plant_.state().data(); }
-  void observe(std::int64_t k, const double* ref) { metrics_.add(k, plant_.state(), {ref, n_}); }
+  bool observe(std::int64_t k, const double* ref) {
+    const MetricsSums before = metrics_.sums();
+    std::copy(metrics_.sum_sq_axis().begin(), metrics_.sum_sq_axis().end(), sum_sq_axis_before_.begin());
+    metrics_.add(k, plant_.state(), {ref, n_});
+    if (sums_finite(metrics_.sums())) [[likely]]
+      return true;
+    metrics_.restore(before, sum_sq_axis_before_);
+    return false;
+  }
   void control(std::int64_t k, const double* ref) { controller_.update(k, {ref, n_}, plant_.state(), u_); }
   [[nodiscard]] const double* command() const { return u_.data(); }
   [[nodiscard]] double* disturbance() { return dist_.data(); }
@@ -90,6 +118,7 @@ class GenericPolicy {
   std::size_t n_;
   std::vector<double> u_;
   std::vector<double> dist_;
+  std::vector<double> sum_sq_axis_before_;
 };
 
 /// f_hat of a LinearDs or a GmrDs with the dimension fixed at compile time, called without virtual dispatch.
@@ -137,8 +166,15 @@ class PmaFastPolicy {
   [[nodiscard]] static constexpr std::size_t dim() { return kD; }
   [[nodiscard]] const double* state() const { return xi_.data(); }
 
-  void observe(std::int64_t k, const double* ref) {
+  bool observe(std::int64_t k, const double* ref) {
+    const MetricsSums before = sums_;
+    const std::array<double, kD> sum_sq_axis_before = sum_sq_axis_;
     metrics_add(sums_, sum_sq_axis_.data(), target_.data(), metrics_h_, k, xi_.data(), ref, kD);
+    if (sums_finite(sums_)) [[likely]]
+      return true;
+    sums_ = before;
+    sum_sq_axis_ = sum_sq_axis_before;
+    return false;
   }
 
   // PmaController::compute, then Controller::update's hold, axis by axis (the axes are independent). Every axis's
@@ -301,6 +337,9 @@ EpisodeResult run_episode(DsPlant& plant, Controller& controller, const Eigen::M
     result.trajectory.d.conservativeResize(d, kept);
   }
   result.metrics = metrics.result();
+  // Finite sums scaled by a step h > 1 can still overflow: never an `ok` run with an infinite metric, even without
+  // a step to name.
+  if (!metrics_finite(result.metrics)) result.diverged = true;
   result.controller_faults = controller.fault_count();
   return result;
 }

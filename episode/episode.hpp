@@ -30,14 +30,17 @@ struct EpisodeResult {
   Metrics metrics;
   Trajectory trajectory;  ///< empty unless EpisodeOptions::record
   bool diverged = false;
-  std::optional<std::int64_t> diverged_at;  ///< the first step whose state was non-finite or out of bound
+  /// The first step whose state was non-finite or out of bound, or whose sample made a metric non-finite.
+  std::optional<std::int64_t> diverged_at;
   std::int64_t controller_faults = 0;
 };
 
 /// Runs k = 0..N with N = reference.cols() - 1, resetting plant and controller first:
 ///     observe xi_k; metrics += (xi_k, xi*_k); if k < N: u_k = controller(k, xi*_k, xi_k), d_k = schedule(k),
 ///     xi_{k+1} = plant(xi_k, u_k, d_k).
-/// On divergence the run stops; the trajectory and metrics hold the finite samples before it.
+/// On divergence (a state not finite or out of bound, or a sample that makes a metric non-finite) the run stops; the
+/// trajectory and metrics hold the finite samples before it. A metric that is still not finite at the end (finite
+/// sums scaled by h) also marks the run diverged, without a step: a run with a non-finite metric is never ok.
 /// Throws std::invalid_argument on a dimension mismatch between the parts.
 ///
 /// The loop exists once, over a step policy chosen once per episode. The generic policy calls the parts through

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -95,6 +96,53 @@ TEST(Episode, DivergenceStopsTheRunWithFiniteMetrics) {
   EXPECT_EQ(r.trajectory.samples(), *r.diverged_at);
   EXPECT_TRUE(std::isfinite(r.metrics.ise));
   EXPECT_TRUE(r.trajectory.xi.allFinite());
+}
+
+// A state far out but finite and within a huge bound overflows |e|^2: the run diverges at that sample, and the
+// metrics hold the samples before it, bit for bit those of the run cut there.
+TEST(Episode, AMetricThatStopsBeingFiniteEndsTheRunAsDiverged) {
+  Sanity s;
+  // d_10 = 1e200 on both axes makes xi_11 about 1e198: finite, below the bound, but |e_11|^2 overflows.
+  DisturbanceSchedule kick(2, 0.01);
+  kick.add(DisturbanceEvent{step_window(0.095, 0.105, 0.01, WindowMode::inclusive), StepProfile{1e200}, {}});
+  EpisodeOptions o;
+  o.divergence_bound = 1e308;
+  const Eigen::MatrixXd first_11 = s.reference.leftCols(11);
+  for (const bool pma : {false, true}) {
+    for (const bool fast : {false, true}) {
+      if (!pma && fast) continue;
+      const std::string what = std::string(pma ? "pma" : "open loop") + (fast ? ", fast path" : "");
+      std::unique_ptr<Controller> c;
+      if (pma) {
+        c = std::make_unique<PmaController>(2, PmaParams{});
+      } else {
+        c = std::make_unique<OpenLoopController>(2);
+      }
+      o.allow_fast_path = fast;
+      ASSERT_EQ(fast_path_applies(s.plant, *c, o), fast) << what;
+      const EpisodeResult r = run_episode(s.plant, *c, s.reference, kick, s.target, o);
+      EXPECT_TRUE(r.diverged) << what;
+      EXPECT_EQ(r.diverged_at, std::optional<std::int64_t>(11)) << what;
+      EXPECT_EQ(r.metrics.samples, 11) << what;
+      EXPECT_EQ(r.trajectory.samples(), 11) << what;
+      EXPECT_EQ(r.trajectory.d(0, 10), 1e200) << what;
+      const EpisodeResult cut = run_episode(s.plant, *c, first_11, s.none, s.target, o);
+      EXPECT_FALSE(cut.diverged) << what;
+      EXPECT_EQ(r.metrics.ise, cut.metrics.ise) << what;
+      EXPECT_EQ(r.metrics.ise_axis, cut.metrics.ise_axis) << what;
+      EXPECT_EQ(r.metrics.itae, cut.metrics.itae) << what;
+      EXPECT_EQ(r.metrics.final_error, cut.metrics.final_error) << what;
+      EXPECT_EQ(r.metrics.max_error, cut.metrics.max_error) << what;
+    }
+  }
+  // Finite sums that the step h scales past the largest double: diverged, though no sample can be named.
+  DsPlant coarse(s.model, 1e10, 1.0, Eigen::Vector2d::Zero());
+  OpenLoopController open(2);
+  const EpisodeResult r = run_episode(coarse, open, Eigen::MatrixXd(Eigen::Vector2d(1e150, 0.0)), s.none, s.target, o);
+  EXPECT_TRUE(r.diverged);
+  EXPECT_FALSE(r.diverged_at.has_value());
+  EXPECT_EQ(r.metrics.samples, 1);
+  EXPECT_TRUE(std::isinf(r.metrics.ise));
 }
 
 TEST(Episode, MetricsOnlyModeGivesTheSameNumbers) {
