@@ -2,8 +2,11 @@
 
 #include <matio.h>
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -45,6 +48,18 @@ std::vector<std::string_view> split_fields(std::string_view line) {
     start = comma + 1;
   }
   return fields;
+}
+
+/// A header as a message shows it: quoted and cut at 80 characters when it is text, else only its length, so that
+/// a binary file never reaches the terminal.
+std::string printable(std::string_view line) {
+  const bool text = std::all_of(line.begin(), line.end(), [](char c) {
+    const auto u = static_cast<unsigned char>(c);
+    return u == '\t' || (u >= 0x20 && u != 0x7f);  // UTF-8 bytes (>= 0x80) are text too
+  });
+  if (!text) return "(binary data, " + std::to_string(line.size()) + " bytes before the first newline)";
+  if (line.size() > 80) return "'" + std::string(line.substr(0, 77)) + "...'";
+  return "'" + std::string(line) + "'";
 }
 
 std::string join(const std::vector<std::string>& names) {
@@ -147,6 +162,85 @@ std::string dims_of(const matvar_t& var) {
   return out.empty() ? "0-d" : out;
 }
 
+/// A MAT file's first 128 bytes: text starting "MATLAB" (level 5 and 7.3 files), then at 126..127 the endian
+/// indicator, "IM" for a little-endian file.
+constexpr std::size_t kMatHeaderBytes = 128;
+
+bool has_mat_header(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  char head[6] = {};
+  return in.read(head, sizeof head) && std::string_view(head, sizeof head) == "MATLAB";
+}
+
+std::uint32_t read_u32(const unsigned char* p, bool little_endian) {
+  return little_endian
+             ? static_cast<std::uint32_t>(p[0] | p[1] << 8 | p[2] << 16 | static_cast<std::uint32_t>(p[3]) << 24)
+             : static_cast<std::uint32_t>(static_cast<std::uint32_t>(p[0]) << 24 | p[1] << 16 | p[2] << 8 | p[3]);
+}
+
+/// Checks what matio does not report itself, so that a damaged file is not taken for one without `demos`: the file
+/// is not empty, has the header of a MAT file, and (level 5) every top-level data element fits in the file.
+/// Throws std::runtime_error naming the file.
+void check_mat_file(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw std::runtime_error(file + ": cannot open: no such file (expected a LASA MAT file)");
+  }
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw std::runtime_error(file + ": cannot read the file size: " + ec.message());
+  if (size == 0) throw std::runtime_error(file + ": not a MAT file: the file is empty");
+  std::ifstream in(path, std::ios::binary);
+  std::vector<char> bytes(static_cast<std::size_t>(size));
+  if (!in.read(bytes.data(), static_cast<std::streamsize>(size))) {
+    throw std::runtime_error(file + ": cannot read the file");
+  }
+  const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
+  if (size < kMatHeaderBytes || std::string_view(bytes.data(), 6) != "MATLAB") {
+    throw std::runtime_error(file +
+                             ": not a MAT file: expected the 128-byte header of a MATLAB MAT file (text "
+                             "starting 'MATLAB 5.0 MAT-file'), got " +
+                             (size < kMatHeaderBytes ? std::to_string(size) + " bytes" : std::string("other data")));
+  }
+  if (std::string_view(bytes.data(), 10) == "MATLAB 7.3") return;  // HDF5 inside: its library checks the rest
+  const bool little = b[126] == 'I' && b[127] == 'M';
+  if (!little && !(b[126] == 'M' && b[127] == 'I')) {
+    throw std::runtime_error(file + ": not a MAT file: its header has no endian indicator ('IM' or 'MI' at byte 126)");
+  }
+  // Each element: a tag (type, byte count), then the data, padded to 8 bytes unless compressed (type 15).
+  constexpr std::uint32_t kCompressed = 15;
+  std::uintmax_t at = kMatHeaderBytes;
+  while (at < size) {
+    if (size - at < 8) {
+      throw std::runtime_error(file + ": truncated: the file ends " + std::to_string(size - at) +
+                               " bytes into the tag of the data element at byte " + std::to_string(at));
+    }
+    const std::uint32_t type = read_u32(b + at, little);
+    std::uintmax_t length = read_u32(b + at + 4, little);
+    if ((type >> 16) != 0) {
+      length = 0;  // small element format: the data is inside the 8-byte tag
+    } else if (type != kCompressed) {
+      length = (length + 7) / 8 * 8;
+    }
+    if (length > size - at - 8) {
+      throw std::runtime_error(file + ": truncated: the data element at byte " + std::to_string(at) + " needs " +
+                               std::to_string(length + 8) + " bytes, the file ends after " + std::to_string(size - at));
+    }
+    at += 8 + length;
+  }
+}
+
+/// The names of the file's variables.
+std::vector<std::string> variable_names(mat_t* mat) {
+  Mat_Rewind(mat);
+  std::vector<std::string> names;
+  while (matvar_t* info = Mat_VarReadNextInfo(mat)) {
+    names.emplace_back(info->name != nullptr ? info->name : "?");
+    Mat_VarFree(info);
+  }
+  return names;
+}
+
 /// Reads the LASA fields of one demos{i} struct, every message prefixed with "<file>: demos{i}".
 class LasaDemoReader {
  public:
@@ -233,8 +327,13 @@ std::vector<Demonstration> load_demonstrations_csv(const std::filesystem::path& 
   bool has_vel = false;
   const std::vector<std::string> columns = parse_header(line, d, has_vel);
   if (columns.empty()) {
-    error.at_line(1,
-                  "bad header '" + line + "'; expected 'demo,t,x0,...,x{d-1}' optionally followed by ',v0,...,v{d-1}'");
+    if (line.starts_with("MATLAB")) {
+      error.at_line(1,
+                    "this is a MATLAB MAT file, not CSV; expected the header 'demo,t,x0,...,x{d-1}' (name the file "
+                    "*.mat to read it as a LASA MAT file)");
+    }
+    error.at_line(1, "bad header " + printable(line) +
+                         "; expected 'demo,t,x0,...,x{d-1}' optionally followed by ',v0,...,v{d-1}'");
   }
 
   std::vector<DemoRows> demos;
@@ -333,15 +432,28 @@ void save_demonstrations_csv(const std::filesystem::path& path, const std::vecto
   if (!out) throw std::runtime_error(path.string() + ": writing the file failed");
 }
 
+std::vector<Demonstration> load_demonstrations(const std::filesystem::path& path) {
+  std::string extension = path.extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return extension == ".mat" || has_mat_header(path) ? load_lasa_mat(path) : load_demonstrations_csv(path);
+}
+
 std::vector<Demonstration> load_lasa_mat(const std::filesystem::path& path) {
   const std::string file = path.string();
+  check_mat_file(path);
   const std::unique_ptr<mat_t, MatCloser> mat(Mat_Open(file.c_str(), MAT_ACC_RDONLY));
-  if (!mat) throw std::runtime_error(file + ": cannot open as a MATLAB MAT file (missing, unreadable or not MAT)");
+  if (!mat) throw std::runtime_error(file + ": cannot open as a MATLAB MAT file (unreadable or not MAT)");
   const std::unique_ptr<matvar_t, MatVarFreer> demos(Mat_VarRead(mat.get(), "demos"));
   if (!demos) {
-    throw std::runtime_error(file +
-                             ": no variable 'demos'; expected the LASA layout, a 1xN cell array of structs "
-                             "with fields pos, vel, t, dt");
+    const std::vector<std::string> names = variable_names(mat.get());
+    if (std::find(names.begin(), names.end(), "demos") != names.end()) {
+      throw std::runtime_error(file + ": variable 'demos' cannot be read: its data is damaged");
+    }
+    std::string held;
+    for (const std::string& name : names) held += (held.empty() ? "" : ", ") + name;
+    throw std::runtime_error(file + ": no variable 'demos' (the file holds " + (held.empty() ? "none" : held) +
+                             "); expected the LASA layout, a 1xN cell array of structs with fields pos, vel, t, dt");
   }
   if (demos->class_type != MAT_C_CELL) {
     throw std::runtime_error(file + ": variable 'demos' is " + class_name(demos->class_type) +

@@ -30,11 +30,16 @@ namespace pma {
 /// demonstration is invalid or their dimensions differ; std::runtime_error if the file cannot be written.
 void save_demonstrations_csv(const std::filesystem::path& path, const std::vector<Demonstration>& demos);
 
+/// Reads demonstrations from a LASA MAT file (load_lasa_mat) when the extension is .mat in any letter case or the
+/// file starts with a MAT file's header, else from a CSV file (load_demonstrations_csv).
+[[nodiscard]] std::vector<Demonstration> load_demonstrations(const std::filesystem::path& path);
+
 /// Reads a LASA Handwriting data set file: a MATLAB variable `demos`, a 1 x N cell array of structs with fields
 /// pos (d x n double, 2 x 1000 in the data set), vel (d x n), t (1 x n, strictly increasing) and dt (positive
 /// scalar). dt is validated but not returned (t carries the timing). Throws std::runtime_error naming the file, the
-/// demonstration (MATLAB's 1-based demos{i}) and the field when the file cannot be opened, `demos` is missing, or
-/// any shape, type or value differs from that layout.
+/// demonstration (MATLAB's 1-based demos{i}) and the field when the file is missing, empty, not a MAT file (no
+/// MATLAB header) or truncated (a data element longer than the rest of the file), `demos` is missing (the message
+/// lists the variables there are), or any shape, type or value differs from that layout.
 [[nodiscard]] std::vector<Demonstration> load_lasa_mat(const std::filesystem::path& path);
 
 }  // namespace pma

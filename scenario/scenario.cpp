@@ -24,7 +24,7 @@ std::vector<Demonstration> read_demonstrations(ConfigMap& map, std::string_view 
                                                std::size_t dim) {
   std::vector<Demonstration> demos;
   try {
-    demos = path.extension() == ".mat" ? load_lasa_mat(path) : load_demonstrations_csv(path);
+    demos = load_demonstrations(path);
   } catch (const std::exception& e) {
     map.fail(key, std::string("a readable demonstrations file (") + e.what() + ")");
   }

@@ -8,17 +8,20 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "plant/core/linear_ds.hpp"
+#include "scenario/scenario.hpp"
 
 namespace pma {
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 /// Each test writes its files into its own directory (test name + pid), removed afterwards.
 class DemonstrationFiles : public ::testing::Test {
@@ -353,6 +356,63 @@ TEST_F(DemonstrationFiles, LasaMatMissingFieldAndWrongClass) {
   message = mat_error(not_cell);
   EXPECT_THAT(message, HasSubstr("cell array"));
   EXPECT_THAT(message, HasSubstr("double"));
+}
+
+TEST_F(DemonstrationFiles, LasaMatEmptyOrOtherDataIsNotAMatFile) {
+  const fs::path empty = write_text("empty.mat", "");
+  EXPECT_EQ(mat_error(empty), empty.string() + ": not a MAT file: the file is empty");
+  const fs::path text = write_text("text.mat", "demo,t,x0\n0,0,1\n");
+  EXPECT_THAT(mat_error(text), HasSubstr(text.string() + ": not a MAT file: expected the 128-byte header"));
+  EXPECT_THAT(mat_error(text), HasSubstr("got 16 bytes"));
+}
+
+TEST_F(DemonstrationFiles, LasaMatTruncatedIsSaidSo) {
+  const fs::path whole = dir_ / "whole.mat";
+  write_lasa_mat(whole, lasa_like_demos());
+  std::ifstream in(whole, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 1000u);
+  // Cut inside the variable, and inside the tag of its element (4 bytes of 8).
+  for (const std::size_t keep : {bytes.size() / 2, std::size_t{132}}) {
+    const fs::path cut = dir_ / ("cut_" + std::to_string(keep) + ".mat");
+    std::ofstream(cut, std::ios::binary) << bytes.substr(0, keep);
+    const std::string message = mat_error(cut);
+    EXPECT_THAT(message, HasSubstr(cut.string() + ": truncated: ")) << keep;
+    EXPECT_THAT(message, Not(HasSubstr("'demos'"))) << keep;
+    EXPECT_THAT(message, Not(HasSubstr("field"))) << keep;
+  }
+  EXPECT_THAT(mat_error(dir_ / ("cut_" + std::to_string(bytes.size() / 2) + ".mat")),
+              HasSubstr("the data element at byte 128 needs " + std::to_string(bytes.size() - 128) +
+                        " bytes, the file ends after " + std::to_string(bytes.size() / 2 - 128)));
+  EXPECT_THAT(mat_error(dir_ / "cut_132.mat"), HasSubstr("the file ends 4 bytes into the tag"));
+}
+
+TEST_F(DemonstrationFiles, AMatFileIsReadAsOneWhateverTheCaseOfItsExtension) {
+  const fs::path upper = dir_ / "Angle.MAT";
+  write_lasa_mat(upper, lasa_like_demos());
+  expect_same_demos(load_demonstrations(upper), two_linear_demos());
+  // By its header, whatever its name; a CSV file by its content.
+  const fs::path renamed = dir_ / "angle.dat";
+  fs::copy_file(upper, renamed);
+  expect_same_demos(load_demonstrations(renamed), two_linear_demos());
+  const fs::path csv = dir_ / "demos.CSV";
+  save_demonstrations_csv(csv, two_linear_demos());
+  expect_same_demos(load_demonstrations(csv), two_linear_demos());
+  // The CSV reader, given a MAT file or other binary data, says so and never echoes the bytes.
+  std::string message;
+  try {
+    (void)load_demonstrations_csv(upper);
+  } catch (const std::runtime_error& e) {
+    message = e.what();
+  }
+  EXPECT_THAT(message, HasSubstr(upper.string() + ":1: this is a MATLAB MAT file, not CSV"));
+  EXPECT_THAT(message, Not(HasSubstr("MAT-file")));
+  fs::path path;
+  EXPECT_THAT(csv_error(std::string("\x01\x02\xfe", 3) + std::string(1, '\0') + "abc\n", path),
+              HasSubstr(":1: bad header (binary data, 7 bytes before the first newline)"));
+  // Through a scenario: a demonstration reference read from Angle.MAT.
+  const Scenario s = load_scenario(write_text("s.yaml", "reference: {type: demonstration, path: Angle.MAT}\n"));
+  EXPECT_TRUE(s.reference_samples.col(0).isApprox(two_linear_demos()[0].pos.col(0), 1e-15));
 }
 
 }  // namespace
