@@ -1,17 +1,22 @@
 #include "output/report.hpp"
 
-#include <pthread.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
-#include <csignal>
-
-#include <sys/wait.h>
 #include <array>
+#include <cerrno>
 #include <charconv>
-#include <cstdio>
+#include <chrono>
+#include <csignal>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
+
+extern char** environ;
 
 namespace pma {
 void write_number(std::ostream& out, double x) {
@@ -33,55 +38,84 @@ std::string gnuplot_quoted(const std::filesystem::path& p) {
 
 namespace {
 
-/// Blocks SIGPIPE in this thread for a scope and discards one raised meanwhile: the script goes into a pipe, and a
-/// gnuplot that is missing or dies early would otherwise kill the whole process without a message instead of letting
-/// run_gnuplot report it. (SIGPIPE from a write goes to the writing thread.)
-class SigpipeBlock {
+/// Removes a file when the scope ends, however it ends.
+class RemovedAtEnd {
  public:
-  SigpipeBlock() {
-    sigemptyset(&pipe_);
-    sigaddset(&pipe_, SIGPIPE);
-    sigset_t pending;
-    sigemptyset(&pending);
-    sigpending(&pending);
-    was_pending_ = sigismember(&pending, SIGPIPE) == 1;
-    pthread_sigmask(SIG_BLOCK, &pipe_, &previous_);
+  explicit RemovedAtEnd(std::filesystem::path path) : path_(std::move(path)) {}
+  ~RemovedAtEnd() {
+    std::error_code ignored;
+    std::filesystem::remove(path_, ignored);
   }
-  ~SigpipeBlock() {
-    sigset_t pending;
-    sigemptyset(&pending);
-    sigpending(&pending);
-    if (!was_pending_ && sigismember(&pending, SIGPIPE) == 1) {
-      const timespec now{};
-      sigtimedwait(&pipe_, nullptr, &now);
-    }
-    pthread_sigmask(SIG_SETMASK, &previous_, nullptr);
-  }
-  SigpipeBlock(const SigpipeBlock&) = delete;
-  SigpipeBlock& operator=(const SigpipeBlock&) = delete;
+  RemovedAtEnd(const RemovedAtEnd&) = delete;
+  RemovedAtEnd& operator=(const RemovedAtEnd&) = delete;
 
  private:
-  sigset_t pipe_{};
-  sigset_t previous_{};
-  bool was_pending_ = false;
+  std::filesystem::path path_;
 };
+
+std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
 
 }  // namespace
 
 void run_gnuplot(const std::string& script, const std::filesystem::path& log) {
-  const SigpipeBlock no_sigpipe;
-  const std::string command = "gnuplot 2> " + gnuplot_quoted(log) + " > /dev/null";
-  FILE* pipe = popen(command.c_str(), "w");
-  if (pipe == nullptr) throw std::runtime_error("plots: cannot start gnuplot");
-  std::fwrite(script.data(), 1, script.size(), pipe);
-  const int status = pclose(pipe);
-  if (status != 0) {
-    std::ifstream in(log);
-    std::stringstream err;
-    err << in.rdbuf();
-    const bool missing = WIFEXITED(status) && WEXITSTATUS(status) == 127;
-    throw std::runtime_error(missing ? std::string("plots: gnuplot is not installed (run scripts/install-deps.sh)")
-                                     : "plots: gnuplot failed: " + err.str());
+  // gnuplot is started without a shell, its script on stdin from a file beside the log: no path of the output has to
+  // survive a command line (an apostrophe, a space or a '$' in it would not), and nothing writes into a pipe.
+  const std::filesystem::path script_file = log.parent_path() / (log.stem().string() + ".gp");
+  {
+    std::ofstream out(script_file, std::ios::binary);
+    out << script;
+    if (!out.flush()) throw std::runtime_error("plots: cannot write the gnuplot script " + script_file.string());
+  }
+  const RemovedAtEnd remove_script(script_file);
+  const int in = ::open(script_file.c_str(), O_RDONLY | O_CLOEXEC);
+  const int err = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (in < 0 || err < 0) {
+    const std::string why = std::strerror(errno);
+    if (in >= 0) ::close(in);
+    if (err >= 0) ::close(err);
+    throw std::runtime_error("plots: cannot open the gnuplot script or its log in " + log.parent_path().string() +
+                             ": " + why);
+  }
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, in, STDIN_FILENO);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_adddup2(&actions, err, STDERR_FILENO);
+  std::string program = "gnuplot";
+  char* argv[] = {program.data(), nullptr};
+  pid_t pid = -1;
+  const int rc = posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(in);
+  ::close(err);
+  if (rc == ENOENT) throw std::runtime_error("plots: gnuplot is not installed (run scripts/install-deps.sh)");
+  if (rc != 0) throw std::runtime_error(std::string("plots: cannot start gnuplot: ") + std::strerror(rc));
+
+  // Bounded: a gnuplot that hangs is killed, so that no run waits for its plots forever.
+  const auto deadline = std::chrono::steady_clock::now() + kGnuplotTimeout;
+  int status = 0;
+  while (true) {
+    const pid_t r = ::waitpid(pid, &status, WNOHANG);
+    if (r == pid) break;
+    if (r < 0 && errno != EINTR)
+      throw std::runtime_error(std::string("plots: waiting for gnuplot: ") + std::strerror(errno));
+    if (std::chrono::steady_clock::now() > deadline) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      throw std::runtime_error(
+          "plots: gnuplot did not finish within " +
+          std::to_string(std::chrono::duration_cast<std::chrono::seconds>(kGnuplotTimeout).count()) +
+          " s and was stopped");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    throw std::runtime_error("plots: gnuplot failed: " + read_text(log));
   }
 }
 

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <filesystem>
 #include <ostream>
 #include <span>
@@ -41,8 +42,12 @@ struct PlotRequest {
 void write_number(std::ostream& out, double x);
 /// A path or text as a gnuplot single-quoted string.
 std::string gnuplot_quoted(const std::filesystem::path& p);
-/// Feeds `script` to gnuplot on stdin, its stderr into `log`. Throws std::runtime_error when gnuplot is missing or
-/// fails, quoting its message.
+/// The longest run_gnuplot waits for gnuplot before it stops it.
+inline constexpr std::chrono::seconds kGnuplotTimeout{300};
+
+/// Runs gnuplot, found on PATH and started without a shell, on `script` (written beside `log` and removed again),
+/// its stderr into `log`. Throws std::runtime_error when gnuplot is missing, fails (quoting its message) or takes
+/// longer than kGnuplotTimeout.
 void run_gnuplot(const std::string& script, const std::filesystem::path& log);
 
 /// Renders time.png and (for d >= 2, axes 0 and 1) phase.png with gnuplot. Throws std::runtime_error when
