@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 
+#include "app/cli_checks.hpp"
 #include "config/config_error.hpp"
 #include "optimizer/output/campaign_report.hpp"
 #include "optimizer/output/campaign_store.hpp"
@@ -65,7 +66,10 @@ void add_campaign_command(CLI::App& app) {
       ->required();
   report->add_option("--out,-o", o->out, "Output folder (default: the database's folder)");
   report->add_flag("!--no-plots", o->plots, "Skip comparison.png");
-  report->callback([o] { run_report(*o); });
+  report->callback([o] {
+    if (!o->out.empty()) cli::require_output_folder("--out", o->out);
+    run_report(*o);
+  });
 }
 
 }  // namespace pma

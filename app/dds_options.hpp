@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "app/cli_checks.hpp"
 #include "transport/messages.hpp"
 #include "transport/transport_options.hpp"
 
@@ -36,7 +37,7 @@ inline std::string check_run_id(const std::string& id) {
 /// runs of a tuning worker (`--run-prefix <worker>-`).
 inline void add_dds_options(CLI::App* cmd, DdsCliOptions& o, bool with_runs, bool with_run_prefixes = false) {
   cmd->add_option("--domain,-d", o.domain, "DDS domain id (every test uses its own)")
-      ->check(CLI::Range(0, 232))
+      ->check(cli::integer_in(schema::Range::closed(0, 232)))
       ->capture_default_str();
   cmd->add_option("--transport", o.transport,
                   "shm (this machine only), loopback (UDP 127.0.0.1), network (all interfaces; or set "
@@ -49,7 +50,7 @@ inline void add_dds_options(CLI::App* cmd, DdsCliOptions& o, bool with_runs, boo
          "microseconds late (lockstep numbers do not change, only the loop's timing; sets " +
              std::string(net::kEmulatedLatencyEnv) + ")")
       ->type_name("US")
-      ->check(CLI::Range(0L, net::kMaxEmulatedLatencyUs));
+      ->check(cli::integer_in(schema::Range::closed(0, static_cast<double>(net::kMaxEmulatedLatencyUs))));
   if (with_runs) {
     cmd->add_option("--run", o.runs, "Serve only these run ids (repeatable; default: every run)")
         ->allow_extra_args(false)

@@ -1,7 +1,9 @@
 // pma: one program, one subcommand per participant or tool, so a single binary deploys in one image.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <iostream>
+#include <string>
 
 #include "app/campaign_command.hpp"
 #include "app/disturb_command.hpp"
@@ -34,8 +36,15 @@ int main(int argc, char** argv) {
   pma::add_params_command(app);
   try {
     app.parse(argc, argv);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a command's own exit status, its message already printed
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // A command-line error is an input error like a bad file: one line, exit status 2 (README.md).
+    std::string message = e.what();
+    std::replace(message.begin(), message.end(), '\n', ' ');
+    std::cerr << "error: " << message << '\n';
+    return 2;
   } catch (const pma::ConfigError& e) {
     std::cerr << "error: " << e.what() << '\n';
     return 2;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "app/cli_checks.hpp"
 #include "app/dds_options.hpp"
 #include "monitor/node/monitor_node.hpp"
 
@@ -58,7 +59,10 @@ void add_monitor_command(CLI::App& app) {
   cmd->add_flag("--ready-after-plant", options->ready_after_plant,
                 "Report ready only once a plant's state and summary writers are matched (at most 30 s; `pma run` "
                 "uses it, so that its START goes out only when this monitor will get the whole run)");
-  cmd->callback([options] { run_monitor(*options); });
+  cmd->callback([options] {
+    cli::require_output_folder("--out", options->out);
+    run_monitor(*options);
+  });
 }
 
 }  // namespace pma

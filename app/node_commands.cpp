@@ -2,6 +2,7 @@
 
 #include <memory>
 
+#include "app/cli_checks.hpp"
 #include "app/dds_options.hpp"
 #include "controller/node/controller_node.hpp"
 #include "plant/node/plant_node.hpp"
@@ -16,7 +17,7 @@ void add_node_commands(CLI::App& app) {
                                    "started on the domain (lockstep or real time), until SIGTERM.");
   add_dds_options(p, *plant, true, true);
   p->add_option("--command-timeout-ms", *command_timeout_ms, "Lockstep: longest wait for one command")
-      ->check(CLI::PositiveNumber)
+      ->check(cli::integer_in(schema::Range::at_least(1)))
       ->capture_default_str();
   p->callback([plant, command_timeout_ms] {
     PlantNodeOptions o;

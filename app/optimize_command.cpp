@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "app/cli_checks.hpp"
 #include "app/optimize_campaign.hpp"
 #include "app/run_files.hpp"
 #include "config/config_error.hpp"
@@ -270,11 +271,21 @@ void run_optimize(const OptimizeOptions& o) {
   std::filesystem::remove_all(dest / "best");
   staged.commit();
 
-  std::cout << fmt::format(
-      "{}: best ISE {:.6e} ({:.2f}x below the scenario's gains, ISE {:.6e}) after {} evaluations "
-      "({} failed), {:.2f} s, stopped by {}\n",
-      scenario.name, result.best_f, result.best_f > 0.0 ? start_ise / result.best_f : 0.0, start_ise,
-      result.evaluations, result.failures, result.wall_time_s, to_string(result.stop_reason));
+  // The start's ISE is infinite when the scenario's own gains diverge: no ratio to print then.
+  std::string versus_start;
+  if (!std::isfinite(start_ise)) {
+    versus_start = "the scenario's own gains diverged";
+  } else if (result.best_f > 0.0) {
+    versus_start = fmt::format("{:.2f}x below the scenario's gains, ISE {:.6e}", start_ise / result.best_f, start_ise);
+  } else {
+    versus_start = fmt::format("the scenario's gains: ISE {:.6e}", start_ise);
+  }
+  const std::string found = result.best_failed
+                                ? fmt::format("every evaluation diverged (penalty {:.6e})", result.best_f)
+                                : fmt::format("best ISE {:.6e}", result.best_f);
+  std::cout << fmt::format("{}: {} ({}) after {} evaluations ({} failed), {:.2f} s, stopped by {}\n", scenario.name,
+                           found, versus_start, result.evaluations, result.failures, result.wall_time_s,
+                           to_string(result.stop_reason));
   for (std::size_t i = 0; i < config.parameters.size(); ++i) {
     std::cout << fmt::format("  {:<8} {:.6g}   (scenario {:.6g})\n", config.parameters[i].name, result.best_x[i],
                              start[i]);
@@ -326,7 +337,7 @@ void add_optimize_command(CLI::App& app) {
   o->workers_opt = cmd->add_option("--workers,-w", o->campaign.workers,
                                    "Campaign: local workers to start (default: the campaign's `workers`, else one per "
                                    "core; 0: only workers already on the domain)")
-                       ->check(CLI::Range(-1, 64));
+                       ->check(cli::integer_in(schema::Range::closed(-1, 64)));
   o->no_pin_opt = cmd->add_flag("!--no-pin", o->campaign.pin_workers,
                                 "Campaign: do not pin the local workers (default, with one local worker per CPU: "
                                 "worker i with its dds backend's plant and controller on the i-th CPU, so that each "
@@ -334,6 +345,7 @@ void add_optimize_command(CLI::App& app) {
   add_dds_options(cmd, o->campaign.dds, false);
   cmd->callback([o] {
     if (o->scenario.empty()) throw ConfigError("optimize: expected a scenario or campaign file (see --help)");
+    cli::require_output_folder("--out", o->out);
     const bool campaign =
         o->campaign.resume || (std::filesystem::is_regular_file(o->scenario) && is_campaign_file(o->scenario));
     if (!campaign) {

@@ -8,6 +8,7 @@
 #include <map>
 #include <optional>
 
+#include "app/cli_checks.hpp"
 #include "app/dds_options.hpp"
 #include "config/config_error.hpp"
 #include "process/child_process.hpp"
@@ -161,20 +162,20 @@ void add_run_command(CLI::App& app) {
       ->check(CLI::IsMember({"lockstep", "realtime"}))
       ->capture_default_str();
   cmd->add_option("--time-scale", o->time_scale, "Real time: step every h * time_scale seconds")
-      ->check(CLI::PositiveNumber)
+      ->check(cli::number_in(schema::Range::above(0)))
       ->capture_default_str();
   cmd->add_option("--deadline", o->deadline, "Real time: a command later than this fraction of the period is late")
-      ->check(CLI::Range(0.01, 1.0))
+      ->check(cli::number_in(schema::Range::closed(0.01, 1.0)))
       ->capture_default_str();
   cmd->add_option("--pace", o->pace, "Lockstep: at most this many steps per second (0: as fast as possible)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(cli::number_in(schema::Range::at_least(0)))
       ->capture_default_str();
   cmd->add_option("--run-id", o->run_id, "Run id (default: the scenario's name); names the output folder");
   cmd->add_option("--out,-o", o->out, "Output folder (the monitor writes OUT/<run id>/)")->capture_default_str();
   cmd->add_flag("!--no-plots", o->plots, "Skip the PNG plots");
   cmd->add_flag("!--no-monitor", o->monitor, "Do not start a monitor (no files; the summary is still printed)");
   cmd->add_option("--timeout", o->timeout_s, "Seconds to wait for the run (default: 60 + twice its duration)")
-      ->check(CLI::PositiveNumber);
+      ->check(cli::number_in(schema::Range::above(0)));
   cmd->callback([o] {
     const int code = run_episode_over_dds(*o);
     if (code != 0) throw CLI::RuntimeError(code);

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 
+#include "app/cli_checks.hpp"
 #include "app/run_files.hpp"
 #include "config/config_error.hpp"
 #include "episode/episode.hpp"
@@ -104,6 +105,7 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_flag("!--no-plots", options->plots, "Skip the PNG plots");
   cmd->add_flag("--quiet,-q", options->quiet, "Only print the table");
   cmd->callback([options] {
+    cli::require_output_folder("--out", options->out);
     const int code = run_simulate(*options);
     if (code != 0) throw CLI::RuntimeError(code);
   });

@@ -3,6 +3,7 @@
 #include <memory>
 #include <sstream>
 
+#include "app/cli_checks.hpp"
 #include "app/dds_options.hpp"
 #include "config/config_error.hpp"
 #include "optimizer/node/worker_node.hpp"
@@ -33,7 +34,7 @@ void add_worker_command(CLI::App& app) {
   cmd->add_option("--name", o->worker.name, "Worker name, unique on the domain (default <host>-<pid>)")
       ->capture_default_str();
   cmd->add_option("--capacity", o->worker.capacity, "Requests held at once (one running, the rest queued)")
-      ->check(CLI::Range(1, 16))
+      ->check(cli::integer_in(schema::Range::closed(1, 16)))
       ->capture_default_str();
   const std::string inproc(to_string(optimizer::Backend::inproc));
   const std::string dds(to_string(optimizer::Backend::dds));
@@ -43,14 +44,14 @@ void add_worker_command(CLI::App& app) {
   cmd->add_option("--log-dir", o->worker.log_dir, "Folder of the dds backend's plant and controller logs")
       ->capture_default_str();
   cmd->add_option("--episode-timeout", o->worker.episode_timeout_s, "dds: longest wait for one episode (s)")
-      ->check(CLI::PositiveNumber)
+      ->check(cli::number_in(schema::Range::above(0)))
       ->capture_default_str();
   cmd->add_option(
          "--cpu", o->cpu,
          "Pin this worker and its dds backend's plant and controller to this CPU (a lockstep loop on one "
          "core wakes its processes without crossing cores; `pma optimize` pins its local workers when they are "
          "one per CPU; default: not pinned)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli::integer_in(schema::Range::at_least(0)));
   cmd->callback([o] {
     o->worker.domain = o->dds.domain;
     o->worker.transport = o->dds.parsed_transport();

@@ -10,6 +10,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace {
 
@@ -36,6 +38,13 @@ class PmaCli : public ::testing::Test {
     return dir_ / name;
   }
 
+  /// A path as one word of a shell command line, whatever it holds.
+  static std::string quoted(const fs::path& p) {
+    std::string out = "'";
+    for (const char c : p.string()) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return out + "'";
+  }
+
   static std::string slurp(const fs::path& p) {
     std::ifstream in(p);
     std::stringstream s;
@@ -43,10 +52,11 @@ class PmaCli : public ::testing::Test {
     return s.str();
   }
 
-  // Every run is bounded by `timeout`, so a hang fails the test instead of stalling CI.
-  Result pma(const std::string& args, const std::string& env = "") {
-    const std::string cmd = "timeout 120 env " + env + " " + std::string(PMA_BINARY) + " " + args + " > " +
-                            (dir_ / "stdout").string() + " 2> " + (dir_ / "stderr").string();
+  // Every run is bounded by `timeout`, so a hang fails the test instead of stalling CI. `cwd`: the folder it runs in.
+  Result pma(const std::string& args, const std::string& env = "", const fs::path& cwd = {}) {
+    const std::string cmd = (cwd.empty() ? std::string() : "cd " + quoted(cwd) + " && ") + "timeout 120 env " + env +
+                            " " + std::string(PMA_BINARY) + " " + args + " > " + (dir_ / "stdout").string() + " 2> " +
+                            (dir_ / "stderr").string();
     const int status = std::system(cmd.c_str());
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir_ / "stdout"), slurp(dir_ / "stderr")};
   }
@@ -135,6 +145,64 @@ TEST_F(PmaCli, AllRunsEveryShippedScenario) {
   for (const char* name : {"01_open_loop", "02_clf", "07_disturbance_log"}) {
     EXPECT_TRUE(fs::exists(dir_ / "out" / name / "summary.json")) << name;
     EXPECT_THAT(r.out, HasSubstr(name));
+  }
+}
+
+// A command-line error, like a bad file, is one line on stderr and exit status 2.
+TEST_F(PmaCli, CommandLineErrorsAreOneLineWithExitStatus2) {
+  const auto scenario = write("s.yaml", "name: s\n");
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"run --time-scale 0", "error: --time-scale: expected a number > 0, got '0'\n"},
+      {"run --deadline 1e-3", "error: --deadline: expected a number in [0.01, 1], got '1e-3'\n"},
+      {"worker --capacity 17", "error: --capacity: expected an integer in [1, 16], got '17'\n"},
+      {"worker --cpu -1", "error: --cpu: expected an integer >= 0, got '-1'\n"},
+      {"plant --domain 233", "error: --domain: expected an integer in [0, 232], got '233'\n"},
+      {"simulate " + (dir_ / "none.yaml").string(),
+       "error: scenario: File does not exist: " + (dir_ / "none.yaml").string() + "\n"},
+      {"simulate " + scenario.string() + " --no-such-option",
+       "error: The following argument was not expected: "
+       "--no-such-option\n"},
+      {"", "error: A subcommand is required\n"},
+  };
+  for (const auto& [args, message] : cases) {
+    const Result r = pma(args);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_EQ(r.err, message) << args;
+  }
+  EXPECT_EQ(pma("--version").code, 0);
+}
+
+TEST_F(PmaCli, AnOutputFolderThatIsAFileIsOneLineAndExitStatus2) {
+  const auto scenario = write("s.yaml", "name: s\n");
+  const auto file = write("taken", "");
+  const std::string is_a_file = "error: --out: expected a folder, got '" + file.string() + "', which is a file\n";
+  for (const std::string& command : {"simulate " + scenario.string() + " --no-plots", "optimize " + scenario.string(),
+                                     std::string("monitor --domain 3"), "campaign report " + file.string()}) {
+    const Result r = pma(command + " --out " + file.string());
+    EXPECT_EQ(r.code, 2) << command;
+    EXPECT_EQ(r.err, is_a_file) << command;
+  }
+  const Result below = pma("simulate " + scenario.string() + " --out " + (file / "x").string());
+  EXPECT_EQ(below.code, 2);
+  EXPECT_EQ(below.err, "error: --out: expected a folder, got '" + (file / "x").string() + "', below '" + file.string() +
+                           "', which is a file\n");
+  // The default folder `out` is checked too.
+  fs::create_directories(dir_ / "cwd");
+  std::ofstream(dir_ / "cwd" / "out") << "a file";
+  const Result by_default = pma("simulate " + scenario.string(), "", dir_ / "cwd");
+  EXPECT_EQ(by_default.code, 2);
+  EXPECT_EQ(by_default.err, "error: --out: expected a folder, got 'out', which is a file\n");
+}
+
+// The plots are drawn by gnuplot started without a shell: a folder name is never a command line.
+TEST_F(PmaCli, PlotsInAFolderWithAnApostropheASpaceAndADollarSign) {
+  const auto scenario = write("s.yaml", "name: sanity\n");
+  const fs::path out = dir_ / "it's a $HOME dir";
+  const Result r = pma("simulate " + scenario.string() + " -q --out " + quoted(out));
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* png : {"time.png", "phase.png"}) {
+    ASSERT_TRUE(fs::is_regular_file(out / "sanity" / png)) << png;
+    EXPECT_GT(fs::file_size(out / "sanity" / png), 1000u) << png;
   }
 }
 

@@ -178,5 +178,31 @@ TEST(OptimizeCommand, CampaignFileRefusesScenarioOptionsAndAResumeWithoutDatabas
             "--no-pin: applies to a campaign file, not a scenario");
 }
 
+TEST(OptimizeCommand, ADivergingStartIsSaidSoWithoutARatio) {
+  TempDir dir;
+  // Valid gains (all > 0) that diverge on the sanity plant: the start point's ISE is infinite.
+  const auto scenario =
+      dir.write("wild.yaml", "controller: {type: pma, kp: 50, ki: 2000, k_alpha: 1000, k_beta: 0.001}\n");
+  const std::string out = (dir.path() / "out").string();
+  ::testing::internal::CaptureStdout();
+  run({scenario.string(), "--max-evals", "30", "--seed", "1", "--out", out, "--no-plots", "--quiet"});
+  const std::string printed = ::testing::internal::GetCapturedStdout();
+  EXPECT_NE(printed.find("(the scenario's own gains diverged) after 30 evaluations"), std::string::npos) << printed;
+  EXPECT_EQ(printed.find("inf"), std::string::npos) << printed;
+  const auto best = nlohmann::json::parse(read(dir.path() / "out" / "wild_opt" / "best.json"));
+  EXPECT_TRUE(best["start"]["ise"].is_null());
+  EXPECT_TRUE(best["improvement"].is_null());
+}
+
+TEST(OptimizeCommand, AnOutputFolderThatIsAFileIsOneClearError) {
+  TempDir dir;
+  const auto file = dir.write("taken", "");
+  EXPECT_EQ(config_error({kScenario, "--out", file.string(), "--quiet"}),
+            "--out: expected a folder, got '" + file.string() + "', which is a file");
+  EXPECT_EQ(config_error({kScenario, "--out", (file / "below").string(), "--quiet"}),
+            "--out: expected a folder, got '" + (file / "below").string() + "', below '" + file.string() +
+                "', which is a file");
+}
+
 }  // namespace
 }  // namespace pma
