@@ -38,7 +38,8 @@ void copy_to_column(const double* from, std::size_t n, Eigen::MatrixXd& to, std:
 /// The closed loop of run_episode (see episode.hpp), the only copy, for every step policy. A policy provides:
 ///     dim()              d
 ///     state()            xi_k, d values
-///     observe(k, ref)    metrics += (xi_k, xi*_k); false, with the metrics as before, when they stop being finite
+///     observe(k, ref)    metrics += (xi_k, xi*_k); false, the metrics as before, when a checking policy finds
+///                        them no longer finite (the run then diverges at k)
 ///     control(k, ref)    u_k = controller(k, xi*_k, xi_k), with the non-finite hold
 ///     command()          u_k, d values
 ///     disturbance()      where d_k is written, d values (0 when nothing is written)
@@ -53,7 +54,7 @@ std::int64_t closed_loop(Policy& p, const Eigen::MatrixXd& reference, const Dist
   const std::int64_t last = reference.cols() - 1;
   for (std::int64_t k = 0;; ++k) {
     const double* ref = reference.col(k).data();
-    if (!p.observe(k, ref)) [[unlikely]] {
+    if (!p.observe(k, ref)) {
       result.diverged = true;
       result.diverged_at = k;
       return k - 1;
@@ -84,11 +85,13 @@ std::int64_t with_shape(bool record, bool disturbed, F&& f) {
 /// Any plant model, any controller: every part through its interface.
 class GenericPolicy {
  public:
-  GenericPolicy(DsPlant& plant, Controller& controller, MetricsAccumulator& metrics, double bound)
+  /// check_metrics: observe() stops the run at the first sample whose metric sums are not finite, restoring them.
+  GenericPolicy(DsPlant& plant, Controller& controller, MetricsAccumulator& metrics, double bound, bool check_metrics)
       : plant_(plant),
         controller_(controller),
         metrics_(metrics),
         bound_(bound),
+        check_metrics_(check_metrics),
         n_(plant.dim()),
         u_(n_, 0.0),
         dist_(n_, 0.0),
@@ -97,11 +100,14 @@ class GenericPolicy {
   [[nodiscard]] std::size_t dim() const { return n_; }
   [[nodiscard]] const double* state() const { return plant_.state().data(); }
   bool observe(std::int64_t k, const double* ref) {
+    if (!check_metrics_) {
+      metrics_.add(k, plant_.state(), {ref, n_});
+      return true;
+    }
     const MetricsSums before = metrics_.sums();
     std::copy(metrics_.sum_sq_axis().begin(), metrics_.sum_sq_axis().end(), sum_sq_axis_before_.begin());
     metrics_.add(k, plant_.state(), {ref, n_});
-    if (sums_finite(metrics_.sums())) [[likely]]
-      return true;
+    if (sums_finite(metrics_.sums())) return true;
     metrics_.restore(before, sum_sq_axis_before_);
     return false;
   }
@@ -115,6 +121,7 @@ class GenericPolicy {
   Controller& controller_;
   MetricsAccumulator& metrics_;
   double bound_;
+  bool check_metrics_;
   std::size_t n_;
   std::vector<double> u_;
   std::vector<double> dist_;
@@ -166,15 +173,11 @@ class PmaFastPolicy {
   [[nodiscard]] static constexpr std::size_t dim() { return kD; }
   [[nodiscard]] const double* state() const { return xi_.data(); }
 
+  // Never stops the run: a run whose metrics end non-finite is run again by the checking GenericPolicy (run_episode),
+  // which finds the sample; checking here would cost every run its speed.
   bool observe(std::int64_t k, const double* ref) {
-    const MetricsSums before = sums_;
-    const std::array<double, kD> sum_sq_axis_before = sum_sq_axis_;
     metrics_add(sums_, sum_sq_axis_.data(), target_.data(), metrics_h_, k, xi_.data(), ref, kD);
-    if (sums_finite(sums_)) [[likely]]
-      return true;
-    sums_ = before;
-    sum_sq_axis_ = sum_sq_axis_before;
-    return false;
+    return true;
   }
 
   // PmaController::compute, then Controller::update's hold, axis by axis (the axes are independent). Every axis's
@@ -285,6 +288,48 @@ std::optional<std::int64_t> try_fast_path(DsPlant& plant, Controller& controller
   });
 }
 
+/// One episode from the parts' reset (see run_episode); check_metrics: the generic loop, stopping at the first sample
+/// whose metric sums are not finite.
+EpisodeResult run_once(DsPlant& plant, Controller& controller, const Eigen::MatrixXd& reference,
+                       const DisturbanceSchedule& disturbances, const Eigen::VectorXd& target,
+                       const EpisodeOptions& options, bool check_metrics) {
+  const auto d = static_cast<Eigen::Index>(plant.dim());
+  const std::int64_t last = reference.cols() - 1;
+
+  plant.reset();
+  controller.reset();
+  MetricsAccumulator metrics(plant.h(), target);
+  EpisodeResult result;
+  if (options.record) {
+    result.trajectory.xi.resize(d, last + 1);
+    result.trajectory.reference = reference;
+    result.trajectory.u.setZero(d, last + 1);
+    result.trajectory.d.setZero(d, last + 1);
+  }
+
+  std::optional<std::int64_t> k;
+  if (options.allow_fast_path && !check_metrics) {
+    k = try_fast_path(plant, controller, metrics, options, reference, disturbances, result);
+  }
+  if (!k) {
+    k = with_shape(options.record, !disturbances.empty(), [&](auto record, auto disturbed) {
+      GenericPolicy policy(plant, controller, metrics, options.divergence_bound, check_metrics);
+      return closed_loop<record(), disturbed()>(policy, reference, disturbances, result);
+    });
+  }
+
+  if (options.record && result.diverged) {
+    const Eigen::Index kept = *k + 1;
+    result.trajectory.xi.conservativeResize(d, kept);
+    result.trajectory.reference.conservativeResize(d, kept);
+    result.trajectory.u.conservativeResize(d, kept);
+    result.trajectory.d.conservativeResize(d, kept);
+  }
+  result.metrics = metrics.result();
+  result.controller_faults = controller.fault_count();
+  return result;
+}
+
 }  // namespace
 
 bool fast_path_applies(const DsPlant& plant, const Controller& controller, const EpisodeOptions& options) {
@@ -307,40 +352,14 @@ EpisodeResult run_episode(DsPlant& plant, Controller& controller, const Eigen::M
                                 std::to_string(target.size()) + ")");
   }
   if (reference.cols() < 1) throw std::invalid_argument("run_episode: the reference has no sample");
-  const std::int64_t last = reference.cols() - 1;
-
-  plant.reset();
-  controller.reset();
-  MetricsAccumulator metrics(plant.h(), target);
-  EpisodeResult result;
-  if (options.record) {
-    result.trajectory.xi.resize(d, last + 1);
-    result.trajectory.reference = reference;
-    result.trajectory.u.setZero(d, last + 1);
-    result.trajectory.d.setZero(d, last + 1);
-  }
-
-  std::optional<std::int64_t> k;
-  if (options.allow_fast_path) k = try_fast_path(plant, controller, metrics, options, reference, disturbances, result);
-  if (!k) {
-    k = with_shape(options.record, !disturbances.empty(), [&](auto record, auto disturbed) {
-      GenericPolicy policy(plant, controller, metrics, options.divergence_bound);
-      return closed_loop<record(), disturbed()>(policy, reference, disturbances, result);
-    });
-  }
-
-  if (options.record && result.diverged) {
-    const Eigen::Index kept = *k + 1;
-    result.trajectory.xi.conservativeResize(d, kept);
-    result.trajectory.reference.conservativeResize(d, kept);
-    result.trajectory.u.conservativeResize(d, kept);
-    result.trajectory.d.conservativeResize(d, kept);
-  }
-  result.metrics = metrics.result();
-  // Finite sums scaled by a step h > 1 can still overflow: never an `ok` run with an infinite metric, even without
-  // a step to name.
+  EpisodeResult result = run_once(plant, controller, reference, disturbances, target, options, false);
+  if (metrics_finite(result.metrics)) return result;
+  // Rare: a metric sum stopped being finite. The episode is deterministic, so the generic loop checking every sample
+  // runs the same bits again and stops at that sample (docs/math.md §1).
+  result = run_once(plant, controller, reference, disturbances, target, options, true);
+  // Finite sums scaled by a step h > 1 can still overflow: never an `ok` run with an infinite metric, even without a
+  // step to name.
   if (!metrics_finite(result.metrics)) result.diverged = true;
-  result.controller_faults = controller.fault_count();
   return result;
 }
 
