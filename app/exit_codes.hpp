@@ -45,7 +45,6 @@ inline constexpr std::string_view kTable =
     "  4    the run ended failed, aborted or stopped (its summary says why)\n"
     "  5    a participant exited or was killed during the run (named with its pid and how it ended)\n"
     "  6    a participant did not answer in time (ready, summary or files)\n"
-    "  130  interrupted by SIGINT, 143 by SIGTERM (the run is stopped and recorded as `interrupted`)\n"
-    "A command line that does not parse is refused before anything runs, with CLI11's code (105 to 109).\n";
+    "  130  interrupted by SIGINT, 143 by SIGTERM (the run is stopped and recorded as `interrupted`)\n";
 
 }  // namespace pma::exit_code

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 
+#include "app/cli_checks.hpp"
 #include "app/exit_codes.hpp"
 #include "app/run_files.hpp"
 #include "config/config_error.hpp"
@@ -109,6 +110,7 @@ void add_simulate_command(CLI::App& app) {
       "Exit status: 0 every run ended ok, 2 a usage or configuration error (nothing is written), 3 a run diverged "
       "(its files are written); the table of `pma run --help` holds for both.");
   cmd->callback([options] {
+    cli::require_output_folder("--out", options->out);
     const int code = run_simulate(*options);
     if (code != 0) throw CLI::RuntimeError(code);
   });

@@ -1,5 +1,6 @@
 #include "episode/episode.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <optional>
@@ -15,7 +16,20 @@
 namespace pma {
 namespace {
 
-/// docs/math.md §6: every |xi_j| <= bound (false for NaN).
+/// Whether the metric sums are still numbers (docs/math.md §6). With a large divergence bound a finite state can
+/// overflow |e|^2 or |xi - xi_f|^2; the other sums are bounded by these three (sum_abs and max_error by sum_sq, each
+/// axis's sum by sum_sq, since adding non-negative numbers is monotone in floating point).
+bool sums_finite(const MetricsSums& m) {
+  return std::isfinite(m.sum_sq) && std::isfinite(m.sum_t_abs) && std::isfinite(m.last_final_sq);
+}
+
+bool metrics_finite(const Metrics& m) {
+  bool finite = std::isfinite(m.ise) && std::isfinite(m.iae) && std::isfinite(m.itae) && std::isfinite(m.final_error) &&
+                std::isfinite(m.max_error);
+  for (const double x : m.ise_axis) finite = finite && std::isfinite(x);
+  return finite;
+}
+
 void copy_to_column(const double* from, std::size_t n, Eigen::MatrixXd& to, std::int64_t k) {
   double* col = to.col(k).data();
   for (std::size_t i = 0; i < n; ++i) col[i] = from[i];
@@ -24,13 +38,15 @@ void copy_to_column(const double* from, std::size_t n, Eigen::MatrixXd& to, std:
 /// The closed loop of run_episode (see episode.hpp), the only copy, for every step policy. A policy provides:
 ///     dim()              d
 ///     state()            xi_k, d values
-///     observe(k, ref)    metrics += (xi_k, xi*_k)
+///     observe(k, ref)    metrics += (xi_k, xi*_k); false, the metrics as before, when a checking policy finds
+///                        them no longer finite (the run then diverges at k)
 ///     control(k, ref)    u_k = controller(k, xi*_k, xi_k), with the non-finite hold
 ///     command()          u_k, d values
 ///     disturbance()      where d_k is written, d values (0 when nothing is written)
 ///     advance()          xi_{k+1} = plant(xi_k, u_k, d_k); false when xi_{k+1} is not finite or out of bound
 /// kRecord (EpisodeOptions::record) and kDisturbed (a non-empty schedule) are decided once per episode, so that a
-/// step checks neither. Returns the last step observed: N, or the step before the one that diverged.
+/// step checks neither. Returns the last step observed: N, or the step before the one that diverged (-1 when the
+/// first sample already overflows the metrics).
 template <bool kRecord, bool kDisturbed, class Policy>
 std::int64_t closed_loop(Policy& p, const Eigen::MatrixXd& reference, const DisturbanceSchedule& disturbances,
                          EpisodeResult& result) {
@@ -38,7 +54,11 @@ std::int64_t closed_loop(Policy& p, const Eigen::MatrixXd& reference, const Dist
   const std::int64_t last = reference.cols() - 1;
   for (std::int64_t k = 0;; ++k) {
     const double* ref = reference.col(k).data();
-    p.observe(k, ref);
+    if (!p.observe(k, ref)) {
+      result.diverged = true;
+      result.diverged_at = k;
+      return k - 1;
+    }
     if constexpr (kRecord) copy_to_column(p.state(), n, result.trajectory.xi, k);
     if (k == last) return k;
     p.control(k, ref);
@@ -65,18 +85,32 @@ std::int64_t with_shape(bool record, bool disturbed, F&& f) {
 /// Any plant model, any controller: every part through its interface.
 class GenericPolicy {
  public:
-  GenericPolicy(DsPlant& plant, Controller& controller, MetricsAccumulator& metrics, double bound)
+  /// check_metrics: observe() stops the run at the first sample whose metric sums are not finite, restoring them.
+  GenericPolicy(DsPlant& plant, Controller& controller, MetricsAccumulator& metrics, double bound, bool check_metrics)
       : plant_(plant),
         controller_(controller),
         metrics_(metrics),
         bound_(bound),
+        check_metrics_(check_metrics),
         n_(plant.dim()),
         u_(n_, 0.0),
-        dist_(n_, 0.0) {}
+        dist_(n_, 0.0),
+        sum_sq_axis_before_(n_, 0.0) {}
 
   [[nodiscard]] std::size_t dim() const { return n_; }
   [[nodiscard]] const double* state() const { return plant_.state().data(); }
-  void observe(std::int64_t k, const double* ref) { metrics_.add(k, plant_.state(), {ref, n_}); }
+  bool observe(std::int64_t k, const double* ref) {
+    if (!check_metrics_) {
+      metrics_.add(k, plant_.state(), {ref, n_});
+      return true;
+    }
+    const MetricsSums before = metrics_.sums();
+    std::copy(metrics_.sum_sq_axis().begin(), metrics_.sum_sq_axis().end(), sum_sq_axis_before_.begin());
+    metrics_.add(k, plant_.state(), {ref, n_});
+    if (sums_finite(metrics_.sums())) return true;
+    metrics_.restore(before, sum_sq_axis_before_);
+    return false;
+  }
   void control(std::int64_t k, const double* ref) { controller_.update(k, {ref, n_}, plant_.state(), u_); }
   [[nodiscard]] const double* command() const { return u_.data(); }
   [[nodiscard]] double* disturbance() { return dist_.data(); }
@@ -87,9 +121,11 @@ class GenericPolicy {
   Controller& controller_;
   MetricsAccumulator& metrics_;
   double bound_;
+  bool check_metrics_;
   std::size_t n_;
   std::vector<double> u_;
   std::vector<double> dist_;
+  std::vector<double> sum_sq_axis_before_;
 };
 
 /// f_hat of a LinearDs or a GmrDs with the dimension fixed at compile time, called without virtual dispatch.
@@ -137,8 +173,11 @@ class PmaFastPolicy {
   [[nodiscard]] static constexpr std::size_t dim() { return kD; }
   [[nodiscard]] const double* state() const { return xi_.data(); }
 
-  void observe(std::int64_t k, const double* ref) {
+  // Never stops the run: a run whose metrics end non-finite is run again by the checking GenericPolicy (run_episode),
+  // which finds the sample; checking here would cost every run its speed.
+  bool observe(std::int64_t k, const double* ref) {
     metrics_add(sums_, sum_sq_axis_.data(), target_.data(), metrics_h_, k, xi_.data(), ref, kD);
+    return true;
   }
 
   // PmaController::compute, then Controller::update's hold, axis by axis (the axes are independent). Every axis's
@@ -249,6 +288,48 @@ std::optional<std::int64_t> try_fast_path(DsPlant& plant, Controller& controller
   });
 }
 
+/// One episode from the parts' reset (see run_episode); check_metrics: the generic loop, stopping at the first sample
+/// whose metric sums are not finite.
+EpisodeResult run_once(DsPlant& plant, Controller& controller, const Eigen::MatrixXd& reference,
+                       const DisturbanceSchedule& disturbances, const Eigen::VectorXd& target,
+                       const EpisodeOptions& options, bool check_metrics) {
+  const auto d = static_cast<Eigen::Index>(plant.dim());
+  const std::int64_t last = reference.cols() - 1;
+
+  plant.reset();
+  controller.reset();
+  MetricsAccumulator metrics(plant.h(), target);
+  EpisodeResult result;
+  if (options.record) {
+    result.trajectory.xi.resize(d, last + 1);
+    result.trajectory.reference = reference;
+    result.trajectory.u.setZero(d, last + 1);
+    result.trajectory.d.setZero(d, last + 1);
+  }
+
+  std::optional<std::int64_t> k;
+  if (options.allow_fast_path && !check_metrics) {
+    k = try_fast_path(plant, controller, metrics, options, reference, disturbances, result);
+  }
+  if (!k) {
+    k = with_shape(options.record, !disturbances.empty(), [&](auto record, auto disturbed) {
+      GenericPolicy policy(plant, controller, metrics, options.divergence_bound, check_metrics);
+      return closed_loop<record(), disturbed()>(policy, reference, disturbances, result);
+    });
+  }
+
+  if (options.record && result.diverged) {
+    const Eigen::Index kept = *k + 1;
+    result.trajectory.xi.conservativeResize(d, kept);
+    result.trajectory.reference.conservativeResize(d, kept);
+    result.trajectory.u.conservativeResize(d, kept);
+    result.trajectory.d.conservativeResize(d, kept);
+  }
+  result.metrics = metrics.result();
+  result.controller_faults = controller.fault_count();
+  return result;
+}
+
 }  // namespace
 
 bool fast_path_applies(const DsPlant& plant, const Controller& controller, const EpisodeOptions& options) {
@@ -271,37 +352,14 @@ EpisodeResult run_episode(DsPlant& plant, Controller& controller, const Eigen::M
                                 std::to_string(target.size()) + ")");
   }
   if (reference.cols() < 1) throw std::invalid_argument("run_episode: the reference has no sample");
-  const std::int64_t last = reference.cols() - 1;
-
-  plant.reset();
-  controller.reset();
-  MetricsAccumulator metrics(plant.h(), target);
-  EpisodeResult result;
-  if (options.record) {
-    result.trajectory.xi.resize(d, last + 1);
-    result.trajectory.reference = reference;
-    result.trajectory.u.setZero(d, last + 1);
-    result.trajectory.d.setZero(d, last + 1);
-  }
-
-  std::optional<std::int64_t> k;
-  if (options.allow_fast_path) k = try_fast_path(plant, controller, metrics, options, reference, disturbances, result);
-  if (!k) {
-    k = with_shape(options.record, !disturbances.empty(), [&](auto record, auto disturbed) {
-      GenericPolicy policy(plant, controller, metrics, options.divergence_bound);
-      return closed_loop<record(), disturbed()>(policy, reference, disturbances, result);
-    });
-  }
-
-  if (options.record && result.diverged) {
-    const Eigen::Index kept = *k + 1;
-    result.trajectory.xi.conservativeResize(d, kept);
-    result.trajectory.reference.conservativeResize(d, kept);
-    result.trajectory.u.conservativeResize(d, kept);
-    result.trajectory.d.conservativeResize(d, kept);
-  }
-  result.metrics = metrics.result();
-  result.controller_faults = controller.fault_count();
+  EpisodeResult result = run_once(plant, controller, reference, disturbances, target, options, false);
+  if (metrics_finite(result.metrics)) return result;
+  // Rare: a metric sum stopped being finite. The episode is deterministic, so the generic loop checking every sample
+  // runs the same bits again and stops at that sample (docs/math.md §1).
+  result = run_once(plant, controller, reference, disturbances, target, options, true);
+  // Finite sums scaled by a step h > 1 can still overflow: never an `ok` run with an infinite metric, even without a
+  // step to name.
+  if (!metrics_finite(result.metrics)) result.diverged = true;
   return result;
 }
 
