@@ -444,6 +444,7 @@ void add_run_command(CLI::App& app) {
       ->check(cli::number_in(schema::Range::above(0)));
   cmd->footer(std::string(exit_code::kTable));
   cmd->callback([o] {
+    if (o->monitor) cli::require_output_folder("--out", o->out);
     const int code = run_episode_over_dds(*o);
     if (code != 0) throw CLI::RuntimeError(code);
   });

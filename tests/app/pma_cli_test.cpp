@@ -177,7 +177,8 @@ TEST_F(PmaCli, AnOutputFolderThatIsAFileIsOneLineAndExitStatus2) {
   const auto file = write("taken", "");
   const std::string is_a_file = "error: --out: expected a folder, got '" + file.string() + "', which is a file\n";
   for (const std::string& command : {"simulate " + scenario.string() + " --no-plots", "optimize " + scenario.string(),
-                                     std::string("monitor --domain 3"), "campaign report " + file.string()}) {
+                                     std::string("monitor --domain 3"), "campaign report " + file.string(),
+                                     "run " + scenario.string() + " --domain 3"}) {
     const Result r = pma(command + " --out " + file.string());
     EXPECT_EQ(r.code, 2) << command;
     EXPECT_EQ(r.err, is_a_file) << command;
