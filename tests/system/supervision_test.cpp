@@ -89,11 +89,15 @@ TEST(Supervision, KilledChildIsNamedAtOnceAndTheRunIsStoppedAndRecorded) {
   EXPECT_TRUE(eventually([&] { return slurp(run.log).find(named) != std::string::npos; }, 2s)) << slurp(run.log);
   EXPECT_EQ(wait_exit(*run.process, 30s), 5) << slurp(run.log);  // a participant died
   EXPECT_TRUE(run.children_gone());
-  // STOP ended the run: the plant's summary says `stopped`, and the monitor kept the record beside, not in place.
+  // STOP (aborted: a participant was lost) ended the run: the plant's summary says `aborted` and why, and the monitor
+  // kept the record beside, not in place.
   const auto record = run.record();
   ASSERT_TRUE(record.has_value()) << slurp(run.log);
   const auto summary = read_json(*record / "summary.json");
-  EXPECT_EQ(summary["status"], "stopped");
+  EXPECT_EQ(summary["status"], "aborted");
+  EXPECT_NE(summary["plant_summary"]["message"].get<std::string>().find("a participant of the run was lost"),
+            std::string::npos)
+      << summary.dump();
   EXPECT_LT(summary["plant_summary"]["steps"].get<int>(), 300);
   EXPECT_NE(slurp(*record / "logs" / "plant.log").find("plant: shutting down"), std::string::npos);
   EXPECT_FALSE(fs::exists(run.out / kRun));
