@@ -291,7 +291,10 @@ void PlantLoop::poll() {
       if (stop_requested_) {
         std::string why(runtime::to_string(stop_as_));
         why += begun_ ? " at step " + std::to_string(k_) : " before step 0";
-        if (stop_as_ == RunStatus::aborted) why += " by its orchestrator: a participant of the run was lost";
+        if (stop_as_ == RunStatus::aborted) {
+          why += " by its orchestrator: a participant of the run was lost";
+          if (begun_) abort_step_ = k_;  // the plant stays at its last published state
+        }
         end(stop_as_, why);
       } else if (!begun_) {
         if (served()) {

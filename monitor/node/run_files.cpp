@@ -30,6 +30,7 @@ std::string csv_field(const std::string& text) {
 
 nlohmann::json plant_summary_to_json(const msg::EpisodeSummary& p) {
   const msg::LoopStatistics& l = p.loop();
+  const msg::RejectedCommands& r = p.rejected();
   return {{"status", std::string(net::to_string(p.status()))},
           {"message", p.message().to_string()},
           {"steps", p.steps()},
@@ -55,7 +56,22 @@ nlohmann::json plant_summary_to_json(const msg::EpisodeSummary& p) {
           {"rejected_samples", p.rejected_samples()},
           {"rejected_injections", p.rejected_injections()},
           {"controller_faults", p.controller_faults()},
-          {"wall_time_s", p.wall_time_s()}};
+          {"wall_time_s", p.wall_time_s()},
+          {"safety",
+           {{"abort_step", p.abort_step()},
+            {"abort_time_s", p.abort_time_s()},
+            {"degraded_steps", p.degraded_steps()},
+            {"clipped_commands", p.clipped_commands()},
+            {"handovers", p.handovers()},
+            {"rejected_commands",
+             {{"unauthorised", r.unauthorised()},
+              {"not_finite", r.not_finite()},
+              {"wrong_dimension", r.wrong_dimension()},
+              {"beyond_u_max", r.beyond_u_max()},
+              {"duplicate", r.duplicate()},
+              {"old_step", r.old_step()},
+              {"future_step", r.future_step()},
+              {"unknown_run", r.unknown_run()}}}}}};
 }
 
 /// The files of a run's record; an earlier run's that the new record lacks (e.g. its plots) would describe another

@@ -657,6 +657,7 @@ TEST(PlantLoop, StopEndsTheRunInterruptedOrAbortedWhenAskedAndStoppedForAnyOther
     ASSERT_EQ(out.summaries.size(), 1u);
     EXPECT_EQ(out.summaries[0].status, ended) << runtime::to_string(asked);
     EXPECT_EQ(out.summaries[0].message, why);
+    EXPECT_EQ(out.summaries[0].abort_step, ended == RunStatus::aborted ? 1 : -1);
   }
 }
 

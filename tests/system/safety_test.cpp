@@ -266,10 +266,11 @@ TEST(Safety, TakeOverOfARealTimeRunCompletesItWithOneHandover) {
   Observer o(193);
   ASSERT_TRUE(o.episode->matches().wait_for(2, 20s));
   ASSERT_TRUE(o.summary_reader->matches().wait_for(1, 20s));
-  // 300 ticks of 10 ms; a generous watchdog: this test is about the handover, not about a loaded machine's ticks.
+  // 300 ticks of 30 ms (time scale 3) and a generous watchdog: this test is about the handover, not about a loaded
+  // machine's ticks (at 10 ms, late and missing commands on 2 loaded cores made the PMA run diverge once in four).
   Scenario s = load_scenario(kPma1);
   s.plant.safety.command_timeout_periods = 30;
-  ASSERT_TRUE(o.episode->write(net::episode_start(id, scenario_to_json(s).dump(), false)));
+  ASSERT_TRUE(o.episode->write(net::episode_start(id, scenario_to_json(s).dump(), false, 3.0)));
   ASSERT_GE(o.wait_state(30), 30) << slurp(dir.path() / "plant.log");
   auto second = start_pma({"controller", "--domain", "193", "--take-over", id}, dir.path() / "second.log");
   const auto summary = o.wait_summary();

@@ -99,6 +99,8 @@ TEST(Supervision, KilledChildIsNamedAtOnceAndTheRunIsStoppedAndRecorded) {
             std::string::npos)
       << summary.dump();
   EXPECT_LT(summary["plant_summary"]["steps"].get<int>(), 300);
+  EXPECT_EQ(summary["plant_summary"]["safety"]["abort_step"], summary["plant_summary"]["steps"]);
+  EXPECT_EQ(summary["plant_summary"]["safety"]["rejected_commands"]["unauthorised"], 0);
   EXPECT_NE(slurp(*record / "logs" / "plant.log").find("plant: shutting down"), std::string::npos);
   EXPECT_FALSE(fs::exists(run.out / kRun));
 }
