@@ -336,6 +336,7 @@ void PlantLoop::begin() {
   t0_ = now_();
   last_tick_ = t0_;
   k_ = 0;
+  output_.note(LoopNote{0, false, "every claim is in: stepping from step 0"});
   if (publish_step()) waiting_since_ = now_();
 }
 

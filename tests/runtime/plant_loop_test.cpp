@@ -685,6 +685,7 @@ TEST(PlantLoop, StepZeroWaitsUntilTheRunIsServed) {
   EXPECT_EQ(loop.wake_at(), created + 5000ms);
   loop.poll();
   EXPECT_TRUE(out.states.empty()) << "the monitor has not claimed the run";
+  EXPECT_FALSE(out.noted("every claim is in: stepping from step 0"));
   EXPECT_EQ(loop.on_claim(controller_claim()), ClaimUse::repeated);
   const SourceId monitor = source(0x33);
   EXPECT_EQ(loop.on_claim(PlantClaim{ClaimRole::monitor, monitor, monitor.hex(), 0, false}), ClaimUse::taken);
@@ -698,6 +699,7 @@ TEST(PlantLoop, StepZeroWaitsUntilTheRunIsServed) {
   EXPECT_EQ(loop.wake_at(), t0 + 10ms) << "the first tick counts from step 0, not from START";
   EXPECT_TRUE(out.noted("claimed by the controller 0a0a0a0a0a0a0a0a0a0a0a0a"));
   EXPECT_TRUE(out.noted("claimed by the monitor 333333333333333333333333"));
+  EXPECT_TRUE(out.noted("every claim is in: stepping from step 0"));
 }
 
 // Nobody claims the run: it fails at the claim timeout, before any state (and so before any command is due).

@@ -29,7 +29,7 @@ fs::path live_plant_log(const fs::path& out, const ChildProcess& run) {
 
 /// Waits until the run's plant has published some state (the run is live).
 bool run_is_live(const fs::path& plant_log) {
-  return eventually([&] { return slurp(plant_log).find("lockstep episode") != std::string::npos; }, 30s);
+  return eventually([&] { return slurp(plant_log).find("stepping from step 0") != std::string::npos; }, 30s);
 }
 
 TEST(Runtime, InjectedDisturbanceIsAppliedAtExactlyItsSteps) {

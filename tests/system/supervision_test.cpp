@@ -49,7 +49,7 @@ struct RunUnderTest {
   bool wait_live() {
     const fs::path plant_log = out / ("." + kRun + ".logs-" + std::to_string(process->pid())) / "plant.log";
     return wait_children() &&
-           eventually([&] { return slurp(plant_log).find("lockstep episode") != std::string::npos; }, 30s);
+           eventually([&] { return slurp(plant_log).find("stepping from step 0") != std::string::npos; }, 30s);
   }
 
   /// None of its children is alive.
