@@ -2,8 +2,10 @@
 
 #include <fastdds/rtps/transport/ChainingTransport.h>
 #include <fastdds/rtps/transport/ChainingTransportDescriptor.h>
+#include <fastdds/rtps/transport/TransportInterface.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <tinyxml2.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -14,8 +16,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <filesystem>
 #include <iomanip>
 #include <mutex>
+#include <random>
 #include <sstream>
 #include <thread>
 
@@ -169,6 +173,35 @@ class DelayedTransport final : public rtps::ChainingTransport {
   std::thread thread_;
 };
 
+eprosima::fastrtps::rtps::Locator_t udp_locator(eprosima::fastrtps::rtps::octet a, eprosima::fastrtps::rtps::octet b,
+                                                eprosima::fastrtps::rtps::octet c, eprosima::fastrtps::rtps::octet d) {
+  eprosima::fastrtps::rtps::Locator_t locator;  // UDPv4, port 0
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(locator, a, b, c, d);
+  return locator;
+}
+
+/// A shared-memory data locator of this machine (the transport itself writes its host id) on a port number that no
+/// process uses or used since /dev/shm was last cleaned: random, above every RTPS well-known port (at most
+/// 7400 + 250 x 232 + 249 < 65 536), and without a port file. A restarted participant then never takes over the port
+/// of the one it replaces, which its peers' transports still hold open, unlinked (docs/dds.md).
+eprosima::fastrtps::rtps::Locator_t shm_data_locator(const rtps::SharedMemTransportDescriptor& shm) {
+  const std::unique_ptr<rtps::TransportInterface> transport(shm.create_transport());  // not initialised: opens nothing
+  eprosima::fastrtps::rtps::LocatorList_t locators;
+  transport->getDefaultUnicastLocators(locators, 0);
+  if (locators.size() != 1) throw DdsError("DDS: the shared-memory transport gave no data locator");
+  eprosima::fastrtps::rtps::Locator_t locator = *locators.begin();
+  std::random_device random;
+  std::uniform_int_distribution<std::uint32_t> port(kShmDataPortMin, kShmDataPortMax);
+  for (int attempt = 0; attempt < 32; ++attempt) {
+    locator.port = port(random);
+    std::error_code error;
+    if (!std::filesystem::exists("/dev/shm/fastrtps_port" + std::to_string(locator.port), error) && !error) {
+      return locator;
+    }
+  }
+  throw DdsError("DDS: no free shared-memory port number in /dev/shm after 32 random tries");
+}
+
 fdds::DomainParticipantQos participant_qos(const std::string& name, Transport transport) {
   fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
@@ -197,9 +230,19 @@ fdds::DomainParticipantQos participant_qos(const std::string& name, Transport tr
   if (transport == Transport::network && latency.count() == 0) return qos;
   qos.transport().use_builtin_transports = false;
   if (transport == Transport::shm) {
+    // Data over shared memory, on a port number of this participant's own; discovery over UDP on 127.0.0.1. Fast
+    // DDS 2.9.1's shared discovery port and a reused data port stop working after a peer is killed under load
+    // (docs/dds.md, "Shared memory and killed peers").
     auto shm = std::make_shared<rtps::SharedMemTransportDescriptor>();
     shm->segment_size(2 * 1024 * 1024);
     qos.transport().user_transports.push_back(shm);
+    auto udp = std::make_shared<rtps::UDPv4TransportDescriptor>();
+    udp->interfaceWhiteList.emplace_back("127.0.0.1");
+    qos.transport().user_transports.push_back(udp);
+    auto& builtin = qos.wire_protocol().builtin;
+    builtin.metatrafficUnicastLocatorList.push_back(udp_locator(127, 0, 0, 1));      // port 0: Fast DDS's well-known
+    builtin.metatrafficMulticastLocatorList.push_back(udp_locator(239, 255, 0, 1));  // ports of the domain
+    qos.wire_protocol().default_unicast_locator_list.push_back(shm_data_locator(*shm));
     return qos;
   }
   // loopback, or network with an emulated latency: UDP only (processes on one machine then talk over UDP too).

@@ -4,6 +4,7 @@
 /// and the error DDS plumbing throws. Node headers include this; only the transport library includes Fast DDS.
 
 #include <chrono>
+#include <cstdint>
 #include <stdexcept>
 #include <string_view>
 
@@ -14,12 +15,23 @@ class DdsError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// How participants reach each other. `shm`: shared memory only (this machine, no network traffic at all);
-/// `loopback`: UDP on 127.0.0.1 only; `network`: Fast DDS's built-in UDP + SHM on every interface (several
-/// machines). When FASTRTPS_DEFAULT_PROFILES_FILE is set, its default participant profile is used instead.
+/// How participants reach each other. `shm`: this machine only, the data over shared memory, the discovery over UDP
+/// on 127.0.0.1 (no traffic on any other interface); `loopback`: UDP on 127.0.0.1 only; `network`: Fast DDS's
+/// built-in UDP + SHM on every interface (several machines). When FASTRTPS_DEFAULT_PROFILES_FILE is set, its default
+/// participant profile is used instead.
+///
+/// A `shm` participant listens for data on a shared-memory port number of its own, drawn at random from
+/// [kShmDataPortMin, kShmDataPortMax] and never reused, and has no shared-memory discovery port: Fast DDS 2.9.1
+/// re-creates a shared-memory port whose listener was killed under the feet of the peers still using it, which then
+/// stop hearing each other for good (docs/dds.md, "Shared memory and killed peers").
 enum class Transport { shm, loopback, network };
 Transport parse_transport(std::string_view name);
 std::string_view transport_name(Transport transport);
+
+/// Above every RTPS well-known port (7400 + 250 x 232 + 249 < 65 536): no UDP or shared-memory port of any domain
+/// collides with a `shm` participant's data port.
+inline constexpr std::uint32_t kShmDataPortMin = 100'000;
+inline constexpr std::uint32_t kShmDataPortMax = 2'000'000'000;
 
 /// Emulated network latency, a userspace netem for a loop that will run across machines (and for this kernel,
 /// which has no sch_netem): every message a participant receives, data, acknowledgments and discovery alike, is
