@@ -15,9 +15,12 @@ enum class ParticipantState {
   done,      ///< the run named beside it is over (the monitor: its files are written)
   failed,    ///< the run named beside it failed here
   stopping,  ///< leaving the domain
+  /// Idle (its last report was ready, done or failed) and no longer hearing a peer: the detail beside it names the
+  /// peers lost (runtime/peer_watch.hpp).
+  degraded,
 };
 
-/// "ready", "running", "done", "failed", "stopping" ("?" for a value outside the enum).
+/// "ready", "running", "done", "failed", "stopping", "degraded" ("?" for a value outside the enum).
 constexpr std::string_view to_string(ParticipantState state) {
   switch (state) {
     case ParticipantState::ready: return "ready";
@@ -25,6 +28,7 @@ constexpr std::string_view to_string(ParticipantState state) {
     case ParticipantState::done: return "done";
     case ParticipantState::failed: return "failed";
     case ParticipantState::stopping: return "stopping";
+    case ParticipantState::degraded: return "degraded";
   }
   return "?";
 }
@@ -32,11 +36,12 @@ constexpr std::string_view to_string(ParticipantState state) {
 /// The state `name` spells; throws std::invalid_argument for any other text.
 inline ParticipantState participant_state_from_string(std::string_view name) {
   for (const ParticipantState s : {ParticipantState::ready, ParticipantState::running, ParticipantState::done,
-                                   ParticipantState::failed, ParticipantState::stopping}) {
+                                   ParticipantState::failed, ParticipantState::stopping, ParticipantState::degraded}) {
     if (name == to_string(s)) return s;
   }
-  throw std::invalid_argument("participant state: expected ready | running | done | failed | stopping, got '" +
-                              std::string(name) + "'");
+  throw std::invalid_argument(
+      "participant state: expected ready | running | done | failed | stopping | degraded, got '" + std::string(name) +
+      "'");
 }
 
 }  // namespace pma::runtime

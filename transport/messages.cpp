@@ -84,6 +84,7 @@ msg::ParticipantState to_msg(runtime::ParticipantState state) {
     case runtime::ParticipantState::done: return msg::PARTICIPANT_DONE;
     case runtime::ParticipantState::failed: return msg::PARTICIPANT_FAILED;
     case runtime::ParticipantState::stopping: return msg::PARTICIPANT_STOPPING;
+    case runtime::ParticipantState::degraded: return msg::PARTICIPANT_DEGRADED;
   }
   return msg::PARTICIPANT_FAILED;
 }
@@ -95,6 +96,7 @@ runtime::ParticipantState from_msg(msg::ParticipantState state) {
     case msg::PARTICIPANT_DONE: return runtime::ParticipantState::done;
     case msg::PARTICIPANT_FAILED: return runtime::ParticipantState::failed;
     case msg::PARTICIPANT_STOPPING: return runtime::ParticipantState::stopping;
+    case msg::PARTICIPANT_DEGRADED: return runtime::ParticipantState::degraded;
   }
   return runtime::ParticipantState::failed;
 }

@@ -70,7 +70,8 @@ TEST(ParticipantStateNames, EveryStateRoundTripsThroughItsNameAndTheWire) {
       {ParticipantState::running, msg::PARTICIPANT_RUNNING, "running"},
       {ParticipantState::done, msg::PARTICIPANT_DONE, "done"},
       {ParticipantState::failed, msg::PARTICIPANT_FAILED, "failed"},
-      {ParticipantState::stopping, msg::PARTICIPANT_STOPPING, "stopping"}};
+      {ParticipantState::stopping, msg::PARTICIPANT_STOPPING, "stopping"},
+      {ParticipantState::degraded, msg::PARTICIPANT_DEGRADED, "degraded"}};
   for (const auto& [core, wire, name] : all) {
     EXPECT_EQ(runtime::to_string(core), name);
     EXPECT_EQ(runtime::participant_state_from_string(name), core) << name;
@@ -83,17 +84,17 @@ TEST(ParticipantStateNames, EveryStateRoundTripsThroughItsNameAndTheWire) {
 TEST(ParticipantStateNames, AnUnknownNameIsRefusedNamingTheStates) {
   for (const std::string& name : kForeignNames) {
     EXPECT_EQ(refusal([&] { runtime::participant_state_from_string(name); }),
-              "participant state: expected ready | running | done | failed | stopping, got '" + name + "'");
+              "participant state: expected ready | running | done | failed | stopping | degraded, got '" + name + "'");
   }
   EXPECT_EQ(refusal([] { runtime::participant_state_from_string("ok"); }),
-            "participant state: expected ready | running | done | failed | stopping, got 'ok'");
+            "participant state: expected ready | running | done | failed | stopping | degraded, got 'ok'");
 }
 
 TEST(ParticipantStateNames, AWireValueOutsideTheEnumIsNeitherReadyNorDone) {
-  const auto foreign = static_cast<msg::ParticipantState>(5);
+  const auto foreign = static_cast<msg::ParticipantState>(6);
   EXPECT_EQ(from_msg(foreign), ParticipantState::failed);
   EXPECT_EQ(to_string(foreign), "failed");
-  EXPECT_EQ(runtime::to_string(static_cast<ParticipantState>(5)), "?");
+  EXPECT_EQ(runtime::to_string(static_cast<ParticipantState>(6)), "?");
 }
 
 TEST(ParticipantRoleNames, EveryRoleRoundTripsThroughItsName) {
