@@ -5,6 +5,7 @@
 #include <chrono>
 #include <csignal>
 #include <fstream>
+#include <vector>
 
 #include "transport/messages.hpp"
 
@@ -17,36 +18,81 @@ void on_signal(int) { g_signalled.store(true); }
 
 }  // namespace
 
-HealthReporter::HealthReporter(DdsNode& node, msg::ParticipantRole role) : writer_(node.make_writer(topics::kHealth)) {
+HealthReporter::HealthReporter(DdsNode& node, msg::ParticipantRole role, runtime::PeerWatch::Options watch)
+    : writer_(node.make_writer(topics::kHealth)), peers_(std::make_shared<Peers>(watch)) {
   participant_ = std::string(to_string(role)) + "-" + std::to_string(::getpid()) + "-" + node.guid().substr(0, 24);
   sample_.participant(bounded(participant_, 96));
   sample_.role(role);
   sample_.pid(static_cast<int32_t>(::getpid()));
-  beat_ = std::thread([this] {
-    while (!stop_.load()) {
-      for (int i = 0; i < 10 && !stop_.load(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      std::lock_guard lock(mutex_);
-      if (!stop_.load() && reported_) publish_locked();
-    }
-  });
+  node.make_reader(topics::kHealth,
+                   [peers = std::weak_ptr<Peers>(peers_), self = participant_](const msg::ParticipantHealth& h) {
+                     const std::string participant = h.participant().to_string();
+                     if (participant == self) return;
+                     const auto live = peers.lock();
+                     if (!live) return;
+                     std::lock_guard lock(live->mutex);
+                     live->watch.on_health(participant, std::string(to_string(h.role())), from_msg(h.state()),
+                                           std::chrono::steady_clock::now());
+                   });
+  beat_ = std::thread([this] { beat(); });
 }
 
 HealthReporter::~HealthReporter() {
   stop_.store(true);
   if (beat_.joinable()) beat_.join();
+  std::lock_guard lock(mutex_);
+  if (reported_ && state_ != runtime::ParticipantState::stopping) {
+    state_ = runtime::ParticipantState::stopping;
+    sample_.run_id("");
+    publish_locked(state_, "");
+  }
 }
 
 void HealthReporter::report(runtime::ParticipantState state, const std::string& run_id, const std::string& detail) {
   std::lock_guard lock(mutex_);
   reported_ = true;
-  sample_.state(to_msg(state));
+  state_ = state;
+  detail_ = detail;
+  lost_.clear();
   sample_.run_id(bounded(run_id, 64));
-  sample_.detail(bounded(detail, 256));
-  publish_locked();
+  reported_at_ = std::chrono::steady_clock::now();
+  publish_locked(state_, detail_);
 }
 
-void HealthReporter::publish_locked() {
+void HealthReporter::beat() {
+  using Clock = std::chrono::steady_clock;
+  while (!stop_.load()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    const Clock::time_point now = Clock::now();
+    std::vector<runtime::PeerWatch::LostPeer> lost;
+    {
+      std::lock_guard lock(peers_->mutex);
+      lost = peers_->watch.check(now);
+    }
+    std::string names;
+    for (const auto& peer : lost) names += peer.participant + " ";
+    std::lock_guard lock(mutex_);
+    if (stop_.load() || !reported_) continue;
+    const bool idle = state_ == runtime::ParticipantState::ready || state_ == runtime::ParticipantState::done ||
+                      state_ == runtime::ParticipantState::failed;
+    if (!idle) names.clear();
+    // A change of the peers lost is published at once, but never within a period of a report (see the class).
+    const bool changed = names != lost_ && now - reported_at_ >= kHeartbeatPeriod;
+    if (!changed && now - published_at_ < kHeartbeatPeriod) continue;
+    if (changed) lost_ = names;
+    if (lost_.empty()) {
+      publish_locked(state_, detail_);
+    } else {
+      publish_locked(runtime::ParticipantState::degraded, runtime::PeerWatch::describe(lost, now));
+    }
+  }
+}
+
+void HealthReporter::publish_locked(runtime::ParticipantState state, const std::string& detail) {
+  sample_.state(to_msg(state));
+  sample_.detail(bounded(detail, 256));
   sample_.heartbeat(sample_.heartbeat() + 1);
+  published_at_ = std::chrono::steady_clock::now();
   writer_.write(sample_);
 }
 

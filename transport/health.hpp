@@ -1,22 +1,35 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
 
 #include "idl/pmaPubSubTypes.h"
 #include "runtime/participant_state.hpp"
+#include "runtime/peer_watch.hpp"
 #include "transport/dds_node.hpp"
 
 namespace pma::net {
 
 /// Publishes this participant's ParticipantHealth on pma/health: once per state change and as a heartbeat every
 /// second, so an orchestrator can wait for `ready` and notice a participant that stopped beating.
+///
+/// Reads pma/health too: every other participant's samples feed a runtime::PeerWatch. While the last report is
+/// idle (ready, done or failed) and a peer is lost, the heartbeat publishes `degraded` instead, with the report's run
+/// and a detail naming the peers lost ("not hearing controller-41-... (silent 7.2 s, no new controller heard
+/// since)"); once none is, the report again. A report is always published as given, and `degraded` follows it only a
+/// heartbeat period later, so that an orchestrator waiting for `done` sees it. `running` and `stopping` are never
+/// replaced: a run in progress fails by its own timeouts, which say why.
 class HealthReporter {
  public:
+  static constexpr std::chrono::milliseconds kHeartbeatPeriod{1000};
+
   /// Publishes nothing until the first report().
-  HealthReporter(DdsNode& node, msg::ParticipantRole role);
+  HealthReporter(DdsNode& node, msg::ParticipantRole role, runtime::PeerWatch::Options watch = {});
+  /// Publishes `stopping` unless that was the last report: peers then know it left and do not miss it.
   ~HealthReporter();
   HealthReporter(const HealthReporter&) = delete;
   HealthReporter& operator=(const HealthReporter&) = delete;
@@ -26,13 +39,29 @@ class HealthReporter {
   [[nodiscard]] const std::string& participant() const { return participant_; }
 
  private:
-  void publish_locked();
+  /// What the reader callback uses: shared with it, so that a callback still running when the reporter goes away
+  /// uses a live object (the reader itself lives as long as the node).
+  struct Peers {
+    explicit Peers(runtime::PeerWatch::Options options) : watch(options) {}
+    std::mutex mutex;
+    runtime::PeerWatch watch;
+  };
+
+  void beat();
+  /// Fills the sample with `state` and `detail` (the report's run) and writes it. Under mutex_.
+  void publish_locked(runtime::ParticipantState state, const std::string& detail);
 
   Writer<msg::ParticipantHealth>& writer_;
   std::string participant_;
+  std::shared_ptr<Peers> peers_;
   std::mutex mutex_;
   msg::ParticipantHealth sample_;
   bool reported_ = false;  // the heartbeat repeats the last report, so it waits for the first one
+  runtime::ParticipantState state_ = runtime::ParticipantState::ready;  // the last report
+  std::string detail_;                                                  // and its detail
+  std::string lost_;  // the lost peers published with `degraded`, "" when the report is published
+  std::chrono::steady_clock::time_point reported_at_{};
+  std::chrono::steady_clock::time_point published_at_{};
   std::atomic<bool> stop_{false};
   std::thread beat_;
 };
