@@ -9,3 +9,9 @@ target_compile_definitions(system_test PRIVATE PMA_BINARY="$<TARGET_FILE:pma>")
 add_dependencies(system_test pma)
 # The DDS side of the run protocol (transport/run_session) in one process, against a fake plant: no child processes.
 pma_add_test(run_session_test SOURCES run_session_test.cpp DEPS pma::transport)
+# Long-lived services that keep hearing a controller killed with SIGKILL and restarted, under CPU load.
+pma_add_test(restart_test SERIAL
+  SOURCES restart_test.cpp
+  DEPS pma::process pma::transport pma::scenario pma::controller pma::episode)
+target_compile_definitions(restart_test PRIVATE PMA_BINARY="$<TARGET_FILE:pma>")
+add_dependencies(restart_test pma)
