@@ -139,10 +139,10 @@ std::vector<std::unique_ptr<ChildProcess>> start_cpu_load(const fs::path& log) {
   return loops;
 }
 
-// Before the shared-memory transport was changed (docs/dds.md), this failed in every try: within 2 to 4 restarts
-// either the plant and the monitor stopped discovering any new participant (the run's orchestrator was never
-// matched), or the plant never got a command from the restarted controller. Each run is started by a participant
-// the services have never seen, as a tool or a new tuning session would be.
+// The failure of docs/dds.md, "Shared memory and killed peers": the plant and the monitor stop discovering any new
+// participant (the run's orchestrator is never matched), or the plant never gets a command from the restarted
+// controller. Each run is started by a participant the services have never seen, as a tool or a new tuning session
+// would be.
 TEST(ServiceRestart, ServicesServeEveryRunAfter20KillsAndRestartsOfTheirControllerUnderLoad) {
   TestDir dir;
   constexpr int kDomain = 215;
