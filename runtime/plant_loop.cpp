@@ -113,7 +113,7 @@ PlantLoop::TimePoint PlantLoop::pace_at(std::int64_t k) const {
   return t0_ + seconds(static_cast<double>(k) / config_.pace_steps_per_s);
 }
 
-bool PlantLoop::served() const { return controller_.has_value() && (!config_.require_monitor || monitor_claimed_); }
+bool PlantLoop::served() const { return controller_.has_value() && (!config_.require_monitor || monitor_.has_value()); }
 
 ClaimUse PlantLoop::refuse(const PlantClaim& claim, std::string reason) {
   output_.note(LoopNote{published_, true, "claim of " + claim.participant + " refused: " + reason});
@@ -125,8 +125,8 @@ ClaimUse PlantLoop::on_claim(const PlantClaim& c) {
   const std::string run = "run '" + config_.run_id + "'";
   if (over_ || stop_requested_) return refuse(c, run + " has ended");
   if (c.role == ClaimRole::monitor) {
-    if (monitor_claimed_) return ClaimUse::repeated;
-    monitor_claimed_ = true;
+    if (monitor_) return ClaimUse::repeated;
+    monitor_ = c.source;
     output_.note(LoopNote{published_, false, "claimed by the monitor " + c.participant});
     output_.publish_claim_ack(ClaimAck{c.participant, c.token, true, -1, {}});
     return ClaimUse::taken;
@@ -154,6 +154,31 @@ ClaimUse PlantLoop::on_claim(const PlantClaim& c) {
                         "take-over requested by the controller " + c.participant + ": it replaces " +
                             controller_->participant + " at the next tick"});
   return ClaimUse::pending;
+}
+
+void PlantLoop::on_source_lost(const SourceId& source) {
+  if (over_) return;
+  const std::string lost = " was lost (no sign of life within its liveliness lease)";
+  if (taking_over_ && taking_over_->source == source) {
+    output_.note(LoopNote{published_, true, "take-over by the controller " + taking_over_->participant + " dropped: it" + lost});
+    taking_over_.reset();
+  }
+  if (controller_ && controller_->source == source) {
+    const std::string who = "its controller " + controller_->participant + lost;
+    if (!lockstep() && begun_) {
+      output_.note(LoopNote{published_, true, who + "; the watchdog keeps the plant safe"});
+    } else if (begun_) {
+      // Lockstep time stands still between steps: the plant stays where it is, which is its safe state.
+      abort_step_ = k_;
+      end(RunStatus::aborted, "aborted at step " + std::to_string(k_) + " (t = " + number(time_of(k_)) + " s): " +
+                                  who + "; the plant stays at state " + std::to_string(k_));
+    } else {
+      end(RunStatus::aborted, "aborted before step 0: " + who);
+    }
+  }
+  if (monitor_ && *monitor_ == source && !over_) {
+    output_.note(LoopNote{published_, true, "the monitor" + lost + "; the run goes on without its record"});
+  }
 }
 
 CommandUse PlantLoop::reject(Rejection why, const PlantCommand& c, const std::string& detail) {

@@ -49,6 +49,7 @@ const char* to_string(RunEnd end) {
     case RunEnd::complete: return "complete";
     case RunEnd::grace_expired: return "grace expired";
     case RunEnd::closed_early: return "closed early";
+    case RunEnd::plant_lost: return "plant lost";
   }
   return "?";
 }
@@ -119,6 +120,10 @@ void RunRecorder::close_now() {
   if (!closed_) finish(RunEnd::closed_early);
 }
 
+void RunRecorder::close_plant_lost() {
+  if (!closed_ && !reported_steps_) finish(RunEnd::plant_lost);
+}
+
 std::optional<std::span<const double>> RunRecorder::reference_at(std::int64_t k) const {
   if (setup_reference_.size() != 0) {
     if (k < 0 || k > steps_) return std::nullopt;
@@ -159,7 +164,7 @@ void RunRecorder::advance() {
 
 void RunRecorder::finish(RunEnd end) {
   // The row after the last complete one, with what arrived of it: its successor never came, so it ends the run.
-  if (reported_steps_) {
+  if (reported_steps_ || end == RunEnd::plant_lost) {
     const std::int64_t k = next_row_;
     const auto state = states_.find(k);
     const auto reference = reference_at(k);
@@ -169,7 +174,8 @@ void RunRecorder::finish(RunEnd end) {
   result.end = end;
   result.rows = next_row_;
   result.reported_steps = reported_steps_;
-  result.last_step = last_step();
+  // A lost plant's run ends where its last state left it.
+  result.last_step = end == RunEnd::plant_lost ? std::max<std::int64_t>(next_row_ - 1, 0) : last_step();
   for (std::int64_t k = next_row_; k <= result.last_step; ++k) {
     if (states_.count(k) == 0) result.missing_states.push_back(k);
     if (!reference_at(k)) result.missing_references.push_back(k);

@@ -74,6 +74,7 @@ enum class RunEnd {
   complete,       ///< the summary arrived and so did every sample up to its last step
   grace_expired,  ///< summary_grace passed after the summary with samples still missing
   closed_early,   ///< close_now() (shutdown) before either
+  plant_lost,     ///< close_plant_lost(): the plant died before its summary
 };
 [[nodiscard]] const char* to_string(RunEnd end);
 
@@ -127,6 +128,10 @@ class RunRecorder {
   /// Closes the run now: as check_grace() once the grace expired when a summary arrived, else with the rows
   /// emitted so far.
   void close_now();
+  /// Closes the run of a plant that was lost before its summary (docs/dds.md, "Lost peers"): the plant stays at
+  /// its last published state, so that state ends the record as a last row (u = d = 0), as after a summary. Does
+  /// nothing once the summary arrived (the plant said how the run ended) or the run is closed.
+  void close_plant_lost();
 
   [[nodiscard]] bool closed() const { return closed_; }
   [[nodiscard]] bool summary_arrived() const { return reported_steps_.has_value(); }

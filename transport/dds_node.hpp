@@ -118,6 +118,7 @@ class UnregisterQueue {
 /// middleware thread while the members it uses are being destroyed (DdsNode deletes the entities last).
 class CallbackGate {
  public:
+  class Pass;
   bool enter() {
     std::lock_guard lock(mutex_);
     if (closed_) return false;
@@ -143,6 +144,22 @@ class CallbackGate {
   std::condition_variable idle_;
   int in_flight_ = 0;
   bool closed_ = false;
+};
+
+/// One callback let through a gate (or no gate at all) for as long as it lives; false when the gate is closed.
+class CallbackGate::Pass {
+ public:
+  explicit Pass(CallbackGate* gate) : gate_(gate), open_(gate == nullptr || gate->enter()) {}
+  ~Pass() {
+    if (gate_ != nullptr && open_) gate_->leave();
+  }
+  Pass(const Pass&) = delete;
+  Pass& operator=(const Pass&) = delete;
+  explicit operator bool() const { return open_; }
+
+ private:
+  CallbackGate* gate_;
+  bool open_;
 };
 
 /// Counts matches of one endpoint and lets a thread wait for them.
@@ -304,13 +321,8 @@ class Reader final : public eprosima::fastdds::dds::DataReaderListener {
   [[nodiscard]] eprosima::fastdds::dds::DataReaderQos qos() const { return reader_->get_qos(); }
 
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
-    if (gate_ != nullptr && !gate_->enter()) return;
-    struct Leave {
-      CallbackGate* gate;
-      ~Leave() {
-        if (gate != nullptr) gate->leave();
-      }
-    } leave{gate_};
+    const CallbackGate::Pass pass(gate_);
+    if (!pass) return;
     eprosima::fastdds::dds::SampleInfo info;
     // valid_data is false for a change of instance state (an unregistered run): nothing for the callback.
     while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
@@ -330,10 +342,56 @@ class Reader final : public eprosima::fastdds::dds::DataReaderListener {
     matches_.update(status.current_count);
   }
 
+  /// What a reader learns of its writers from the liveliness and deadline QoS (docs/dds.md, "Lost peers"): a writer
+  /// lost (no sign of life within the lease: its process died or stalls), a lost writer back, an instance (a run)
+  /// whose writers wrote nothing within the deadline. Each may be empty; set them once, before the peers matter.
+  struct PeerEvents {
+    std::function<void(const SampleOrigin&)> writer_lost;
+    std::function<void(const SampleOrigin&)> writer_back;
+    std::function<void(const T& key)> deadline_missed;  ///< key: the silent instance's key fields
+  };
+  void set_peer_events(PeerEvents events) {
+    std::lock_guard lock(events_mutex_);
+    events_ = std::move(events);
+  }
+
+  void on_liveliness_changed(eprosima::fastdds::dds::DataReader*,
+                             const eprosima::fastdds::dds::LivelinessChangedStatus& status) override {
+    const CallbackGate::Pass pass(gate_);
+    if (!pass) return;
+    // The handle of a writer is its GUID: its first 12 bytes are its participant's prefix.
+    SampleOrigin origin;
+    for (std::size_t i = 0; i < origin.participant.size(); ++i) {
+      origin.participant[i] = status.last_publication_handle.value[i];
+    }
+    std::function<void(const SampleOrigin&)> call;
+    {
+      std::lock_guard lock(events_mutex_);
+      if (status.not_alive_count_change > 0) call = events_.writer_lost;
+      if (status.not_alive_count_change < 0 && status.alive_count_change > 0) call = events_.writer_back;
+    }
+    if (call) call(origin);
+  }
+
+  void on_requested_deadline_missed(eprosima::fastdds::dds::DataReader* reader,
+                                    const eprosima::fastdds::dds::RequestedDeadlineMissedStatus& status) override {
+    const CallbackGate::Pass pass(gate_);
+    if (!pass) return;
+    std::function<void(const T&)> call;
+    {
+      std::lock_guard lock(events_mutex_);
+      call = events_.deadline_missed;
+    }
+    T key;
+    if (call && reader->get_key_value(&key, status.last_instance_handle) == ReturnCode_t::RETCODE_OK) call(key);
+  }
+
  private:
   friend class DdsNode;
   Callback callback_;
   OriginCallback origin_callback_;
+  std::mutex events_mutex_;
+  PeerEvents events_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   T sample_;  // reused: no allocation per sample once its sequences have grown
   MatchCounter matches_;
@@ -367,24 +425,14 @@ class DdsNode {
   template <class PubSubType>
   Reader<typename PubSubType::type>& make_reader(const Topic<PubSubType>& entry,
                                                  typename Reader<typename PubSubType::type>::Callback callback) {
-    auto reader = std::make_shared<Reader<typename PubSubType::type>>(std::move(callback));
-    reader->gate_ = &gate_;
-    eprosima::fastdds::dds::Topic* t = topic(entry.name, new PubSubType());
-    reader->reader_ = create_reader(t, entry.kind, reader.get());
-    listeners_.push_back(reader);
-    return *reader;
+    return add_reader(entry, std::move(callback));
   }
 
   /// The same, for a callback that also gets each sample's origin (its writer's participant).
   template <class PubSubType>
   Reader<typename PubSubType::type>& make_reader_with_origin(
       const Topic<PubSubType>& entry, typename Reader<typename PubSubType::type>::OriginCallback callback) {
-    auto reader = std::make_shared<Reader<typename PubSubType::type>>(std::move(callback));
-    reader->gate_ = &gate_;
-    eprosima::fastdds::dds::Topic* t = topic(entry.name, new PubSubType());
-    reader->reader_ = create_reader(t, entry.kind, reader.get());
-    listeners_.push_back(reader);
-    return *reader;
+    return add_reader(entry, std::move(callback));
   }
 
   /// Stops every reader callback of this node for good, waiting for those in flight. A participant calls it first
@@ -396,6 +444,16 @@ class DdsNode {
   [[nodiscard]] std::string guid() const;
 
  private:
+  template <class PubSubType, class AnyCallback>
+  Reader<typename PubSubType::type>& add_reader(const Topic<PubSubType>& entry, AnyCallback callback) {
+    auto reader = std::make_shared<Reader<typename PubSubType::type>>(std::move(callback));
+    reader->gate_ = &gate_;
+    eprosima::fastdds::dds::Topic* t = topic(entry.name, new PubSubType());
+    reader->reader_ = create_reader(t, entry.kind, reader.get());
+    listeners_.push_back(reader);
+    return *reader;
+  }
+
   eprosima::fastdds::dds::Topic* topic(const std::string& name, eprosima::fastdds::dds::TopicDataType* type);
   eprosima::fastdds::dds::DataWriter* create_writer(eprosima::fastdds::dds::Topic* topic, TopicKind kind,
                                                     eprosima::fastdds::dds::DataWriterListener* listener);

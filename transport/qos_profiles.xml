@@ -6,7 +6,9 @@
   FASTRTPS_DEFAULT_PROFILES_FILE names (its definition replaces this one whole).
 
   Every kind: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST with a depth per instance (a run, or a participant for health),
-  at most 256 instances a writer (max_samples = 256 x depth), 16 samples allocated up front. Writers: dynamic
+  at most 256 instances a writer (max_samples = 256 x depth), 16 samples allocated up front; AUTOMATIC liveliness
+  with a 2 s lease, announced every 0.5 s, so that a reader learns within 2 s that a writer's process died or
+  stalls. The stream kind also has a 1 s deadline per instance: a reader learns that a live run fell silent. Writers: dynamic
   reusable history memory (a large bounded type costs only what a sample holds), a heartbeat every 5 ms (the
   default 3 s stalls a reliable writer after a loss). Readers: preallocated-with-realloc memory, the one pool of
   Fast DDS 2.9.1 that stores an unregister (a change without payload), and a heartbeat acknowledged at once (an
@@ -36,6 +38,23 @@
         <reliability>
           <kind>RELIABLE</kind>
         </reliability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>2</sec>
+            <nanosec>0</nanosec>
+          </lease_duration>
+          <announcement_period>
+            <sec>0</sec>
+            <nanosec>500000000</nanosec>
+          </announcement_period>
+        </liveliness>
+        <deadline>
+          <period>
+            <sec>1</sec>
+            <nanosec>0</nanosec>
+          </period>
+        </deadline>
       </qos>
       <times>
         <heartbeatPeriod>
@@ -66,6 +85,19 @@
         <reliability>
           <kind>RELIABLE</kind>
         </reliability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>2</sec>
+            <nanosec>0</nanosec>
+          </lease_duration>
+        </liveliness>
+        <deadline>
+          <period>
+            <sec>1</sec>
+            <nanosec>0</nanosec>
+          </period>
+        </deadline>
       </qos>
       <times>
         <heartbeatResponseDelay>
@@ -98,6 +130,17 @@
         <reliability>
           <kind>RELIABLE</kind>
         </reliability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>2</sec>
+            <nanosec>0</nanosec>
+          </lease_duration>
+          <announcement_period>
+            <sec>0</sec>
+            <nanosec>500000000</nanosec>
+          </announcement_period>
+        </liveliness>
       </qos>
       <times>
         <heartbeatPeriod>
@@ -128,6 +171,13 @@
         <reliability>
           <kind>RELIABLE</kind>
         </reliability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>2</sec>
+            <nanosec>0</nanosec>
+          </lease_duration>
+        </liveliness>
       </qos>
       <times>
         <heartbeatResponseDelay>
@@ -160,6 +210,17 @@
         <reliability>
           <kind>RELIABLE</kind>
         </reliability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>2</sec>
+            <nanosec>0</nanosec>
+          </lease_duration>
+          <announcement_period>
+            <sec>0</sec>
+            <nanosec>500000000</nanosec>
+          </announcement_period>
+        </liveliness>
       </qos>
       <times>
         <heartbeatPeriod>
@@ -192,6 +253,13 @@
         <reliability>
           <kind>RELIABLE</kind>
         </reliability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>2</sec>
+            <nanosec>0</nanosec>
+          </lease_duration>
+        </liveliness>
       </qos>
       <times>
         <heartbeatResponseDelay>

@@ -279,6 +279,77 @@ TEST(PlantLoop, LockstepCommandTimeoutAbortsTheRunAtItsStep) {
   EXPECT_EQ(r.run_id, "small");
 }
 
+// The lockstep controller is lost after step 1 (liveliness): the run ends aborted there at once, not at the command
+// timeout; a lost participant that is not the run's controller changes nothing.
+TEST(PlantLoop, ALostLockstepControllerAbortsTheRunAtOnceAtItsStep) {
+  Small small;
+  FakeClock clock;
+  Recorder out;
+  PlantLoopConfig config = small.config();
+  config.command_timeout = 10s;
+  PlantLoop loop(small.parts(), config, out, clock.now());
+  serve(loop);
+  ASSERT_EQ(loop.on_command(command(0, {0.0, 0.0}), true), CommandUse::stepped);
+  loop.on_source_lost(source(0x55));
+  loop.poll();
+  EXPECT_FALSE(loop.over()) << "not the run's controller";
+  clock.t += 2s;
+  loop.on_source_lost(kController);
+  EXPECT_EQ(loop.wake_at(), TimePoint::min());
+  loop.poll();
+  ASSERT_EQ(out.summaries.size(), 1u);
+  const RunSummary& r = out.summaries[0];
+  EXPECT_EQ(r.status, RunStatus::aborted);
+  EXPECT_EQ(r.message, "aborted at step 1 (t = 0.01 s): its controller " + kController.hex() +
+                           " was lost (no sign of life within its liveliness lease); the plant stays at state 1");
+  EXPECT_EQ(r.steps, 1);
+  EXPECT_EQ(r.abort_step, 1);
+  EXPECT_EQ(out.states.size(), 2u);
+}
+
+// In real time the watchdog handles a lost controller (it is faster than the lease): the loss is only noted. A lost
+// monitor is noted too, and the run goes on; a controller lost before step 0 aborts the run there.
+TEST(PlantLoop, ALostRealTimeControllerOrMonitorIsNotedAndTheWatchdogActs) {
+  Small small;
+  FakeClock clock;
+  Recorder out;
+  PlantLoopConfig config = small.config(LoopMode::realtime);
+  config.require_monitor = true;
+  PlantLoop loop(small.parts(), config, out, clock.now());
+  const SourceId monitor = source(0x33);
+  ASSERT_EQ(loop.on_claim(controller_claim()), ClaimUse::taken);
+  ASSERT_EQ(loop.on_claim(PlantClaim{ClaimRole::monitor, monitor, monitor.hex(), 0, false}), ClaimUse::taken);
+  loop.poll();
+  ASSERT_TRUE(loop.begun());
+  loop.on_source_lost(monitor);
+  loop.on_source_lost(kController);
+  loop.poll();
+  EXPECT_FALSE(loop.over());
+  EXPECT_TRUE(out.noted("the monitor was lost (no sign of life within its liveliness lease); the run goes on "
+                        "without its record"));
+  EXPECT_TRUE(out.noted("its controller " + kController.hex() +
+                        " was lost (no sign of life within its liveliness lease); the watchdog keeps the plant safe"));
+  for (int tick = 1; tick <= 3; ++tick) {
+    clock.t += 10ms;
+    loop.poll();
+  }
+  ASSERT_EQ(out.summaries.size(), 1u);
+  EXPECT_EQ(out.summaries[0].status, RunStatus::aborted);
+  EXPECT_EQ(out.summaries[0].abort_step, 3);
+
+  Recorder early;
+  PlantLoop waiting(small.parts(), config, early, clock.now());
+  ASSERT_EQ(waiting.on_claim(controller_claim()), ClaimUse::taken);
+  waiting.on_source_lost(kController);
+  waiting.poll();
+  ASSERT_EQ(early.summaries.size(), 1u);
+  EXPECT_EQ(early.summaries[0].status, RunStatus::aborted);
+  EXPECT_EQ(early.summaries[0].message, "aborted before step 0: its controller " + kController.hex() +
+                                            " was lost (no sign of life within its liveliness lease)");
+  EXPECT_EQ(early.summaries[0].abort_step, -1);
+  EXPECT_TRUE(early.states.empty());
+}
+
 TEST(PlantLoop, PacedLockstepStepsNoEarlierThanThePace) {
   Small small;
   FakeClock clock;

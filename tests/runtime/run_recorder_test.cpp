@@ -271,6 +271,44 @@ TEST(RunRecorder, ClosingWithoutASummaryKeepsTheRowsSoFar) {
   EXPECT_EQ(rec.closed_calls, 1);
 }
 
+// The plant died after publishing state 2: it stays there, so state 2 ends the record as a last row (u = d = 0),
+// with nothing reported missing; later samples are ignored, and a lost plant after its summary changes nothing.
+TEST(RunRecorder, APlantLostBeforeItsSummaryEndsTheRecordAtItsLastState) {
+  Recording rec;
+  RunRecorder r = rec.recorder(small_setup());
+  for (std::int64_t k = 0; k < 3; ++k) {
+    r.add_state(state(k));
+    r.add_reference(reference(k));
+  }
+  ASSERT_EQ(rec.rows.size(), 2u);
+  r.close_plant_lost();
+  ASSERT_TRUE(r.closed());
+  ASSERT_EQ(rec.rows.size(), 3u);
+  EXPECT_EQ(rec.rows[2].k, 2);
+  EXPECT_EQ(rec.rows[2].t, 1.0);
+  EXPECT_EQ(rec.rows[2].xi, kXi[2]);
+  EXPECT_EQ(rec.rows[2].reference, kRef[2]);
+  EXPECT_EQ(rec.rows[2].u, V({0.0, 0.0}));
+  EXPECT_EQ(rec.rows[2].d, V({0.0, 0.0}));
+  EXPECT_EQ(rec.closed->end, RunEnd::plant_lost);
+  EXPECT_EQ(rec.closed->rows, 3);
+  EXPECT_EQ(rec.closed->last_step, 2);
+  EXPECT_TRUE(rec.closed->missing_states.empty());
+  EXPECT_TRUE(rec.closed->missing_references.empty());
+  EXPECT_EQ(r.add_state(state(3)), SampleOutcome::ignored);
+  r.close_plant_lost();
+  EXPECT_EQ(rec.closed_calls, 1);
+
+  Recording reported;
+  RunRecorder s = reported.recorder(small_setup());
+  s.add_state(state(0));
+  s.add_reference(reference(0));
+  s.add_summary(1);  // state 1 is still on its way
+  s.close_plant_lost();
+  EXPECT_FALSE(s.closed()) << "the summary said how the run ended: the grace still waits for state 1";
+  EXPECT_EQ(to_string(RunEnd::plant_lost), std::string("plant lost"));
+}
+
 TEST(RunRecorder, MetricsEqualThePlantsAccumulatorBitForBit) {
   // d = 3, N = 200, values that do not round nicely, delivered shuffled with the summary among them.
   const std::size_t d = 3;
