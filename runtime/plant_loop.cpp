@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "runtime/peer_gone.hpp"
 #include "runtime/sample_check.hpp"
 
 namespace pma {
@@ -158,9 +159,10 @@ ClaimUse PlantLoop::on_claim(const PlantClaim& c) {
 
 void PlantLoop::on_source_lost(const SourceId& source) {
   if (over_) return;
-  const std::string lost = " was lost (no sign of life within its liveliness lease)";
+  const std::string lost = " " + std::string(runtime::kPeerGone);
   if (taking_over_ && taking_over_->source == source) {
-    output_.note(LoopNote{published_, true, "take-over by the controller " + taking_over_->participant + " dropped: it" + lost});
+    output_.note(
+        LoopNote{published_, true, "take-over by the controller " + taking_over_->participant + " dropped: it" + lost});
     taking_over_.reset();
   }
   if (controller_ && controller_->source == source) {
@@ -170,8 +172,8 @@ void PlantLoop::on_source_lost(const SourceId& source) {
     } else if (begun_) {
       // Lockstep time stands still between steps: the plant stays where it is, which is its safe state.
       abort_step_ = k_;
-      end(RunStatus::aborted, "aborted at step " + std::to_string(k_) + " (t = " + number(time_of(k_)) + " s): " +
-                                  who + "; the plant stays at state " + std::to_string(k_));
+      end(RunStatus::aborted, "aborted at step " + std::to_string(k_) + " (t = " + number(time_of(k_)) + " s): " + who +
+                                  "; the plant stays at state " + std::to_string(k_));
     } else {
       end(RunStatus::aborted, "aborted before step 0: " + who);
     }

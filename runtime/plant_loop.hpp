@@ -5,7 +5,7 @@
 /// through the calls it is given, against the clock it is given.
 ///
 /// Inputs   on_claim     a controller's (or the monitor's) claim of the run, with the source it came from
-///          on_source_lost  a participant that wrote to the run was lost (DDS liveliness)
+///          on_source_lost  a participant that wrote to the run is gone (DDS liveliness)
 ///          on_command   u_k with its source and token, the law's execution time and its non-finite-hold flag
 ///          inject       runtime disturbance values for a window of future steps, validated
 ///          count_command_for_unknown_run, request_stop
@@ -221,11 +221,11 @@ class PlantLoop {
   /// already passed, which is counted late.
   CommandUse on_command(const PlantCommand& c, bool may_step);
 
-  /// A participant that wrote to this run was lost: DDS liveliness says that no sign of its life came within the
-  /// lease (docs/dds.md, "Lost peers"). Its controller: a lockstep run ends aborted at once (it would only wait for
-  /// the command timeout), a real-time run is left to the watchdog, which is faster and applies the safe command;
-  /// a pending take-over by it is dropped; the monitor: noted, the run goes on without its record. Anyone else:
-  /// nothing. Noted in every case that concerns the run.
+  /// A participant that wrote to this run is gone: DDS liveliness says that its writers are no longer alive (it
+  /// left, or no sign of its life came within the lease; docs/dds.md, "Lost peers"). Its controller: a lockstep run
+  /// ends aborted at once (it would only wait for the command timeout), a real-time run is left to the watchdog, which
+  /// is faster and applies the safe command; a pending take-over by it is dropped; the monitor: noted, the run goes on
+  /// without its record. Anyone else: nothing. Noted in every case that concerns the run.
   void on_source_lost(const SourceId& source);
 
   /// A command arrived for a run that the caller serves but does not know: counted in this run's summary, as a sign
@@ -327,7 +327,7 @@ class PlantLoop {
 
   std::optional<Claimant> controller_;   // the authorised source
   std::optional<Claimant> taking_over_;  // switches in at the next tick
-  std::optional<SourceId> monitor_;  // the monitor whose claim counted
+  std::optional<SourceId> monitor_;      // the monitor whose claim counted
 
   bool begun_ = false;
   bool over_ = false;

@@ -128,7 +128,7 @@ class RunRecorder {
   /// Closes the run now: as check_grace() once the grace expired when a summary arrived, else with the rows
   /// emitted so far.
   void close_now();
-  /// Closes the run of a plant that was lost before its summary (docs/dds.md, "Lost peers"): the plant stays at
+  /// Closes the run of a plant that is gone without its summary (docs/dds.md, "Lost peers"): the plant stays at
   /// its last published state, so that state ends the record as a last row (u = d = 0), as after a summary. Does
   /// nothing once the summary arrived (the plant said how the run ended) or the run is closed.
   void close_plant_lost();

@@ -20,6 +20,7 @@
 #include <iomanip>
 #include <mutex>
 #include <random>
+#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -340,6 +341,9 @@ void load_qos_profiles() {
 DdsNode::DdsNode(int domain, const std::string& name, Transport transport, const std::string& partition)
     : domain_(domain) {
   fdds::Log::SetVerbosity(fdds::Log::Error);
+  // 2.9.1 reports as an error that a reader's deadline timer found no instance left to watch (every run of the stream
+  // ended): nothing is wrong then, and a long-lived service would print it after each run.
+  fdds::Log::SetErrorStringFilter(std::regex("^(?!Could not set next deadline in the history)"));
   reclaim_stale_shm();  // what killed processes left in /dev/shm would pile up otherwise (docs/dds.md)
   load_qos_profiles();
   fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
@@ -361,6 +365,7 @@ DdsNode::DdsNode(int domain, const std::string& name, Transport transport, const
 }
 
 DdsNode::~DdsNode() {
+  stop_liveliness();
   if (participant_ == nullptr) return;
   // Stop callbacks first: listeners must outlive their entities.
   participant_->delete_contained_entities();
@@ -405,7 +410,32 @@ fdds::DataWriter* DdsNode::create_writer(fdds::Topic* t, TopicKind kind, fdds::D
   }
   fdds::DataWriter* w = publisher_->create_datawriter(t, qos, listener);
   if (w == nullptr) throw DdsError("DDS: cannot create a writer on " + t->get_name());
+  if (qos.liveliness().kind == fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS &&
+      qos.liveliness().lease_duration != eprosima::fastrtps::c_TimeInfinite) {
+    std::lock_guard lock(liveliness_mutex_);
+    manual_writers_.push_back(w);
+    assert_period_ = std::min(assert_period_, std::chrono::nanoseconds(qos.liveliness().lease_duration.to_ns() / 4));
+    if (!liveliness_thread_.joinable()) liveliness_thread_ = std::thread([this] { assert_liveliness_loop(); });
+    liveliness_wake_.notify_all();
+  }
   return w;
+}
+
+void DdsNode::assert_liveliness_loop() {
+  std::unique_lock lock(liveliness_mutex_);
+  while (!liveliness_stop_) {
+    for (fdds::DataWriter* w : manual_writers_) w->assert_liveliness();
+    liveliness_wake_.wait_for(lock, assert_period_, [this] { return liveliness_stop_; });
+  }
+}
+
+void DdsNode::stop_liveliness() {
+  {
+    std::lock_guard lock(liveliness_mutex_);
+    liveliness_stop_ = true;
+  }
+  liveliness_wake_.notify_all();
+  if (liveliness_thread_.joinable()) liveliness_thread_.join();
 }
 
 fdds::DataReader* DdsNode::create_reader(fdds::Topic* t, TopicKind kind, fdds::DataReaderListener* listener) {

@@ -343,16 +343,16 @@ class Reader final : public eprosima::fastdds::dds::DataReaderListener {
   }
 
   /// What a reader learns of its writers from the liveliness and deadline QoS (docs/dds.md, "Lost peers"): a writer
-  /// lost (no sign of life within the lease: its process died or stalls), a lost writer back, an instance (a run)
-  /// whose writers wrote nothing within the deadline. Each may be empty; set them once, before the peers matter.
-  struct PeerEvents {
-    std::function<void(const SampleOrigin&)> writer_lost;
-    std::function<void(const SampleOrigin&)> writer_back;
-    std::function<void(const T& key)> deadline_missed;  ///< key: the silent instance's key fields
-  };
-  void set_peer_events(PeerEvents events) {
+  /// gone (no longer alive: its participant left, or no sign of its life came within the lease, as when its process
+  /// was killed or stalls; Fast DDS 2.9.1 reports both alike), and an instance (a run) that no writer wrote within
+  /// the deadline, by its key fields. Set them before the peers matter.
+  void on_writer_gone(std::function<void(const SampleOrigin&)> callback) {
     std::lock_guard lock(events_mutex_);
-    events_ = std::move(events);
+    writer_gone_ = std::move(callback);
+  }
+  void on_deadline_missed(std::function<void(const T& key)> callback) {
+    std::lock_guard lock(events_mutex_);
+    deadline_missed_ = std::move(callback);
   }
 
   void on_liveliness_changed(eprosima::fastdds::dds::DataReader*,
@@ -367,8 +367,7 @@ class Reader final : public eprosima::fastdds::dds::DataReaderListener {
     std::function<void(const SampleOrigin&)> call;
     {
       std::lock_guard lock(events_mutex_);
-      if (status.not_alive_count_change > 0) call = events_.writer_lost;
-      if (status.not_alive_count_change < 0 && status.alive_count_change > 0) call = events_.writer_back;
+      if (status.alive_count_change < 0) call = writer_gone_;
     }
     if (call) call(origin);
   }
@@ -380,7 +379,7 @@ class Reader final : public eprosima::fastdds::dds::DataReaderListener {
     std::function<void(const T&)> call;
     {
       std::lock_guard lock(events_mutex_);
-      call = events_.deadline_missed;
+      call = deadline_missed_;
     }
     T key;
     if (call && reader->get_key_value(&key, status.last_instance_handle) == ReturnCode_t::RETCODE_OK) call(key);
@@ -391,7 +390,8 @@ class Reader final : public eprosima::fastdds::dds::DataReaderListener {
   Callback callback_;
   OriginCallback origin_callback_;
   std::mutex events_mutex_;
-  PeerEvents events_;
+  std::function<void(const SampleOrigin&)> writer_gone_;
+  std::function<void(const T&)> deadline_missed_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   T sample_;  // reused: no allocation per sample once its sequences have grown
   MatchCounter matches_;
@@ -460,7 +460,19 @@ class DdsNode {
   eprosima::fastdds::dds::DataReader* create_reader(eprosima::fastdds::dds::Topic* topic, TopicKind kind,
                                                     eprosima::fastdds::dds::DataReaderListener* listener);
 
+  /// Asserts the liveliness of every MANUAL_BY_TOPIC writer a quarter of its lease after the last time, until stopped
+  /// (docs/dds.md, "Lost peers": Fast DDS 2.9.1 keeps an AUTOMATIC writer of a killed process alive while any
+  /// other AUTOMATIC writer of the domain is).
+  void assert_liveliness_loop();
+  void stop_liveliness();
+
   int domain_;
+  std::mutex liveliness_mutex_;
+  std::condition_variable liveliness_wake_;
+  std::vector<eprosima::fastdds::dds::DataWriter*> manual_writers_;  // under liveliness_mutex_
+  std::chrono::nanoseconds assert_period_{std::chrono::nanoseconds::max()};
+  bool liveliness_stop_ = false;
+  std::thread liveliness_thread_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

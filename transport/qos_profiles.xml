@@ -6,9 +6,11 @@
   FASTRTPS_DEFAULT_PROFILES_FILE names (its definition replaces this one whole).
 
   Every kind: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST with a depth per instance (a run, or a participant for health),
-  at most 256 instances a writer (max_samples = 256 x depth), 16 samples allocated up front; AUTOMATIC liveliness
-  with a 2 s lease, announced every 0.5 s, so that a reader learns within 2 s that a writer's process died or
-  stalls. The stream kind also has a 1 s deadline per instance: a reader learns that a live run fell silent. Writers: dynamic
+  at most 256 instances a writer (max_samples = 256 x depth), 16 samples allocated up front. Liveliness: a 2 s
+  lease, MANUAL_BY_TOPIC, each writer asserted by its participant every 0.5 s (a quarter of the lease), so that a
+  reader learns within 2 s that a writer's process died or stalls (Fast DDS 2.9.1 keeps an AUTOMATIC writer of a
+  dead process alive while another one is; a reader tracks its writers by its own kind, so both sides are manual). The stream kind also has
+  a 1 s deadline per instance: a reader learns that a live run fell silent. Writers: dynamic
   reusable history memory (a large bounded type costs only what a sample holds), a heartbeat every 5 ms (the
   default 3 s stalls a reliable writer after a loss). Readers: preallocated-with-realloc memory, the one pool of
   Fast DDS 2.9.1 that stores an unregister (a change without payload), and a heartbeat acknowledged at once (an
@@ -39,15 +41,11 @@
           <kind>RELIABLE</kind>
         </reliability>
         <liveliness>
-          <kind>AUTOMATIC</kind>
+          <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration>
             <sec>2</sec>
             <nanosec>0</nanosec>
           </lease_duration>
-          <announcement_period>
-            <sec>0</sec>
-            <nanosec>500000000</nanosec>
-          </announcement_period>
         </liveliness>
         <deadline>
           <period>
@@ -86,7 +84,7 @@
           <kind>RELIABLE</kind>
         </reliability>
         <liveliness>
-          <kind>AUTOMATIC</kind>
+          <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration>
             <sec>2</sec>
             <nanosec>0</nanosec>
@@ -131,15 +129,11 @@
           <kind>RELIABLE</kind>
         </reliability>
         <liveliness>
-          <kind>AUTOMATIC</kind>
+          <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration>
             <sec>2</sec>
             <nanosec>0</nanosec>
           </lease_duration>
-          <announcement_period>
-            <sec>0</sec>
-            <nanosec>500000000</nanosec>
-          </announcement_period>
         </liveliness>
       </qos>
       <times>
@@ -172,7 +166,7 @@
           <kind>RELIABLE</kind>
         </reliability>
         <liveliness>
-          <kind>AUTOMATIC</kind>
+          <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration>
             <sec>2</sec>
             <nanosec>0</nanosec>
@@ -211,15 +205,11 @@
           <kind>RELIABLE</kind>
         </reliability>
         <liveliness>
-          <kind>AUTOMATIC</kind>
+          <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration>
             <sec>2</sec>
             <nanosec>0</nanosec>
           </lease_duration>
-          <announcement_period>
-            <sec>0</sec>
-            <nanosec>500000000</nanosec>
-          </announcement_period>
         </liveliness>
       </qos>
       <times>
@@ -254,7 +244,7 @@
           <kind>RELIABLE</kind>
         </reliability>
         <liveliness>
-          <kind>AUTOMATIC</kind>
+          <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration>
             <sec>2</sec>
             <nanosec>0</nanosec>

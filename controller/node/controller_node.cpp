@@ -17,6 +17,7 @@
 
 #include "controller/core/pma.hpp"
 #include "idl/pmaPubSubTypes.h"
+#include "runtime/peer_gone.hpp"
 #include "runtime/run_table.hpp"
 #include "runtime/sample_check.hpp"
 #include "scenario/gains_check.hpp"
@@ -45,6 +46,8 @@ struct ControllerRun {
   std::uint64_t token = 0;                 // of this controller's claim: carried in every command
   bool granted = false;                    // the plant took the claim: answer from next_step on
   bool local_reference = false;            // lockstep: xi*_k from the scenario, not from pma/reference
+  std::string plant;                       // the participant of the plant that granted the claim
+  bool silence_logged = false;             // a deadline missed on its states was logged
   std::set<std::uint32_t> acked_requests;  // each ack is an instance of pma/gains_ack, unregistered at the end
   [[nodiscard]] bool complete() const { return next_step > scenario.steps; }  // every state 0..N answered
 };
@@ -83,6 +86,7 @@ struct ControllerNode::Impl {
   static constexpr std::size_t kMaxStrayAcks = 64;
 
   std::mt19937_64 tokens{std::random_device{}()};
+  double state_deadline_s = 0.0;  // the state stream's deadline, from its reader's QoS
 
   /// A take-over's progress (options.take_over), under `mutex`; serve() waits for `ended`.
   struct TakeOver {
@@ -108,11 +112,17 @@ struct ControllerNode::Impl {
     node.make_reader(net::topics::kReference, [this](const msg::ReferenceSample& r) {
       on_sample(r.run_id().to_string(), static_cast<std::int64_t>(r.step()), r.xi_ref(), true);
     });
-    node.make_reader(net::topics::kState, [this](const msg::PlantState& s) {
+    auto& states = node.make_reader(net::topics::kState, [this](const msg::PlantState& s) {
       on_sample(s.run_id().to_string(), static_cast<std::int64_t>(s.step()), s.xi(), false);
     });
+    state_deadline_s = static_cast<double>(states.qos().deadline().period.to_ns()) * 1e-9;
+    states.on_deadline_missed([this](const msg::PlantState& key) { on_silent(key.run_id().to_string()); });
     node.make_reader(net::topics::kGains, [this](const msg::GainsUpdate& g) { on_gains(g); });
-    node.make_reader(net::topics::kClaimAck, [this](const msg::ClaimAck& a) { on_claim_ack(a); });
+    auto& acks = node.make_reader_with_origin(
+        net::topics::kClaimAck,
+        [this](const msg::ClaimAck& a, const net::SampleOrigin& origin) { on_claim_ack(a, origin); });
+    // The plant that granted a claim writes claim acks: that writer's liveliness is the plant's.
+    acks.on_writer_gone([this](const net::SampleOrigin& from) { on_plant_lost(from); });
     // The plant's summary ends a run it finished early (failed, stopped, diverged) or whose last state never came.
     node.make_reader(net::topics::kSummary, [this](const msg::EpisodeSummary& s) {
       const std::string id = s.run_id().to_string();
@@ -244,7 +254,35 @@ struct ControllerNode::Impl {
   }
 
   /// The plant's answer to a claim of this participant: answer from its step on, or stop serving the run.
-  void on_claim_ack(const msg::ClaimAck& a) {
+  /// A plant is gone (DDS liveliness: it left, or no sign of its life came within the lease): its runs end here,
+  /// since no state of theirs will come. The plant's side (its safe state, its summary) is the plant's; this controller
+  /// stops waiting.
+  void on_plant_lost(const net::SampleOrigin& from) {
+    const std::string plant = from.participant_text();
+    std::lock_guard lock(mutex);
+    std::vector<std::string> lost;
+    for (auto& [id, run] : runs.live()) {
+      if (run.plant == plant) lost.push_back(id);
+    }
+    for (const std::string& id : lost) {
+      spdlog::error("run {}: its plant {} {} after state {}; the run ends here", id, plant, runtime::kPeerGone,
+                    runs.find(id)->next_step - 1);
+      end_run(id);
+    }
+  }
+
+  /// A live run whose plant wrote no state within the stream deadline (docs/dds.md, "Lost peers"): logged once.
+  void on_silent(const std::string& id) {
+    if (!serves(id)) return;
+    std::lock_guard lock(mutex);
+    ControllerRun* run = runs.find(id);
+    if (run == nullptr || !run->granted || run->silence_logged) return;
+    run->silence_logged = true;
+    spdlog::warn("run {}: no state from its plant for over {} s after state {} (the plant is alive, but silent)", id,
+                 state_deadline_s, run->next_step - 1);
+  }
+
+  void on_claim_ack(const msg::ClaimAck& a, const net::SampleOrigin& origin) {
     const std::string id = a.run_id().to_string();
     if (!serves(id) || a.participant().to_string() != participant) return;
     std::lock_guard lock(mutex);
@@ -258,6 +296,7 @@ struct ControllerNode::Impl {
     }
     if (run->granted) return;
     run->granted = true;
+    run->plant = origin.participant_text();
     const std::int64_t from = std::max<std::int64_t>(a.from_step(), 0);
     if (taking_over(id)) {
       take_over.granted = true;

@@ -19,6 +19,7 @@
 #include "idl/pmaPubSubTypes.h"
 #include "monitor/node/run_files.hpp"
 #include "monitor/node/status_line.hpp"
+#include "runtime/peer_gone.hpp"
 #include "runtime/run_recorder.hpp"
 #include "scenario/scenario.hpp"
 #include "transport/health.hpp"
@@ -34,6 +35,8 @@ constexpr auto kFlushPeriod = std::chrono::milliseconds(500);
 /// Samples of a run whose START never arrives (e.g. a START that a STOP replaced) are dropped after this.
 constexpr auto kPendingLifetime = std::chrono::seconds(30);
 constexpr auto kPlantMatchWait = std::chrono::milliseconds(30000);  // MonitorNodeOptions::ready_after_plant
+/// A gone plant's summary is waited for this long before its run's record ends without it.
+constexpr auto kGoneGrace = std::chrono::seconds(1);
 /// Rejected samples of one run logged individually; later ones are only counted.
 constexpr std::uint64_t kLoggedRejections = 10;
 
@@ -61,6 +64,14 @@ struct MonitorRun {
   std::unique_ptr<TrajectoryFile> csv;
   bool csv_failed = false;
   std::unique_ptr<RunRecorder> recorder;
+  // Its peers, as their samples name them (docs/dds.md, "Lost peers").
+  std::string plant;       // the participant that wrote its first state
+  std::string controller;  // the participant whose controller claim came first
+  std::vector<LostPeer> lost_peers;
+  std::uint64_t silences = 0;   // deadlines missed on its state stream
+  bool silence_logged = false;  // the silence in progress was logged
+  std::int64_t last_state = -1;
+  std::optional<Clock::time_point> plant_gone_at;
 };
 
 /// The run id names the run's output folder: net::validate_run_id, and no leading '.' (".." would leave OUT, and
@@ -115,6 +126,7 @@ struct MonitorNode::Impl {
   std::unique_ptr<net::DdsNode> node;
   std::unique_ptr<net::HealthReporter> health;
   net::Writer<msg::RunClaim>* claim_writer = nullptr;
+  double state_deadline_s = 0.0;  // the state stream's deadline, from its reader's QoS
 
   explicit Impl(MonitorNodeOptions o)
       : options(std::move(o)), status(options.status_line && ::isatty(STDERR_FILENO) == 1) {
@@ -123,7 +135,15 @@ struct MonitorNode::Impl {
     health = std::make_unique<net::HealthReporter>(*node, msg::ROLE_MONITOR);
     claim_writer = &node->make_writer(net::topics::kRunClaim);
     node->make_reader(net::topics::kEpisode, [this](const msg::EpisodeControl& e) { on_episode(e); });
-    auto& state_reader = node->make_reader(net::topics::kState, [this](const msg::PlantState& s) { on_state(s); });
+    auto& state_reader = node->make_reader_with_origin(
+        net::topics::kState, [this](const msg::PlantState& s, const net::SampleOrigin& from) { on_state(s, from); });
+    state_reader.on_writer_gone([this](const net::SampleOrigin& from) { on_peer_gone(from, true); });
+    state_reader.on_deadline_missed([this](const msg::PlantState& key) { on_silent(key.run_id().to_string()); });
+    state_deadline_s = static_cast<double>(state_reader.qos().deadline().period.to_ns()) * 1e-9;
+    // A run's controller claims it: the claim names it, and its claim writer's liveliness is the controller's.
+    auto& claim_reader = node->make_reader_with_origin(
+        net::topics::kRunClaim, [this](const msg::RunClaim& c, const net::SampleOrigin& from) { on_claim(c, from); });
+    claim_reader.on_writer_gone([this](const net::SampleOrigin& from) { on_peer_gone(from, false); });
     node->make_reader(net::topics::kReference, [this](const msg::ReferenceSample& r) { on_reference(r); });
     auto& summary_reader =
         node->make_reader(net::topics::kSummary, [this](const msg::EpisodeSummary& s) { on_summary(s); });
@@ -236,19 +256,78 @@ struct MonitorNode::Impl {
     start_recording_locked(run, std::move(scenario), e.mode() == msg::LOOP_LOCKSTEP);
   }
 
-  void on_state(const msg::PlantState& s) {
+  void on_state(const msg::PlantState& s, const net::SampleOrigin& from) {
     const std::string id = s.run_id().to_string();
     if (!serves(id)) return;
     std::lock_guard lock(mutex);
     if (stopping) return;
     MonitorRun& run = run_for_locked(id);
     if (run.phase == Phase::closed) return;
+    if (run.plant.empty()) run.plant = from.participant_text();
+    run.last_state = std::max(run.last_state, as_step(s.step()));
+    run.silence_logged = false;
     ObservedState observed{as_step(s.step()), s.xi(), s.u_applied(), s.d_applied()};
     if (run.phase == Phase::recording) {
       run.recorder->add_state(std::move(observed));
     } else {
       keep_early_locked(run, run.early.add_state(std::move(observed)));
     }
+  }
+
+  void on_claim(const msg::RunClaim& c, const net::SampleOrigin& from) {
+    const std::string id = c.run_id().to_string();
+    if (c.role() != msg::ROLE_CONTROLLER || !serves(id)) return;
+    std::lock_guard lock(mutex);
+    if (stopping) return;
+    MonitorRun& run = run_for_locked(id);
+    // A take-over's claim names the controller that serves the run from then on.
+    if (run.controller.empty() || c.take_over()) run.controller = from.participant_text();
+  }
+
+  /// A writer of states (the plant) or of claims (a controller) is gone: DDS liveliness says that it left, or that
+  /// no sign of its life came within the lease. Every run it served whose summary has not come says so; a gone
+  /// plant's run is closed at its last state (the plant stays there) and recorded aborted once its summary did not
+  /// follow within kGoneGrace (a plant that leaves cleanly has published it: it may still be on its way).
+  void on_peer_gone(const net::SampleOrigin& from, bool writes_states) {
+    const std::string who = from.participant_text();
+    std::lock_guard lock(mutex);
+    if (stopping) return;
+    for (auto& [id, slot] : runs) {
+      MonitorRun& run = *slot;
+      if (run.phase != Phase::recording || run.summary) continue;
+      const bool plant = writes_states && run.plant == who;
+      if (!plant && (writes_states || run.controller != who)) continue;
+      run.lost_peers.push_back(LostPeer{plant ? "plant" : "controller", who, run.last_state});
+      if (plant) run.plant_gone_at = Clock::now();
+      status.log(spdlog::level::warn,
+                 fmt::format("run {}: its {} {} {} after state {}", id, plant ? "plant" : "controller", who,
+                             runtime::kPeerGone, run.last_state));
+    }
+  }
+
+  /// A gone plant's run whose summary did not follow (under the lock).
+  void close_if_plant_gone_locked(MonitorRun& run, Clock::time_point now) {
+    if (!run.plant_gone_at || run.summary || now - *run.plant_gone_at < kGoneGrace) return;
+    status.log(spdlog::level::err,
+               fmt::format("run {}: no summary from its gone plant: the record ends at state {}, aborted", run.id,
+                           run.last_state));
+    run.recorder->close_plant_lost();
+  }
+
+  /// A recording run whose plant wrote no state within the stream's deadline: counted, logged once per silence.
+  void on_silent(const std::string& id) {
+    if (!serves(id)) return;
+    std::lock_guard lock(mutex);
+    const auto it = runs.find(id);
+    if (stopping || it == runs.end()) return;
+    MonitorRun& run = *it->second;
+    if (run.phase != Phase::recording || run.summary) return;
+    ++run.silences;
+    if (run.silence_logged) return;
+    run.silence_logged = true;
+    status.log(spdlog::level::warn,
+               fmt::format("run {}: no state for over {} s after state {} (its plant is alive, but silent)", id,
+                           state_deadline_s, run.last_state));
   }
 
   void on_reference(const msg::ReferenceSample& r) {
@@ -388,6 +467,20 @@ struct MonitorNode::Impl {
     }
     run.csv.reset();
     run.phase = Phase::closed;
+    const bool plant_lost = closed.end == RunEnd::plant_lost;
+    if (plant_lost) {
+      // No summary will come: the monitor's account stands in for the plant's.
+      msg::EpisodeSummary account;
+      account.run_id(run.id);
+      account.status(msg::RUN_ABORTED);
+      account.steps(static_cast<std::uint64_t>(std::max<std::int64_t>(closed.rows - 1, 0)));
+      account.ise(closed.metrics.ise);
+      account.message(net::bounded("aborted after step " + std::to_string(std::max<std::int64_t>(closed.rows - 1, 0)) +
+                                       ": its plant " + run.plant + " " + std::string(runtime::kPeerGone) +
+                                       " and sent no summary; the monitor ended the record at its last state",
+                                   256));
+      run.summary = account;
+    }
     if (!run.summary) {
       std::filesystem::path kept = csv_path.parent_path();
       try {
@@ -402,7 +495,7 @@ struct MonitorNode::Impl {
       return;
     }
     const std::int64_t reported = as_step(run.summary->steps());
-    if (closed.rows - 1 != reported) {
+    if (!plant_lost && closed.rows - 1 != reported) {
       std::string missing;
       if (!closed.missing_states.empty()) missing += "states " + describe_steps(closed.missing_states);
       if (!closed.missing_references.empty()) {
@@ -426,6 +519,9 @@ struct MonitorNode::Impl {
     job.gains_acks = run.gains_acks;
     job.disturbance_acks = run.disturbance_acks;
     job.rejected_samples = closed.rejected_samples;
+    job.lost_peers = run.lost_peers;
+    job.silences = run.silences;
+    job.plant_lost = plant_lost;
     finish_queue.push_back(std::move(job));
     finish_ready.notify_one();
   }
@@ -456,6 +552,7 @@ struct MonitorNode::Impl {
         if (run.phase == Phase::recording) {
           flush_locked(run);
           run.recorder->check_grace();
+          close_if_plant_gone_locked(run, now);
           if (run.phase == Phase::recording && status.live()) {
             progress.push_back({run.id, run.recorder->rows(), run.recorder->steps(), run.recorder->metrics().ise});
           }
@@ -501,7 +598,7 @@ struct MonitorNode::Impl {
   /// summary.json, the plots, the runs.csv line and the table row; then health "done".
   void write_outputs(const FinishedRun& job) {
     const std::string plant_status(net::to_string(job.plant.status()));
-    if (!job.ise_matches_plant()) {
+    if (!job.plant_lost && !job.ise_matches_plant()) {
       status.log(spdlog::level::err,
                  fmt::format("run {}: the ISE computed from the observed samples ({:.17g}, {} samples) differs from "
                              "the plant's ({:.17g})",

@@ -191,22 +191,29 @@ bool TrajectoryFile::close() {
 
 void write_run_summary(const FinishedRun& run) {
   const Scenario& s = *run.scenario;
+  nlohmann::json lost_peers = nlohmann::json::array();
+  for (const LostPeer& p : run.lost_peers) {
+    lost_peers.push_back({{"role", p.role}, {"participant", p.participant}, {"after_state", p.after_state}});
+  }
   const nlohmann::json summary = {
       {"scenario", s.name},
       {"status", std::string(net::to_string(run.plant.status()))},
+      {"plant_lost", run.plant_lost ? nlohmann::json(run.plant.message().to_string()) : nlohmann::json(nullptr)},
       {"controller", controller_type(s.controller)},
       {"steps", s.steps},
       {"h", s.h},
       {"metrics", metrics_to_json(run.metrics)},
       {"controller_faults", run.plant.controller_faults()},
       {"config", scenario_to_json(s)},
-      {"plant_summary", plant_summary_to_json(run.plant)},
+      {"plant_summary", run.plant_lost ? nlohmann::json(nullptr) : plant_summary_to_json(run.plant)},
       {"monitor",
        {{"rejected_samples", run.rejected_samples},
         {"gains_acks", run.gains_acks},
         {"disturbance_acks", run.disturbance_acks},
-        {"ise_matches_plant", run.ise_matches_plant()},
-        {"rows", run.rows}}},
+        {"ise_matches_plant", run.plant_lost ? nlohmann::json(nullptr) : nlohmann::json(run.ise_matches_plant())},
+        {"rows", run.rows},
+        {"lost_peers", lost_peers},
+        {"silences", run.silences}}},
   };
   StagedOutput staged(run.dir);
   std::ofstream out(staged.dir() / "summary.json");

@@ -22,6 +22,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "idl/pma.h"
 #include "metrics/metrics.hpp"
@@ -71,6 +72,13 @@ class TrajectoryFile {
   std::ofstream out_;
 };
 
+/// A participant of a run that was gone before the run's summary (DDS liveliness; docs/dds.md, "Lost peers").
+struct LostPeer {
+  std::string role;  ///< "plant" or "controller"
+  std::string participant;
+  std::int64_t after_state = -1;  ///< the last state of the run the monitor had then; -1: none
+};
+
 /// What a finished run's files are made of.
 struct FinishedRun {
   std::string id;
@@ -82,6 +90,11 @@ struct FinishedRun {
   std::uint64_t gains_acks = 0;
   std::uint64_t disturbance_acks = 0;
   std::uint64_t rejected_samples = 0;
+  std::vector<LostPeer> lost_peers;
+  std::uint64_t silences = 0;  ///< deadlines missed on the run's state stream
+  /// The plant was gone without its summary: `plant` is the monitor's account (aborted, its last state's step, why),
+  /// and summary.json's plant_summary is null.
+  bool plant_lost = false;
 
   /// Same accumulator, same order: exact equality when nothing was lost.
   [[nodiscard]] bool ise_matches_plant() const { return metrics.ise == plant.ise(); }

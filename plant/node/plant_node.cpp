@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "idl/pmaPubSubTypes.h"
+#include "runtime/peer_gone.hpp"
 #include "runtime/plant_loop.hpp"
 #include "runtime/run_table.hpp"
 #include "scenario/scenario.hpp"
@@ -82,6 +83,7 @@ struct PlantNode::Impl {
   void on_episode(const msg::EpisodeControl& e);
   void on_command(const msg::Command& c, const net::SampleOrigin& origin);
   void on_claim(const msg::RunClaim& c, const net::SampleOrigin& origin);
+  void on_claimant_lost(const net::SampleOrigin& origin);
   void on_disturbance(const msg::DisturbanceInjection& d);
   std::shared_ptr<Session> find(std::string_view id);
   void join_exited();
@@ -109,6 +111,7 @@ class PlantNode::Impl::Session final : public PlantLoopOutput {
   void on_command(const msg::Command& c, const net::SampleOrigin& origin);
   void on_claim(const msg::RunClaim& c, const net::SampleOrigin& origin);
   void count_command_for_unknown_run();
+  void on_source_lost(const SourceId& source);
   void on_disturbance(const msg::DisturbanceInjection& d);
   void request_stop(RunStatus as = RunStatus::stopped);
   /// From now on this run's acks are stray ones (Impl::write_stray_ack); returns the run's acknowledged injections
@@ -251,6 +254,14 @@ void PlantNode::Impl::Session::on_claim(const msg::RunClaim& c, const net::Sampl
   if (loop_->wake_at() < due) wake_.notify_all();
 }
 
+void PlantNode::Impl::Session::on_source_lost(const SourceId& source) {
+  std::lock_guard lock(mutex_);
+  if (!loop_) return;
+  const auto due = loop_->wake_at();
+  loop_->on_source_lost(source);
+  if (loop_->wake_at() < due) wake_.notify_all();
+}
+
 void PlantNode::Impl::Session::count_command_for_unknown_run() {
   std::lock_guard lock(mutex_);
   if (loop_) loop_->count_command_for_unknown_run();
@@ -365,8 +376,10 @@ PlantNode::Impl::Impl(PlantNodeOptions o)
            RunTableLimits{.finished = kRememberedRuns, .early_runs = kMaxEarlyRuns, .early_samples = kMaxEarlyClaims}) {
   node.make_reader_with_origin(net::topics::kCommand,
                                [this](const msg::Command& c, const net::SampleOrigin& from) { on_command(c, from); });
-  node.make_reader_with_origin(net::topics::kRunClaim,
-                               [this](const msg::RunClaim& c, const net::SampleOrigin& from) { on_claim(c, from); });
+  auto& claims = node.make_reader_with_origin(
+      net::topics::kRunClaim, [this](const msg::RunClaim& c, const net::SampleOrigin& from) { on_claim(c, from); });
+  // Whoever claims a run (its controller, its monitor) writes claims: that writer's liveliness is theirs.
+  claims.on_writer_gone([this](const net::SampleOrigin& from) { on_claimant_lost(from); });
   node.make_reader(net::topics::kDisturbance, [this](const msg::DisturbanceInjection& d) { on_disturbance(d); });
   node.make_reader(net::topics::kEpisode, [this](const msg::EpisodeControl& e) { on_episode(e); });
   health.report(runtime::ParticipantState::ready, options.runs.size() == 1 ? *options.runs.begin() : "");
@@ -453,6 +466,17 @@ void PlantNode::Impl::on_command(const msg::Command& c, const net::SampleOrigin&
     for (auto& [live_id, session] : runs.live()) live.push_back(session);
   }
   for (const auto& session : live) session->count_command_for_unknown_run();
+}
+
+void PlantNode::Impl::on_claimant_lost(const net::SampleOrigin& origin) {
+  std::vector<std::shared_ptr<Session>> live;
+  {
+    std::lock_guard lock(runs_mutex);
+    for (auto& [id, session] : runs.live()) live.push_back(session);
+  }
+  spdlog::warn("participant {} {}", origin.participant_text(), runtime::kPeerGone);
+  const SourceId source = source_of(origin);
+  for (const auto& session : live) session->on_source_lost(source);
 }
 
 void PlantNode::Impl::on_claim(const msg::RunClaim& c, const net::SampleOrigin& origin) {

@@ -279,7 +279,7 @@ TEST(PlantLoop, LockstepCommandTimeoutAbortsTheRunAtItsStep) {
   EXPECT_EQ(r.run_id, "small");
 }
 
-// The lockstep controller is lost after step 1 (liveliness): the run ends aborted there at once, not at the command
+// The lockstep controller is gone after step 1 (liveliness): the run ends aborted there at once, not at the command
 // timeout; a lost participant that is not the run's controller changes nothing.
 TEST(PlantLoop, ALostLockstepControllerAbortsTheRunAtOnceAtItsStep) {
   Small small;
@@ -300,8 +300,9 @@ TEST(PlantLoop, ALostLockstepControllerAbortsTheRunAtOnceAtItsStep) {
   ASSERT_EQ(out.summaries.size(), 1u);
   const RunSummary& r = out.summaries[0];
   EXPECT_EQ(r.status, RunStatus::aborted);
-  EXPECT_EQ(r.message, "aborted at step 1 (t = 0.01 s): its controller " + kController.hex() +
-                           " was lost (no sign of life within its liveliness lease); the plant stays at state 1");
+  EXPECT_EQ(r.message,
+            "aborted at step 1 (t = 0.01 s): its controller " + kController.hex() +
+                " is gone (it left, or gave no sign of life within its liveliness lease); the plant stays at state 1");
   EXPECT_EQ(r.steps, 1);
   EXPECT_EQ(r.abort_step, 1);
   EXPECT_EQ(out.states.size(), 2u);
@@ -325,10 +326,13 @@ TEST(PlantLoop, ALostRealTimeControllerOrMonitorIsNotedAndTheWatchdogActs) {
   loop.on_source_lost(kController);
   loop.poll();
   EXPECT_FALSE(loop.over());
-  EXPECT_TRUE(out.noted("the monitor was lost (no sign of life within its liveliness lease); the run goes on "
-                        "without its record"));
-  EXPECT_TRUE(out.noted("its controller " + kController.hex() +
-                        " was lost (no sign of life within its liveliness lease); the watchdog keeps the plant safe"));
+  EXPECT_TRUE(
+      out.noted("the monitor is gone (it left, or gave no sign of life within its liveliness lease); the run goes "
+                "on without its record"));
+  EXPECT_TRUE(
+      out.noted("its controller " + kController.hex() +
+                " is gone (it left, or gave no sign of life within its liveliness lease); the watchdog keeps the "
+                "plant safe"));
   for (int tick = 1; tick <= 3; ++tick) {
     clock.t += 10ms;
     loop.poll();
@@ -345,7 +349,7 @@ TEST(PlantLoop, ALostRealTimeControllerOrMonitorIsNotedAndTheWatchdogActs) {
   ASSERT_EQ(early.summaries.size(), 1u);
   EXPECT_EQ(early.summaries[0].status, RunStatus::aborted);
   EXPECT_EQ(early.summaries[0].message, "aborted before step 0: its controller " + kController.hex() +
-                                            " was lost (no sign of life within its liveliness lease)");
+                                            " is gone (it left, or gave no sign of life within its liveliness lease)");
   EXPECT_EQ(early.summaries[0].abort_step, -1);
   EXPECT_TRUE(early.states.empty());
 }

@@ -44,10 +44,9 @@ void set_kind_qos(Qos& qos, int depth) {
 
 /// Fast DDS's default writer QoS with exactly the fields the project sets: anything else the profile changed
 /// would make the comparison fail.
-/// Liveliness on every kind (a 2 s lease, announced every 0.5 s by writers); a 1 s deadline on the stream kind.
+/// Liveliness on every kind (a 2 s lease, manual by topic); a 1 s deadline on the stream kind.
 template <class Qos>
 void set_peer_qos(Qos& qos, int depth) {
-  qos.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
   qos.liveliness().lease_duration = Duration_t(2, 0);
   if (depth == 4096) qos.deadline().period = Duration_t(1, 0);
 }
@@ -56,7 +55,7 @@ fdds::DataWriterQos expected_writer(int depth) {
   fdds::DataWriterQos qos;
   set_kind_qos(qos, depth);
   set_peer_qos(qos, depth);
-  qos.liveliness().announcement_period = Duration_t(0, 500'000'000);
+  qos.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
   qos.endpoint().history_memory_policy = rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
   qos.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 5'000'000);
   return qos;
@@ -66,6 +65,7 @@ fdds::DataReaderQos expected_reader(int depth) {
   fdds::DataReaderQos qos;
   set_kind_qos(qos, depth);
   set_peer_qos(qos, depth);
+  qos.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
   qos.endpoint().history_memory_policy = rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   qos.reliable_reader_qos().times.heartbeatResponseDelay = Duration_t(0, 0);
   return qos;
@@ -81,7 +81,6 @@ void expect_kind_fields(const Qos& qos, int depth) {
   EXPECT_EQ(qos.resource_limits().max_samples_per_instance, depth);
   EXPECT_EQ(qos.resource_limits().max_samples, 256 * depth);
   EXPECT_EQ(qos.resource_limits().allocated_samples, 16);
-  EXPECT_EQ(qos.liveliness().kind, fdds::AUTOMATIC_LIVELINESS_QOS);
   EXPECT_EQ(qos.liveliness().lease_duration, Duration_t(2, 0));
   EXPECT_EQ(qos.deadline().period, depth == 4096 ? Duration_t(1, 0) : eprosima::fastrtps::c_TimeInfinite);
 }
@@ -91,7 +90,7 @@ void expect_writer(const fdds::DataWriterQos& qos, int depth) {
   expect_kind_fields(qos, depth);
   EXPECT_EQ(qos.endpoint().history_memory_policy, rtps::DYNAMIC_REUSABLE_MEMORY_MODE);
   EXPECT_EQ(qos.reliable_writer_qos().times.heartbeatPeriod, Duration_t(0, 5'000'000));
-  EXPECT_EQ(qos.liveliness().announcement_period, Duration_t(0, 500'000'000));
+  EXPECT_EQ(qos.liveliness().kind, fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS);
   // Fast DDS's defaults, which the profile must leave alone.
   EXPECT_EQ(qos.reliability().max_blocking_time, Duration_t(0, 100'000'000));
   EXPECT_EQ(qos.reliable_writer_qos().times.initialHeartbeatDelay, Duration_t(0, 12'000'000));
@@ -104,6 +103,7 @@ void expect_reader(const fdds::DataReaderQos& qos, int depth) {
   expect_kind_fields(qos, depth);
   EXPECT_EQ(qos.endpoint().history_memory_policy, rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE);
   EXPECT_EQ(qos.reliable_reader_qos().times.heartbeatResponseDelay, Duration_t(0, 0));
+  EXPECT_EQ(qos.liveliness().kind, fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS);
   EXPECT_EQ(qos.reliability().max_blocking_time, Duration_t(0, 100'000'000));
   EXPECT_EQ(qos.reliable_reader_qos().times.initialAcknackDelay, Duration_t(0, 70'000'000));
   EXPECT_TRUE(qos == expected_reader(depth)) << "a field the project does not set differs from Fast DDS's default";
