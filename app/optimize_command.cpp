@@ -26,6 +26,7 @@
 #include "optimizer/tuning/pma_objective.hpp"
 #include "optimizer/tuning/tuning_config.hpp"
 #include "output/report.hpp"
+#include "scenario/pma_gains.hpp"
 #include "scenario/scenario.hpp"
 
 namespace pma {
@@ -167,8 +168,11 @@ class Progress {
 
 nlohmann::json gains_to_json(const std::vector<PmaGains>& gains) {
   nlohmann::json axes = nlohmann::json::array();
-  for (const PmaGains& g : gains)
-    axes.push_back({{"kp", g.kp}, {"ki", g.ki}, {"k_alpha", g.k_alpha}, {"k_beta", g.k_beta}});
+  for (const PmaGains& g : gains) {
+    nlohmann::json axis = nlohmann::json::object();
+    for (const PmaGainInfo& info : kPmaGains) axis[std::string(info.key)] = g.*info.field;
+    axes.push_back(std::move(axis));
+  }
   return axes;
 }
 
@@ -299,14 +303,15 @@ void add_optimize_command(CLI::App& app) {
   auto o = std::make_shared<OptimizeOptions>();
   CLI::App* cmd = app.add_subcommand(
       "optimize",
-      "Tune a PMA scenario's gains {kp, ki, k_alpha, k_beta} (any subset) for the lowest ISE (docs/math.md §6).\n"
-      "With a scenario file: in-process; the scenario's own gains are a start point; a diverging episode scores the "
-      "failure penalty and is marked failed. Writes OUT/<scenario>_opt/: history.csv, best.json, convergence.png, "
-      "and best/ (the best gains re-run: trajectory.csv, summary.json, time.png, phase.png).\n"
-      "With a campaign file (a YAML with `studies:`, e.g. scenarios/campaigns/paper_tuning.yaml): every study over "
-      "a pool of `pma worker` processes (--workers local ones, plus any on the domain), each evaluation stored in "
-      "OUT/<campaign>_campaign/campaign.sqlite as it completes; --resume continues a killed campaign; at the end "
-      "the report (report.txt, studies.csv, best_so_far.csv, comparison.png).");
+      "Tune a PMA scenario's gains {" + pma_gain_names() +
+          "} (any subset) for the lowest ISE (docs/math.md §6).\nWith a scenario file: in-process; the scenario's "
+          "own gains are a start point; a diverging episode scores the failure penalty and is marked failed. Writes "
+          "OUT/<scenario>_opt/: history.csv, best.json, convergence.png, and best/ (the best gains re-run: "
+          "trajectory.csv, summary.json, time.png, phase.png).\nWith a campaign file (a YAML with `studies:`, e.g. "
+          "scenarios/campaigns/paper_tuning.yaml): every study over a pool of `pma worker` processes (--workers "
+          "local ones, plus any on the domain), each evaluation stored in OUT/<campaign>_campaign/campaign.sqlite as "
+          "it completes; --resume continues a killed campaign; at the end the report (report.txt, studies.csv, "
+          "best_so_far.csv, comparison.png).");
   cmd->add_option("file", o->scenario,
                   "Scenario YAML (its controller must be pma) or campaign YAML; with --resume also a campaign's "
                   "folder or campaign.sqlite")

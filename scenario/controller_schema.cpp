@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "scenario/gains_check.hpp"
+#include "scenario/pma_gains.hpp"
 #include "scenario/schemas.hpp"
 
 namespace pma {
@@ -24,21 +25,12 @@ std::string type_of() {
   return std::string(kControllerTypes[ControllerSpec(A{}).index()]);
 }
 
-// Every PMA gain is > 0 (docs/math.md §2, §6): u = S U / output_scale is positive feedback when K_p K_i or k_alpha
-// is negative, exp(-k_beta s_k) grows when k_beta < 0 (with k_beta = 0, U grows without bound: both diverge), and
-// K_p or K_i = 0 is u = 0, the open loop. The optimizer's default box is inside these ranges.
+// The keys, descriptions and ranges are those of kPmaGains, the one list of the gains.
 schema::Table<PmaGains> gains_table() {
   schema::Table<PmaGains> t("PMA gains", "One gain set {K_p, K_i, k_alpha, k_beta} (docs/math.md §2).");
-  t.number("kp", &PmaGains::kp).describe("K_p, the gain of the internal recursion U").tunable().range(Range::above(0));
-  t.number("ki", &PmaGains::ki).describe("K_i, the gain of the integral term S").tunable().range(Range::above(0));
-  t.number("k_alpha", &PmaGains::k_alpha)
-      .describe("k_alpha, the amplitude of k_alpha exp(-k_beta s_k)")
-      .tunable()
-      .range(Range::above(0));
-  t.number("k_beta", &PmaGains::k_beta)
-      .describe("k_beta, the decay rate of that term")
-      .tunable()
-      .range(Range::above(0));
+  for (const PmaGainInfo& g : kPmaGains) {
+    t.number(std::string(g.key), g.field).describe(std::string(g.describe)).tunable().range(g.allowed);
+  }
   return t;
 }
 

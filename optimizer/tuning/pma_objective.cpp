@@ -9,39 +9,6 @@
 #include "controller/core/pma.hpp"
 
 namespace pma::optimizer {
-namespace {
-
-double& gain_field(PmaGains& g, PmaGain which) {
-  switch (which) {
-    case PmaGain::kp: return g.kp;
-    case PmaGain::ki: return g.ki;
-    case PmaGain::k_alpha: return g.k_alpha;
-    case PmaGain::k_beta: return g.k_beta;
-  }
-  throw std::logic_error("unknown PMA gain");
-}
-
-}  // namespace
-
-std::string_view to_string(PmaGain gain) {
-  switch (gain) {
-    case PmaGain::kp: return "kp";
-    case PmaGain::ki: return "ki";
-    case PmaGain::k_alpha: return "k_alpha";
-    case PmaGain::k_beta: return "k_beta";
-  }
-  return "?";
-}
-
-std::optional<PmaGain> parse_pma_gain(std::string_view name) {
-  for (const PmaGain g : {PmaGain::kp, PmaGain::ki, PmaGain::k_alpha, PmaGain::k_beta}) {
-    if (name == to_string(g)) return g;
-  }
-  return std::nullopt;
-}
-
-std::string_view pma_gain_names() { return "kp, ki, k_alpha, k_beta"; }
-
 PmaTuningObjective::PmaTuningObjective(Scenario scenario, std::vector<PmaGain> tuned)
     : scenario_(std::move(scenario)), tuned_(std::move(tuned)) {
   if (!std::holds_alternative<PmaParams>(scenario_.controller)) {
@@ -62,7 +29,7 @@ PmaTuningObjective::PmaTuningObjective(Scenario scenario, std::vector<PmaGain> t
 std::vector<double> PmaTuningObjective::scenario_values() const {
   PmaGains g = pma().gains.front();
   std::vector<double> x;
-  for (const PmaGain which : tuned_) x.push_back(gain_field(g, which));
+  for (const PmaGain which : tuned_) x.push_back(gain_of(g, which));
   return x;
 }
 
@@ -73,7 +40,7 @@ PmaParams PmaTuningObjective::params_with(std::span<const double> x) const {
   }
   PmaParams params = pma();
   for (PmaGains& g : params.gains) {
-    for (std::size_t i = 0; i < tuned_.size(); ++i) gain_field(g, tuned_[i]) = x[i];
+    for (std::size_t i = 0; i < tuned_.size(); ++i) gain_of(g, tuned_[i]) = x[i];
   }
   return params;
 }

@@ -10,17 +10,10 @@
 
 #include "episode/episode.hpp"
 #include "optimizer/core/evaluator.hpp"
+#include "scenario/pma_gains.hpp"
 #include "scenario/scenario.hpp"
 
 namespace pma::optimizer {
-
-enum class PmaGain { kp, ki, k_alpha, k_beta };
-
-/// "kp", "ki", "k_alpha", "k_beta": the scenario file's keys.
-std::string_view to_string(PmaGain gain);
-std::optional<PmaGain> parse_pma_gain(std::string_view name);
-/// "kp, ki, k_alpha, k_beta", for messages.
-std::string_view pma_gain_names();
 
 class PmaTuningObjective {
  public:

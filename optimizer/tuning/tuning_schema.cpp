@@ -52,7 +52,9 @@ schema::Table<StopCriteria> stop_table() {
 
 schema::Table<Parameter> parameter_table() {
   schema::Table<Parameter> t("a tuned gain", "Its name and bounds; the gains not listed keep the scenario's values.");
-  t.choice("name", &Parameter::name, {{"kp", "kp"}, {"ki", "ki"}, {"k_alpha", "k_alpha"}, {"k_beta", "k_beta"}})
+  std::vector<std::pair<std::string, std::string>> gains;
+  for (const PmaGainInfo& g : kPmaGains) gains.emplace_back(g.key, g.key);
+  t.choice("name", &Parameter::name, std::move(gains))
       .describe("the PMA gain (a tunable key of the controller)")
       .required();
   t.number("min", &Parameter::lower).describe("the lower bound").required();
