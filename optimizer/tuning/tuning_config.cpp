@@ -138,7 +138,17 @@ void validate(const TuningConfig& config, const std::string& source) {
   } catch (const std::invalid_argument& e) {
     throw ConfigError(source + ": " + e.what());
   }
-  (void)tuned_gains(config.parameters, source);
+  const std::vector<PmaGain> gains = tuned_gains(config.parameters, source);
+  // A box that reaches outside the law's range only adds candidates that diverge (or run the open loop): refused
+  // before anything runs, rather than scored with the failure penalty.
+  for (std::size_t i = 0; i < gains.size(); ++i) {
+    const Parameter& p = config.parameters[i];
+    const schema::Range& allowed = pma_gain_info(gains[i]).allowed;
+    if (allowed.contains(p.lower) && allowed.contains(p.upper)) continue;
+    throw ConfigError(source + ": parameter '" + p.name + "': expected a search box inside " + p.name + " " +
+                      allowed.text() + " (the values the PMA law allows, docs/math.md §2), got [" +
+                      schema::number_text(p.lower) + ", " + schema::number_text(p.upper) + "]");
+  }
 }
 
 nlohmann::json to_json(const TuningConfig& c) { return tuning_table().to_json(c); }

@@ -151,6 +151,44 @@ TEST(ParameterOption, Parses) {
   EXPECT_EQ(parse_parameter_option("ki:1e-1:2e3:linear"), (Parameter{"ki", 0.1, 2000.0, false}));
 }
 
+// Parsing takes any finite box; validation refuses one that reaches outside the values the PMA law allows, every
+// gain > 0 (docs/math.md §2), and names the parameter, its box and that range.
+TEST(ParameterOption, ABoxOutsideTheLawsRangeParsesButIsRefusedAtValidation) {
+  const auto refused = [](const std::string& text) {
+    TuningConfig c = default_tuning_config();
+    c.parameters = {parse_parameter_option(text)};
+    return config_error([&] { validate(c, "optimizer options"); });
+  };
+  EXPECT_EQ(refused("k_beta:-1:1"),
+            "optimizer options: parameter 'k_beta': expected a search box inside k_beta > 0 (the values the PMA law "
+            "allows, docs/math.md §2), got [-1, 1]");
+  EXPECT_EQ(refused("kp:0:100"),
+            "optimizer options: parameter 'kp': expected a search box inside kp > 0 (the values the PMA law allows, "
+            "docs/math.md §2), got [0, 100]");
+  EXPECT_EQ(refused("ki:-5:2000:linear"),
+            "optimizer options: parameter 'ki': expected a search box inside ki > 0 (the values the PMA law allows, "
+            "docs/math.md §2), got [-5, 2000]");
+  EXPECT_EQ(refused("k_alpha:-1e4:-1"),
+            "optimizer options: parameter 'k_alpha': expected a search box inside k_alpha > 0 (the values the PMA "
+            "law allows, docs/math.md §2), got [-10000, -1]");
+  // Just inside the open bound: accepted, linear or log-scaled.
+  for (const std::string text : {"kp:1e-9:100", "ki:1e-9:2000:log", "k_alpha:0.5:1e4", "k_beta:1e-12:10"}) {
+    TuningConfig c = default_tuning_config();
+    c.parameters = {parse_parameter_option(text)};
+    EXPECT_NO_THROW(validate(c, "optimizer options")) << text;
+  }
+}
+
+TEST(TuningConfig, AFileBoxOutsideTheLawsRangeIsRefusedNamingTheFile) {
+  TempDir dir;
+  const auto file = dir.write("opt.yaml", "optimizer:\n  parameters:\n    - {name: k_beta, min: 0, max: 1}\n");
+  TuningConfig c = default_tuning_config();
+  EXPECT_EQ(config_error([&] { read_tuning_config(file, c); }),
+            file.string() +
+                ": parameter 'k_beta': expected a search box inside k_beta > 0 (the values the PMA law allows, "
+                "docs/math.md §2), got [0, 1]");
+}
+
 TEST(ParameterOption, ErrorsNameTheOption) {
   const auto m = [](const std::string& text) { return config_error([&] { (void)parse_parameter_option(text); }); };
   EXPECT_EQ(m("kp:100:0.01:log"), "--param kp:100:0.01:log: expected MIN < MAX, got 100 >= 0.01");
