@@ -212,6 +212,28 @@ void ConfigMap::fail(std::string_view key, std::string_view expected) const {
   throw ConfigError(message);
 }
 
+void ConfigMap::fail_entry(std::string_view key, std::size_t index, std::string_view expected) const {
+  const YAML::Node list = node_[std::string(key)];
+  const YAML::Node n = list.IsSequence() && index < list.size() ? list[index] : YAML::Node();
+  const std::string k = full_key(key) + "." + std::to_string(index);
+  std::string message =
+      source_->locate(k, n.IsDefined() ? n : node_) + ": " + k + ": expected " + std::string(expected);
+  if (n.IsDefined()) message += ", got " + describe(n);
+  throw ConfigError(message);
+}
+
+std::string ConfigMap::where(std::string_view key) const {
+  if (key.empty()) return source_->locate(path_, node_);
+  const YAML::Node n = node_[std::string(key)];
+  return source_->locate(full_key(key), n.IsDefined() ? n : node_);
+}
+
+std::vector<std::string> ConfigMap::keys() const {
+  std::vector<std::string> out;
+  for (const auto& entry : node_) out.push_back(entry.first.as<std::string>());
+  return out;
+}
+
 double ConfigMap::number(std::string_view key, std::optional<double> fallback) {
   const YAML::Node n = node_at(key);
   if (!n.IsDefined() || n.IsNull()) {
@@ -330,6 +352,28 @@ std::vector<std::int64_t> ConfigMap::integer_list(std::string_view key) {
     out.push_back(x);
   }
   return out;
+}
+
+std::optional<ConfigMap::Scalars> ConfigMap::scalars(std::string_view key, std::string_view expected, bool non_empty) {
+  const YAML::Node n = node_at(key);
+  if (!n.IsDefined() || n.IsNull()) return std::nullopt;
+  const std::string k = full_key(key);
+  Scalars s;
+  if (n.IsScalar()) {
+    s.texts.push_back(n.Scalar());
+    s.wheres.push_back(source_->locate(k, n));
+    return s;
+  }
+  if (!n.IsSequence() || (non_empty && n.size() == 0)) {
+    fail(key, std::string(expected) + (non_empty ? " or a non-empty list of them" : " or a list of them"));
+  }
+  s.list = true;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    if (!n[i].IsScalar()) fail_entry(key, i, expected);
+    s.texts.push_back(n[i].Scalar());
+    s.wheres.push_back(source_->locate(k + "." + std::to_string(i), n[i]));
+  }
+  return s;
 }
 
 std::filesystem::path ConfigMap::file_path(std::string_view key) {

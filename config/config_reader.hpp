@@ -64,6 +64,15 @@ class ConfigMap {
   /// A list of rows, each a list of numbers: rows x cols (when given).
   Eigen::MatrixXd matrix(std::string_view key, std::optional<std::size_t> rows, std::optional<std::size_t> cols);
   std::vector<std::int64_t> integer_list(std::string_view key);
+  /// A key given as one scalar or as a list of scalars: their texts, where each was written ("file:line"), and
+  /// whether a list was written; nullopt when absent. Anything else fails with "<expected> or a [non-empty] list of
+  /// them", a list entry that is no scalar with fail_entry(key, i, expected).
+  struct Scalars {
+    std::vector<std::string> texts;
+    std::vector<std::string> wheres;
+    bool list = false;
+  };
+  std::optional<Scalars> scalars(std::string_view key, std::string_view expected, bool non_empty);
   /// A path, relative paths taken from the configuration file's folder.
   std::filesystem::path file_path(std::string_view key);
 
@@ -77,6 +86,13 @@ class ConfigMap {
 
   /// Throws ConfigError "<where>: <path.key>: expected <expected>[, got <got>]".
   [[noreturn]] void fail(std::string_view key, std::string_view expected) const;
+  /// The same for entry `index` of the list at key: "<where>: <path.key>.<index>: expected <expected>, got ...".
+  [[noreturn]] void fail_entry(std::string_view key, std::size_t index, std::string_view expected) const;
+  /// Where key was written ("file:line", or the "--set k=v" that gave it); where this mapping is when key is empty
+  /// or absent. For a check made once reading is done, e.g. that a file a key names exists.
+  [[nodiscard]] std::string where(std::string_view key = {}) const;
+  /// The keys this mapping gives, in the file's order.
+  [[nodiscard]] std::vector<std::string> keys() const;
   /// Checks a condition on an already-read value of key.
   void require(bool ok, std::string_view key, std::string_view expected) const {
     if (!ok) fail(key, expected);

@@ -24,6 +24,10 @@ std::string number_text(double x) {
   return text;
 }
 
+void Origin::fail(const std::string& expected) const {
+  throw ConfigError(where + ": " + key + ": expected " + expected);
+}
+
 bool Range::contains(double x) const {
   if (min && (min_open ? !(x > *min) : !(x >= *min))) return false;
   if (max && (max_open ? !(x < *max) : !(x <= *max))) return false;

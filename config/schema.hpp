@@ -123,6 +123,27 @@ struct Violation {
   }
 };
 
+/// Where a value was read: its dotted key and "file:line" (or the "--set k=v" that gave it), for a check made once
+/// reading is done (e.g. that the file a key names exists, or that the ids a list expands into are unique).
+struct Origin {
+  std::string key;
+  std::string where;
+  /// Throws ConfigError "<where>: <key>: expected <expected>", the form of ConfigMap's messages.
+  [[noreturn]] void fail(const std::string& expected) const;
+};
+
+/// A key given as one value or as a list of values (e.g. a campaign's study keys, each value one study): the
+/// values with where each was written, and whether a list was written. Absent: no values.
+template <class V>
+struct OneOrList {
+  std::vector<V> values;
+  std::vector<Origin> origins;  ///< one per value: "<key>" for a single value, "<key>.<i>" for a list's
+  Origin origin;                ///< the key itself
+  bool list = false;
+  /// The key was given (an empty list, where one is allowed, is given).
+  [[nodiscard]] bool given() const { return list || !values.empty(); }
+};
+
 /// "{d}" in `text` replaced by ctx.dim.
 [[nodiscard]] std::string with_dim(const std::string& text, const Context& ctx);
 /// Numbers as the documentation and the messages write them, shortest first: 0.01, 1e6, 1e-8, -inf.
@@ -167,6 +188,7 @@ struct Options {
   Range range;                            ///< number, integer
   std::string expected;                   ///< replaces the expectation made from the range, the choices or the kind
   std::string default_text;               ///< documents a default the table's prototype does not show ("t_final")
+  std::string type;                       ///< documents the type where the kind's own would mislead
   bool required = false;                  ///< no default
   Length length;                          ///< vector, matrix, list
   bool defines_dim = false;               ///< vector: its length becomes the context's d for the keys after it
@@ -174,6 +196,8 @@ struct Options {
   std::function<bool(const T&)> written;  ///< the key is written to JSON only when this holds (default: always)
   std::function<bool(const T&)> applies;  ///< the key exists only when this holds (e.g. one profile's key)
   std::string applies_text;               ///< documents `applies`
+  /// mapping: receives the keys the mapping gave (e.g. to tell a key given from one inherited)
+  std::function<void(T&, std::vector<std::string>)> keys_given;
 
   /// The expectation of a failed check: o.expected, else `fallback`.
   [[nodiscard]] std::string expectation(const std::string& fallback) const {
@@ -206,6 +230,9 @@ class Declared {
   Declared& default_text(std::string text) {
     return set([&](Options<T>& o) { o.default_text = std::move(text); });
   }
+  Declared& type(std::string text) {
+    return set([&](Options<T>& o) { o.type = std::move(text); });
+  }
   Declared& required() {
     return set([](Options<T>& o) { o.required = true; });
   }
@@ -230,6 +257,9 @@ class Declared {
   }
   Declared& written_when(std::function<bool(const T&)> when) {
     return set([&](Options<T>& o) { o.written = std::move(when); });
+  }
+  Declared& keys_given(std::function<void(T&, std::vector<std::string>)> receive) {
+    return set([&](Options<T>& o) { o.keys_given = std::move(receive); });
   }
   Declared& only_when(std::function<bool(const T&)> when, std::string text) {
     return set([&](Options<T>& o) {
@@ -320,6 +350,17 @@ class Table {
   template <class V>
   Declared<T> parsed(std::string key, Access<T, V> access, std::function<std::optional<V>(const std::string&)> parse,
                      std::function<std::string(const V&)> print, std::vector<std::string> allowed);
+  /// One scalar or a non-empty list of scalars (an empty list too when `empty_ok`), each parsed by `parse`
+  /// (nothing: refused, "<key>[.<i>]: expected <expected>") and written by `print`, a list as a list; absent: the
+  /// held value. `type` names one value in the documentation ("integer" gives "integer or list"), `allowed` the
+  /// values it takes ("inproc, dds", ">= 0").
+  template <class V>
+  Declared<T> one_or_list(std::string key, std::string type, std::string allowed, Access<T, OneOrList<V>> access,
+                          std::function<std::optional<V>(const std::string&)> parse,
+                          std::function<nlohmann::json(const V&)> print, bool empty_ok = false);
+  /// Records where `key` was written, or where the mapping itself is when `key` is "" or absent; reads no key
+  /// and is not documented.
+  void origin(std::string key, Access<T, Origin> access);
   /// A list of finite numbers of the declared length; absent: the held value, else fallback(ctx), whichever has
   /// that length first; else the key is required.
   Declared<T> vector(std::string key, Access<T, Eigen::VectorXd> access,
@@ -339,7 +380,7 @@ class Table {
   template <class S>
   Declared<T> mapping(std::string key, Table<S> table, std::type_identity_t<Access<T, S>> access);
   /// A list of mappings, each with the keys of `table`, of the declared length (`expected` names it); absent: the
-  /// held value.
+  /// held value (unless required()).
   template <class E>
   Declared<T> list(std::string key, Table<E> table, std::type_identity_t<Access<T, std::vector<E>>> access,
                    ListOptions<T, E> lo = {});
@@ -503,6 +544,7 @@ Field<T>& Table<T>::add(std::string key, std::function<void(FieldDoc&, const Opt
     d.required = o.required;
     d.default_text = o.default_text;
     document(d, o);
+    if (!o.type.empty()) d.type = o.type;
     return std::vector<FieldDoc>{d};
   };
   fields_.push_back(std::move(f));
@@ -664,6 +706,70 @@ Declared<T> Table<T>::parsed(std::string key, Access<T, V> access,
   f.write = [key, access, print](const T& t, nlohmann::json& j) { j[key] = print(access.get(t)); };
   f.validate = [](const T&, const Context&) -> std::optional<Violation> { return std::nullopt; };
   return Declared<T>(o);
+}
+
+template <class T>
+template <class V>
+Declared<T> Table<T>::one_or_list(std::string key, std::string type, std::string allowed,
+                                  Access<T, OneOrList<V>> access,
+                                  std::function<std::optional<V>(const std::string&)> parse,
+                                  std::function<nlohmann::json(const V&)> print, bool empty_ok) {
+  Field<T>& f = add(key, [type, allowed](FieldDoc& d, const Options<T>&) {
+    d.type = type + " or list";
+    d.allowed = allowed;
+  });
+  auto o = f.options;
+  f.read = [key, access, parse, o, empty_ok](ConfigMap& m, T& t, Context&) {
+    const std::string expected = o->expectation("a value of " + key);
+    const std::optional<ConfigMap::Scalars> given = m.scalars(key, expected, !empty_ok);
+    if (!given) {
+      if (o->required) m.fail(key, expected + " or a list of them (required)");
+      m.allow(key);
+      return;
+    }
+    OneOrList<V> v;
+    v.list = given->list;
+    v.origin = Origin{m.path().empty() ? key : m.path() + "." + key, m.where(key)};
+    for (std::size_t i = 0; i < given->texts.size(); ++i) {
+      std::optional<V> value = parse(given->texts[i]);
+      if (!value) {
+        if (v.list) m.fail_entry(key, i, expected);
+        m.fail(key, expected);
+      }
+      v.values.push_back(std::move(*value));
+      v.origins.push_back(Origin{v.list ? v.origin.key + "." + std::to_string(i) : v.origin.key, given->wheres[i]});
+    }
+    access.set(t, std::move(v));
+    run_checks(*o, m, key, t);
+  };
+  f.write = [key, access, print](const T& t, nlohmann::json& j) {
+    const OneOrList<V> v = access.get(t);
+    if (!v.given()) return;
+    if (!v.list) {
+      j[key] = print(v.values.front());
+      return;
+    }
+    nlohmann::json values = nlohmann::json::array();
+    for (const V& value : v.values) values.push_back(print(value));
+    j[key] = std::move(values);
+  };
+  f.validate = [](const T&, const Context&) -> std::optional<Violation> { return std::nullopt; };
+  return Declared<T>(o);
+}
+
+template <class T>
+void Table<T>::origin(std::string key, Access<T, Origin> access) {
+  Field<T> f;
+  f.key = key;
+  f.docs = [](const Options<T>&) { return std::vector<FieldDoc>{}; };
+  f.read = [key, access](ConfigMap& m, T& t, Context&) {
+    const bool here = !key.empty() && m.has(key);
+    const std::string path = here ? (m.path().empty() ? key : m.path() + "." + key) : m.path();
+    access.set(t, Origin{path, m.where(here ? key : std::string_view())});
+  };
+  f.write = [](const T&, nlohmann::json&) {};
+  f.validate = [](const T&, const Context&) -> std::optional<Violation> { return std::nullopt; };
+  fields_.push_back(std::move(f));
 }
 
 template <class T>
@@ -839,6 +945,7 @@ Declared<T> Table<T>::mapping(std::string key, Table<S> table, std::type_identit
       S s = access.get(t);
       shared->read_all(*sub, s, ctx);
       access.set(t, std::move(s));
+      if (o->keys_given) o->keys_given(t, sub->keys());
     }
     run_checks(*o, m, key, t);
   };
@@ -864,6 +971,7 @@ Declared<T> Table<T>::list(std::string key, Table<E> table, std::type_identity_t
   auto o = f.options;
   f.read = [key, shared, access, o, lo](ConfigMap& m, T& t, Context& ctx) {
     if (!m.has(key)) {
+      if (o->required) m.fail(key, with_dim(o->expectation("a list of mappings"), ctx) + " (required)");
       m.allow(key);
       return;
     }

@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 
 #include "config/config_error.hpp"
@@ -20,33 +21,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr std::string_view kIdRule = "1..48 characters of [A-Za-z0-9_.-], not starting with '.'";
-
-std::string describe(const YAML::Node& n) {
-  if (!n.IsDefined() || n.IsNull()) return "nothing";
-  if (n.IsScalar()) return "'" + n.Scalar() + "'";
-  if (n.IsSequence()) return "a list of " + std::to_string(n.size());
-  return "a mapping";
-}
-
-/// The ConfigMap::fail message for a node ConfigMap cannot name (a list entry, a whole study entry).
-[[noreturn]] void fail_at(const ConfigSource& source, const std::string& key, const YAML::Node& node,
-                          std::string_view expected, bool show_got = true) {
-  std::string message = source.locate(key, node) + ": " + key + ": expected " + std::string(expected);
-  if (show_got && node.IsDefined()) message += ", got " + describe(node);
-  throw ConfigError(message);
-}
-
 std::string child(const std::string& path, std::string_view key) {
   return path.empty() ? std::string(key) : path + "." + std::string(key);
 }
 
-/// One value of a key that takes a value or a list of values, with the key and node it came from (for messages).
+/// One value of a key that takes a value or a list of values, with where it was written (for messages).
 template <class T>
 struct Item {
   T value;
-  std::string key;
-  YAML::Node node;
+  schema::Origin origin;
 };
 
 template <class T>
@@ -55,142 +38,34 @@ struct Choices {
   bool list = false;  ///< given as a list: the study ids name the value
 };
 
-template <class T>
-Choices<T> single(T value, std::string key, YAML::Node node) {
-  Choices<T> c;
-  c.items.push_back({std::move(value), std::move(key), std::move(node)});
+template <class V, class Convert>
+Choices<std::invoke_result_t<Convert, const V&>> choices_of(const schema::OneOrList<V>& given, Convert convert) {
+  Choices<std::invoke_result_t<Convert, const V&>> c;
+  c.list = given.list;
+  for (std::size_t i = 0; i < given.values.size(); ++i) c.items.push_back({convert(given.values[i]), given.origins[i]});
   return c;
 }
 
-/// Reads `key` of the mapping `node` (read through `m`) as one scalar or a non-empty list of scalars, each parsed by
-/// parse(scalar node, dotted key) -> T. Absent: nullopt.
-template <class T, class Parse>
-std::optional<Choices<T>> read_choices(ConfigMap& m, const YAML::Node& node, const ConfigSource& source,
-                                       std::string_view key, std::string_view expected, Parse parse) {
-  m.allow(key);
-  const YAML::Node v = node[std::string(key)];
-  if (!v.IsDefined() || v.IsNull()) return std::nullopt;
-  const std::string full = child(m.path(), key);
+template <class V>
+Choices<V> choices_of(const schema::OneOrList<V>& given) {
+  return choices_of(given, [](const V& v) { return v; });
+}
+
+template <class T>
+Choices<T> single(T value) {
   Choices<T> c;
-  if (v.IsScalar()) {
-    c.items.push_back({parse(v, full), full, v});
-    return c;
-  }
-  if (!v.IsSequence() || v.size() == 0)
-    fail_at(source, full, v, std::string(expected) + " or a non-empty list of them");
-  c.list = true;
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    const std::string k = full + "." + std::to_string(i);
-    if (!v[i].IsScalar()) fail_at(source, k, v[i], expected);
-    c.items.push_back({parse(v[i], k), k, v[i]});
-  }
+  c.items.push_back({std::move(value), {}});
   return c;
+}
+
+bool gives(const StudyEntry& e, const std::string& optimizer_key) {
+  return std::find(e.optimizer_keys.begin(), e.optimizer_keys.end(), optimizer_key) != e.optimizer_keys.end();
 }
 
 struct ScenarioRef {
   std::string text;  ///< as written
   fs::path path;     ///< resolved against the campaign file's folder
 };
-
-/// A study entry (or `defaults`) as written: the keys it gives, not yet merged with the defaults nor expanded.
-struct Entry {
-  std::string path;  ///< "defaults" or "studies.<i>"
-  YAML::Node node;
-  std::optional<Item<std::string>> name;
-  std::optional<Choices<ScenarioRef>> scenario;
-  std::optional<Choices<Algorithm>> algorithm;
-  std::optional<Choices<std::uint64_t>> seed;
-  std::optional<Choices<Backend>> backend;
-  std::optional<Item<std::vector<std::string>>> set;
-  TuningConfig tuning;  ///< the base it was read over, then this entry's `optimizer:` keys
-  bool optimizer_gives_algorithm = false;
-  bool optimizer_gives_seed = false;
-};
-
-std::optional<Item<std::vector<std::string>>> read_set(ConfigMap& m, const YAML::Node& node,
-                                                       const ConfigSource& source) {
-  m.allow("set");
-  const YAML::Node v = node["set"];
-  if (!v.IsDefined() || v.IsNull()) return std::nullopt;
-  const std::string key = child(m.path(), "set");
-  constexpr std::string_view expected = "scenario overrides key=value (a string or a list of them)";
-  Item<std::vector<std::string>> item{{}, key, v};
-  const auto add = [&](const YAML::Node& n, const std::string& k) {
-    if (!n.IsScalar()) fail_at(source, k, n, expected);
-    const std::string text = n.Scalar();
-    const auto eq = text.find('=');
-    if (eq == std::string::npos || eq == 0) fail_at(source, k, n, "an override key=value, e.g. controller.kp=2");
-    item.value.push_back(text);
-  };
-  if (v.IsScalar()) {
-    add(v, key);
-  } else if (v.IsSequence()) {
-    for (std::size_t i = 0; i < v.size(); ++i) add(v[i], key + "." + std::to_string(i));
-  } else {
-    fail_at(source, key, v, expected);
-  }
-  return item;
-}
-
-Entry read_entry(ConfigMap& m, const YAML::Node& node, const ConfigSource& source, TuningConfig base,
-                 bool name_allowed) {
-  Entry e;
-  e.path = m.path();
-  e.node = node;
-  e.tuning = std::move(base);
-  if (name_allowed) {
-    m.allow("name");
-    if (m.has("name")) {
-      e.name = Item<std::string>{m.string("name"), child(e.path, "name"), node["name"]};
-      m.require(is_valid_id(e.name->value), "name", "a study name of " + std::string(kIdRule));
-    }
-  }
-
-  const fs::path folder = fs::path(source.file).parent_path();
-  e.scenario = read_choices<ScenarioRef>(m, node, source, "scenario", "a scenario file path",
-                                         [&](const YAML::Node& n, const std::string& key) {
-                                           const std::string text = n.Scalar();
-                                           if (text.empty()) fail_at(source, key, n, "a scenario file path");
-                                           fs::path p(text);
-                                           if (p.is_relative()) p = folder / p;
-                                           return ScenarioRef{text, p.lexically_normal()};
-                                         });
-  e.algorithm = read_choices<Algorithm>(m, node, source, "algorithm", "an algorithm name",
-                                        [&](const YAML::Node& n, const std::string& key) {
-                                          try {
-                                            return parse_algorithm(n.Scalar());
-                                          } catch (const std::invalid_argument&) {
-                                            fail_at(source, key, n, "one of " + algorithm_list());
-                                          }
-                                        });
-  e.seed = read_choices<std::uint64_t>(m, node, source, "seed", "an integer seed >= 0",
-                                       [&](const YAML::Node& n, const std::string& key) {
-                                         long long seed = 0;
-                                         if (!YAML::convert<long long>::decode(n, seed) || seed < 0)
-                                           fail_at(source, key, n, "an integer seed >= 0");
-                                         return static_cast<std::uint64_t>(seed);
-                                       });
-  e.backend = read_choices<Backend>(m, node, source, "backend", "a backend (inproc | dds)",
-                                    [&](const YAML::Node& n, const std::string& key) {
-                                      const auto b = parse_backend(n.Scalar());
-                                      if (!b) fail_at(source, key, n, "one of inproc | dds");
-                                      return *b;
-                                    });
-  e.set = read_set(m, node, source);
-
-  if (auto opt = m.optional_map("optimizer")) {
-    e.optimizer_gives_algorithm = opt->has("algorithm");
-    e.optimizer_gives_seed = opt->has("seed");
-    // One entry, one way of saying it: which of the two would win is not obvious to the reader.
-    if (e.algorithm && e.optimizer_gives_algorithm) {
-      m.fail("algorithm", "either algorithm or optimizer.algorithm in one entry, not both");
-    }
-    if (e.seed && e.optimizer_gives_seed) m.fail("seed", "either seed or optimizer.seed in one entry, not both");
-    read_tuning_section(*opt, e.tuning);
-  }
-  m.finish();
-  return e;
-}
 
 void read_settings(ConfigMap& m, CampaignSettings& s) {
   schema::Context ctx;
@@ -225,54 +100,54 @@ class ScenarioCache {
 
 class CampaignReader {
  public:
-  CampaignReader(const ConfigSource& source, std::optional<Entry> defaults, CampaignConfig& campaign)
-      : source_(source), defaults_(std::move(defaults)), campaign_(campaign) {}
+  CampaignReader(fs::path folder, StudyEntry defaults, CampaignConfig& campaign)
+      : folder_(std::move(folder)), defaults_(std::move(defaults)), campaign_(campaign) {}
 
   /// Merges the entry with the defaults and appends its studies, checked.
-  void expand(const Entry& e) {
-    const Entry* d = defaults_ ? &*defaults_ : nullptr;
-    const Choices<ScenarioRef>* scenarios = e.scenario ? &*e.scenario : (d && d->scenario ? &*d->scenario : nullptr);
-    if (scenarios == nullptr) {
-      fail_at(source_, child(e.path, "scenario"), e.node,
-              "a scenario file or a list of them (required, here or in defaults.scenario)", false);
+  void expand(const StudyEntry& e) {
+    const StudyEntry& d = defaults_;
+    const schema::OneOrList<std::string>& scenario_files = e.scenario.given() ? e.scenario : d.scenario;
+    if (!scenario_files.given()) {
+      schema::Origin{child(e.origin.key, "scenario"), e.origin.where}.fail(
+          "a scenario file or a list of them (required, here or in defaults.scenario)");
     }
+    const Choices<ScenarioRef> scenarios = choices_of(scenario_files, [&](const std::string& text) {
+      fs::path p(text);
+      if (p.is_relative()) p = folder_ / p;
+      return ScenarioRef{text, p.lexically_normal()};
+    });
     // A study's own optimizer.algorithm is more specific than an inherited defaults.algorithm (same for seed).
     const Choices<Algorithm> algorithms =
-        e.algorithm ? *e.algorithm
-                    : (!e.optimizer_gives_algorithm && d && d->algorithm
-                           ? *d->algorithm
-                           : single(e.tuning.options.algorithm, child(e.path, "optimizer.algorithm"), e.node));
+        e.algorithm.given() ? choices_of(e.algorithm)
+                            : (!gives(e, "algorithm") && d.algorithm.given() ? choices_of(d.algorithm)
+                                                                             : single(e.tuning.options.algorithm));
     const Choices<std::uint64_t> seeds =
-        e.seed ? *e.seed
-               : (!e.optimizer_gives_seed && d && d->seed
-                      ? *d->seed
-                      : single(e.tuning.options.seed, child(e.path, "optimizer.seed"), e.node));
-    const Choices<Backend> backends =
-        e.backend ? *e.backend
-                  : (d && d->backend ? *d->backend : single(Backend::inproc, child(e.path, "backend"), e.node));
-    const std::optional<Item<std::vector<std::string>>>& set = e.set ? e.set : (d ? d->set : e.set);
+        e.seed.given() ? choices_of(e.seed)
+                       : (!gives(e, "seed") && d.seed.given() ? choices_of(d.seed) : single(e.tuning.options.seed));
+    const Choices<Backend> backends = e.backend.given()
+                                          ? choices_of(e.backend)
+                                          : (d.backend.given() ? choices_of(d.backend) : single(Backend::inproc));
+    const schema::OneOrList<std::string>& set = e.set.given() ? e.set : d.set;
 
     // Counted before anything is loaded: a long list fails at once, not after fitting every model.
-    const double count = static_cast<double>(scenarios->items.size()) * static_cast<double>(algorithms.items.size()) *
+    const double count = static_cast<double>(scenarios.items.size()) * static_cast<double>(algorithms.items.size()) *
                          static_cast<double>(seeds.items.size()) * static_cast<double>(backends.items.size());
     if (static_cast<double>(campaign_.studies.size()) + count > static_cast<double>(kMaxStudies)) {
-      fail_at(source_, e.path, e.node,
-              "at most " + std::to_string(kMaxStudies) + " studies in a campaign, but this entry adds " +
-                  std::to_string(static_cast<long long>(count)) + " to the " +
-                  std::to_string(campaign_.studies.size()) + " before it",
-              false);
+      e.origin.fail("at most " + std::to_string(kMaxStudies) + " studies in a campaign, but this entry adds " +
+                    std::to_string(static_cast<long long>(count)) + " to the " +
+                    std::to_string(campaign_.studies.size()) + " before it");
     }
 
-    for (const Item<ScenarioRef>& sc : scenarios->items) {
+    for (const Item<ScenarioRef>& sc : scenarios.items) {
       const Scenario& scenario = load(sc, set);
       for (const Item<Algorithm>& algorithm : algorithms.items) {
         for (const Item<std::uint64_t>& seed : seeds.items) {
           for (const Item<Backend>& backend : backends.items) {
             StudyConfig study;
             const std::string algorithm_name(to_string(algorithm.value));
-            study.id = e.name ? e.name->value : algorithm_name;
+            study.id = e.name ? *e.name : algorithm_name;
             if (algorithms.list && e.name) study.id += "-" + algorithm_name;
-            if (scenarios->list) study.id += "-" + scenario.name;
+            if (scenarios.list) study.id += "-" + scenario.name;
             if (seeds.list) study.id += "-s" + std::to_string(seed.value);
             if (backends.list) study.id += "-" + std::string(to_string(backend.value));
             add_id(e, study.id);
@@ -283,9 +158,9 @@ class CampaignReader {
             study.tuning.options.algorithm = algorithm.value;
             study.tuning.options.seed = seed.value;
             study.backend = backend.value;
-            validate(study.tuning, source_.locate(e.path, e.node) + ": " + child(e.path, "optimizer"));
+            validate(study.tuning, e.origin.where + ": " + child(e.origin.key, "optimizer"));
             check_tunable(study.scenario, study.tuning, study.id,
-                          [&](const std::string& expected) { fail_at(source_, sc.key, sc.node, expected); });
+                          [&](const std::string& expected) { sc.origin.fail(expected); });
             campaign_.studies.push_back(std::move(study));
           }
         }
@@ -294,40 +169,36 @@ class CampaignReader {
   }
 
  private:
-  const Scenario& load(const Item<ScenarioRef>& sc, const std::optional<Item<std::vector<std::string>>>& set) {
+  const Scenario& load(const Item<ScenarioRef>& sc, const schema::OneOrList<std::string>& set) {
     std::error_code ec;
     if (!fs::is_regular_file(sc.value.path, ec)) {
-      fail_at(source_, sc.key, sc.node, "an existing scenario file (looked for " + sc.value.path.string() + ")");
+      sc.origin.fail("an existing scenario file (looked for " + sc.value.path.string() + ")");
     }
     try {
-      return scenarios_.load(sc.value.path, set ? set->value : std::vector<std::string>{});
+      return scenarios_.load(sc.value.path, set.values);
     } catch (const ConfigError& error) {
       const std::string what = error.what();
-      if (set && what.rfind("--set ", 0) == 0) {
-        fail_at(source_, set->key, set->node, "overrides that scenario " + sc.value.text + " accepts (" + what + ")");
+      if (set.given() && what.rfind("--set ", 0) == 0) {
+        set.origin.fail("overrides that scenario " + sc.value.text + " accepts (" + what + ")");
       }
-      fail_at(source_, sc.key, sc.node, "a valid scenario file (" + what + ")");
+      sc.origin.fail("a valid scenario file (" + what + ")");
     }
   }
 
-  void add_id(const Entry& e, const std::string& id) {
-    const std::string key = e.name ? e.name->key : e.path;
-    const YAML::Node& node = e.name ? e.name->node : e.node;
+  /// Reported at the entry's name, or at the entry when the id is the algorithm's name.
+  void add_id(const StudyEntry& e, const std::string& id) {
     if (!is_valid_id(id)) {
-      fail_at(source_, key, node, "study ids of " + std::string(kIdRule) + " (shorten the name), got '" + id + "'",
-              false);
+      e.name_origin.fail("study ids of " + std::string(kIdRule) + " (shorten the name), got '" + id + "'");
     }
-    const auto [it, fresh] = owners_.emplace(id, e.path);
+    const auto [it, fresh] = owners_.emplace(id, e.origin.key);
     if (!fresh) {
-      fail_at(source_, key, node,
-              "unique study ids, but '" + id + "' is already the id of a study of " + it->second +
-                  (it->second == e.path ? " (this entry)" : ""),
-              false);
+      e.name_origin.fail("unique study ids, but '" + id + "' is already the id of a study of " + it->second +
+                         (it->second == e.origin.key ? " (this entry)" : ""));
     }
   }
 
-  const ConfigSource& source_;
-  std::optional<Entry> defaults_;
+  fs::path folder_;
+  StudyEntry defaults_;
   CampaignConfig& campaign_;
   ScenarioCache scenarios_;
   std::map<std::string, std::string> owners_;  ///< study id -> the entry that made it
@@ -381,39 +252,16 @@ CampaignConfig read_campaign_config(const fs::path& file) {
   auto source = std::make_shared<ConfigSource>();
   const YAML::Node root = load_yaml_with_overrides(file, {}, *source);
   ConfigMap top(root, "", source);
+  CampaignFile written;
+  written.settings.name = file.stem().string();
+  schema::Context ctx;
+  campaign_file_table().read_all(top, written, ctx);
+
   CampaignConfig campaign;
   campaign.file = file;
-
-  CampaignSettings& settings = campaign.settings;
-  const std::string stem = file.stem().string();
-  if (auto c = top.optional_map("campaign")) {
-    settings.name = c->string("name", stem);
-    c->require(is_valid_id(settings.name), "name", "a campaign name of " + std::string(kIdRule));
-    read_settings(*c, settings);
-  } else {
-    settings.name = stem;
-  }
-  if (!is_valid_id(settings.name)) {
-    throw ConfigError(file.string() + ": campaign.name: expected a campaign name of " + std::string(kIdRule) +
-                      " (the file's stem '" + stem + "' is not one: give campaign.name)");
-  }
-
-  std::optional<Entry> defaults;
-  if (auto d = top.optional_map("defaults")) {
-    defaults = read_entry(*d, root["defaults"], *source, default_tuning_config(), /*name_allowed=*/false);
-  }
-  const TuningConfig base = defaults ? defaults->tuning : default_tuning_config();
-
-  if (!top.has("studies")) top.fail("studies", "a non-empty list of study entries (required)");
-  std::vector<ConfigMap> entries = top.map_list("studies");
-  if (entries.empty()) top.fail("studies", "a non-empty list of study entries");
-  top.finish();
-
-  CampaignReader reader(*source, std::move(defaults), campaign);
-  const YAML::Node list = root["studies"];
-  for (std::size_t i = 0; i < entries.size(); ++i) {
-    reader.expand(read_entry(entries[i], list[i], *source, base, /*name_allowed=*/true));
-  }
+  campaign.settings = written.settings;
+  CampaignReader reader(file.parent_path(), written.defaults, campaign);
+  for (const StudyEntry& e : written.studies) reader.expand(e);
   return campaign;
 }
 

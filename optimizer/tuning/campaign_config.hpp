@@ -71,6 +71,9 @@ inline constexpr std::size_t kMaxStudies = 256;
 /// At most this many characters in a study id or a campaign name (the IDL's keys hold 64).
 inline constexpr std::size_t kMaxIdLength = 48;
 
+/// The rule of is_valid_id, for messages.
+inline constexpr std::string_view kIdRule = "1..48 characters of [A-Za-z0-9_.-], not starting with '.'";
+
 /// True for 1..kMaxIdLength characters of [A-Za-z0-9_.-] not starting with '.' (an id names an output folder).
 bool is_valid_id(std::string_view id);
 
