@@ -465,6 +465,15 @@ TEST(CampaignJson, InvalidJsonIsAConfigErrorNamingTheKey) {
   }
 }
 
+TEST(CampaignConfig, AStudysEmptySetReplacesTheDefaultsOverrides) {
+  CampaignFiles files;
+  const CampaignConfig c = read_campaign_config(
+      files.write("defaults: {scenario: s.yaml, set: [controller.kp=2]}\nstudies: [{name: a}, {name: b, set: []}]\n"));
+  ASSERT_EQ(ids(c), (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(std::get<PmaParams>(c.studies[0].scenario.controller).gains.front().kp, 2.0);
+  EXPECT_EQ(std::get<PmaParams>(c.studies[1].scenario.controller).gains.front().kp, 1.0);
+}
+
 // ---------------------------------------------------------------------------------------------------------------
 // Errors: each names the file, the line and the dotted key.
 

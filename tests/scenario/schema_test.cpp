@@ -9,10 +9,12 @@
 #include <fstream>
 #include <memory>
 #include <stdexcept>
+#include <utility>
 #include <variant>
 
 #include "config/config_error.hpp"
 #include "scenario/gains_check.hpp"
+#include "scenario/pma_gains.hpp"
 #include "scenario/schemas.hpp"
 #include "tests/support/test_files.hpp"
 
@@ -363,6 +365,129 @@ TEST(Schema, RangesSayWhatTheyAllow) {
 }
 
 // The scenario's own tables.
+
+// A key given as one value or as a list of values, each with where it was written; the origin of a mapping and
+// of one of its keys; the keys a nested mapping gave; a required list.
+struct Batch {
+  schema::Origin origin;
+  schema::Origin label_origin;
+  std::string label;
+  schema::OneOrList<int> sizes;
+  Motor motor;
+  std::vector<std::string> motor_keys;
+  std::vector<Motor> spares;
+};
+
+schema::Table<Batch> batch_table() {
+  schema::Table<Batch> t("batch");
+  t.origin("", &Batch::origin);
+  t.origin("label", &Batch::label_origin);
+  t.string("label", &Batch::label);
+  t.one_or_list<int>(
+       "sizes", "integer", ">= 1", &Batch::sizes,
+       [](const std::string& text) -> std::optional<int> {
+         if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos || text == "0") {
+           return std::nullopt;
+         }
+         return std::stoi(text);
+       },
+       [](const int& n) { return nlohmann::json(n); })
+      .expected("an integer >= 1");
+  t.mapping("motor", motor_table(), &Batch::motor).keys_given([](Batch& b, std::vector<std::string> keys) {
+    b.motor_keys = std::move(keys);
+  });
+  t.list("spares", motor_table(), &Batch::spares).required().expected("a non-empty list of motors");
+  return t;
+}
+
+std::string read_batch(const std::string& yaml, Batch& b) {
+  ConfigSource raw;
+  const YAML::Node root = load_yaml_text(yaml, "b.yaml", raw);
+  auto source = std::make_shared<const ConfigSource>(raw);
+  try {
+    ConfigMap m(root, "", source);
+    schema::Context ctx;
+    ctx.dim = 2;
+    batch_table().read_all(m, b, ctx);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Schema, OneOrListKeepsWhereEachValueWasWritten) {
+  Batch b;
+  ASSERT_EQ(read_batch("label: x\nsizes:\n  - 3\n  - 5\nspares: [{}]\n", b), "");
+  ASSERT_EQ(b.sizes.values, (std::vector<int>{3, 5}));
+  EXPECT_TRUE(b.sizes.list);
+  ASSERT_EQ(b.sizes.origins.size(), 2u);
+  EXPECT_EQ(b.sizes.origins[1].key, "sizes.1");
+  EXPECT_EQ(b.sizes.origins[1].where, "b.yaml:4");
+  EXPECT_EQ(b.sizes.origin.where, "b.yaml:3");
+  EXPECT_EQ(b.origin.where, "b.yaml:1");
+  EXPECT_EQ(b.label_origin.key, "label");
+  EXPECT_EQ(b.label_origin.where, "b.yaml:1");
+  EXPECT_EQ(batch_table().to_json(b)["sizes"], nlohmann::json::parse("[3, 5]"));
+
+  Batch one;
+  ASSERT_EQ(read_batch("spares: [{}]\nsizes: 7\n", one), "");
+  EXPECT_EQ(one.sizes.values, (std::vector<int>{7}));
+  EXPECT_FALSE(one.sizes.list);
+  EXPECT_EQ(one.sizes.origins[0].key, "sizes");
+  EXPECT_EQ(one.sizes.origins[0].where, "b.yaml:2");
+  EXPECT_EQ(one.label_origin.key, "");  // absent: the mapping's own
+  EXPECT_EQ(batch_table().to_json(one)["sizes"], 7);
+  try {
+    one.sizes.origins[0].fail("a size the machine has");
+    FAIL() << "no ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "b.yaml:2: sizes: expected a size the machine has");
+  }
+
+  Batch absent;
+  ASSERT_EQ(read_batch("spares: [{}]\n", absent), "");
+  EXPECT_FALSE(absent.sizes.given());
+  EXPECT_FALSE(batch_table().to_json(absent).contains("sizes"));
+}
+
+TEST(Schema, OneOrListRefusesWithTheEntryThatIsWrong) {
+  Batch b;
+  EXPECT_EQ(read_batch("spares: [{}]\nsizes: 0\n", b), "b.yaml:2: sizes: expected an integer >= 1, got '0'");
+  EXPECT_EQ(read_batch("spares: [{}]\nsizes:\n  - 2\n  - x\n", b),
+            "b.yaml:4: sizes.1: expected an integer >= 1, got 'x'");
+  EXPECT_EQ(read_batch("spares: [{}]\nsizes: [2, [3]]\n", b),
+            "b.yaml:2: sizes.1: expected an integer >= 1, got a list of 1");
+  EXPECT_EQ(read_batch("spares: [{}]\nsizes: []\n", b),
+            "b.yaml:2: sizes: expected an integer >= 1 or a non-empty list of them, got a list of 0");
+  EXPECT_EQ(read_batch("spares: [{}]\nsizes: {\n  a:\n    1}\n", b),
+            "b.yaml:2: sizes: expected an integer >= 1 or a non-empty list of them, got a mapping");
+}
+
+TEST(Schema, AMappingTellsWhichKeysItGaveAndARequiredListIsRequired) {
+  Batch b;
+  ASSERT_EQ(read_batch("spares: [{}]\nmotor: {\n  poles:\n    6, gain : 3}\n", b), "");
+  EXPECT_EQ(b.motor_keys, (std::vector<std::string>{"poles", "gain"}));
+  EXPECT_EQ(b.motor.poles, 6);
+  EXPECT_EQ(read_batch("label: x\n", b), "b.yaml:1: spares: expected a non-empty list of motors (required)");
+  EXPECT_EQ(read_batch("spares: []\n", b), "b.yaml:1: spares: expected a non-empty list of motors, got a list of 0");
+}
+
+TEST(ScenarioSchema, TheGainTableIsTheListOfPmaGains) {
+  const schema::TableDoc doc = pma_table().doc();
+  ASSERT_GE(doc.fields.size(), kPmaGains.size());
+  for (std::size_t i = 0; i < kPmaGains.size(); ++i) {
+    EXPECT_EQ(doc.fields[i].key, kPmaGains[i].key);
+    EXPECT_EQ(doc.fields[i].allowed, "> 0");
+    EXPECT_TRUE(doc.fields[i].tunable);
+    EXPECT_EQ(parse_pma_gain(kPmaGains[i].key), kPmaGains[i].gain);
+  }
+  EXPECT_EQ(pma_gain_names(), "kp, ki, k_alpha, k_beta");
+  EXPECT_EQ(parse_pma_gain("kd"), std::nullopt);
+  PmaGains g{1.0, 2.0, 3.0, 4.0};
+  gain_of(g, PmaGain::k_alpha) = 30.0;
+  EXPECT_EQ(g, (PmaGains{1.0, 2.0, 30.0, 4.0}));
+  EXPECT_EQ(gain_of(std::as_const(g), PmaGain::k_beta), 4.0);
+}
 
 TEST(ScenarioSchema, OnlyThePmaGainsAreTunable) {
   std::vector<std::string> tunable;
