@@ -42,16 +42,6 @@ constexpr std::string_view kRejectionNames[] = {"unauthorised source", "not fini
 
 }  // namespace
 
-std::string SourceId::hex() const {
-  constexpr char kDigits[] = "0123456789abcdef";
-  std::string text;
-  for (std::size_t i = 0; i < size && i < bytes.size(); ++i) {
-    text += kDigits[bytes[i] >> 4];
-    text += kDigits[bytes[i] & 0xf];
-  }
-  return text;
-}
-
 PlantLoop::PlantLoop(PlantLoopParts parts, PlantLoopConfig config, PlantLoopOutput& output, Now now)
     : plant_(std::move(parts.plant)),
       reference_(std::move(parts.reference)),
@@ -244,6 +234,10 @@ void PlantLoop::count_command_for_unknown_run() {
   if (!over_) ++rejected_.unknown_run;
 }
 
+void PlantLoop::count_injection_for_unknown_run() {
+  if (!over_) ++rejected_injections_;
+}
+
 InjectionAck PlantLoop::inject(const PlantInjection& in) {
   InjectionAck ack;
   ack.injection_id = in.injection_id;
@@ -260,11 +254,20 @@ InjectionAck PlantLoop::inject(const PlantInjection& in) {
   } else if (in.first_step <= published_) {
     reason = "window starts at step " + std::to_string(in.first_step) + " but the run is already at step " +
              std::to_string(published_);
+  } else if (in.first_step > config_.steps) {
+    reason = "window starts at step " + std::to_string(in.first_step) + ", after the run's last step " +
+             std::to_string(config_.steps);
   } else {
+    // A value that alone moves the state by more than the divergence bound in one step is no disturbance a run can
+    // take: refused like a non-finite one, so that it cannot end the run diverged (docs/dds.md).
+    const double largest = config_.divergence_bound / config_.h;
     for (std::size_t i = 0; i < in.values.size() && reason.empty(); ++i) {
+      const std::string at = "value for step " + std::to_string(in.first_step + static_cast<std::int64_t>(i / dim_)) +
+                             ", axis " + std::to_string(i % dim_);
       if (!std::isfinite(in.values[i])) {
-        reason = "value for step " + std::to_string(in.first_step + static_cast<std::int64_t>(i / dim_)) + ", axis " +
-                 std::to_string(i % dim_) + " is not finite";
+        reason = at + " is not finite";
+      } else if (std::abs(in.values[i]) > largest) {
+        reason = at + " is " + number(in.values[i]) + ", beyond divergence_bound / h = " + number(largest);
       }
     }
   }

@@ -7,7 +7,7 @@
 /// Inputs   on_claim     a controller's (or the monitor's) claim of the run, with the source it came from
 ///          on_command   u_k with its source and token, the law's execution time and its non-finite-hold flag
 ///          inject       runtime disturbance values for a window of future steps, validated
-///          count_command_for_unknown_run, request_stop
+///          count_command_for_unknown_run, count_injection_for_unknown_run, request_stop
 ///          poll         what is due at the clock's now: step 0 once served, a real-time tick, a waiting lockstep
 ///                       command, a timeout
 /// Outputs  publish_reference  xi*_k (real time only), before the state of step k
@@ -57,6 +57,7 @@
 #include "runtime/plant_safety.hpp"
 #include "runtime/run_status.hpp"
 #include "runtime/run_summary.hpp"
+#include "runtime/source_id.hpp"
 
 namespace pma {
 
@@ -102,16 +103,6 @@ struct InjectionAck {
   std::uint32_t injection_id = 0;
   bool accepted = false;
   std::string reason;  ///< why it was refused; empty when accepted
-};
-
-/// Who sent a claim or a command, as the caller identifies it (the plant node: the writing participant's GUID
-/// prefix). Opaque to the loop, which only compares two of them and shows one in hexadecimal.
-struct SourceId {
-  std::array<std::uint8_t, 16> bytes{};
-  std::uint8_t size = 0;  ///< the bytes in use
-  friend bool operator==(const SourceId&, const SourceId&) = default;
-  /// The bytes in use, in lower-case hexadecimal (the plant node's: a GUID prefix as DdsNode::guid writes it).
-  [[nodiscard]] std::string hex() const;
 };
 
 enum class ClaimRole { controller, monitor };
@@ -223,9 +214,12 @@ class PlantLoop {
   /// A command arrived for a run that the caller serves but does not know: counted in this run's summary, as a sign
   /// of a stray writer on the domain while it ran.
   void count_command_for_unknown_run();
+  /// The same for an injection (refused by the caller, which knows no such run): counted in rejected_injections.
+  void count_injection_for_unknown_run();
 
-  /// Validates an injection (the run not over, the run's dimension, window steps x d values, every value finite, a
-  /// window that starts after the last published step), keeps it when valid (its values are added to d_k from the
+  /// Validates an injection (the run not over, the run's dimension, window steps x d values, a window that starts
+  /// after the last published step and at most at step N, every value finite and within divergence_bound / h in
+  /// magnitude), keeps it when valid (its values are added to d_k from the
   /// next step on), counts it when not, and publishes the ack, which it returns.
   InjectionAck inject(const PlantInjection& injection);
 

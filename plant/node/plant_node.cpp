@@ -109,6 +109,7 @@ class PlantNode::Impl::Session final : public PlantLoopOutput {
   void on_command(const msg::Command& c, const net::SampleOrigin& origin);
   void on_claim(const msg::RunClaim& c, const net::SampleOrigin& origin);
   void count_command_for_unknown_run();
+  void count_injection_for_unknown_run();
   void on_disturbance(const msg::DisturbanceInjection& d);
   void request_stop(RunStatus as = RunStatus::stopped);
   /// From now on this run's acks are stray ones (Impl::write_stray_ack); returns the run's acknowledged injections
@@ -254,6 +255,11 @@ void PlantNode::Impl::Session::on_claim(const msg::RunClaim& c, const net::Sampl
 void PlantNode::Impl::Session::count_command_for_unknown_run() {
   std::lock_guard lock(mutex_);
   if (loop_) loop_->count_command_for_unknown_run();
+}
+
+void PlantNode::Impl::Session::count_injection_for_unknown_run() {
+  std::lock_guard lock(mutex_);
+  if (loop_) loop_->count_injection_for_unknown_run();
 }
 
 void PlantNode::Impl::Session::on_disturbance(const msg::DisturbanceInjection& d) {
@@ -495,12 +501,18 @@ void PlantNode::Impl::on_disturbance(const msg::DisturbanceInjection& d) {
   ack.run_id(d.run_id());
   ack.injection_id(d.injection_id());
   ack.accepted(false);
+  std::vector<std::shared_ptr<Session>> live;  // an unknown run's injection counts in the runs live meanwhile
   {
     std::lock_guard lock(runs_mutex);
-    ack.reason(runs.standing(id) == RunStanding::finished ? "run '" + id + "' has ended" : "unknown run '" + id + "'");
+    const bool finished = runs.standing(id) == RunStanding::finished;
+    ack.reason(finished ? "run '" + id + "' has ended" : "unknown run '" + id + "'");
+    if (!finished) {
+      for (auto& [live_id, session] : runs.live()) live.push_back(session);
+    }
   }
   spdlog::warn("run {}: disturbance {} rejected: {}", id, d.injection_id(), ack.reason().to_string());
   write_stray_ack(ack);
+  for (const auto& session : live) session->count_injection_for_unknown_run();
 }
 
 void PlantNode::Impl::write_summary(const RunSummary& summary) {

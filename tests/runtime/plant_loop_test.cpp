@@ -515,6 +515,39 @@ TEST(PlantLoop, InjectionsAreValidatedCountedAndAppliedAtExactlyTheirSteps) {
   EXPECT_EQ(late.reason, "run 'small' has ended");
 }
 
+// Values no run can take and windows after the run are refused too, and each is counted; so is an injection the
+// caller refused for a run it does not know. None changes the trajectory.
+TEST(PlantLoop, InjectionsBeyondTheBoundOrAfterTheRunAreRefusedAndCounted) {
+  Small small;
+  FakeClock clock;
+  Recorder out;
+  PlantLoopConfig config = small.config();
+  config.divergence_bound = 25.0;  // with h = 0.01: |d| <= 2500
+  PlantLoop loop(small.parts(), config, out, clock.now());
+  serve(loop);
+  const double inf = std::numeric_limits<double>::infinity();
+  const InjectionAck huge = loop.inject(PlantInjection{1, 3, 3, 2, std::vector<double>{0.0, 1e308}});
+  const InjectionAck just_over = loop.inject(PlantInjection{2, 3, 3, 2, std::vector<double>{-2500.5, 0.0}});
+  const InjectionAck minus_inf = loop.inject(PlantInjection{3, 3, 3, 2, std::vector<double>{0.0, -inf}});
+  const InjectionAck after = loop.inject(PlantInjection{4, 11, 12, 2, std::vector<double>(4, 1.0)});
+  const InjectionAck within = loop.inject(PlantInjection{5, 3, 3, 2, std::vector<double>{1000.0, 0.0}});
+  loop.count_injection_for_unknown_run();
+  EXPECT_EQ(huge.reason, "value for step 3, axis 1 is 1e+308, beyond divergence_bound / h = 2500");
+  EXPECT_EQ(just_over.reason, "value for step 3, axis 0 is -2500.5, beyond divergence_bound / h = 2500");
+  EXPECT_EQ(minus_inf.reason, "value for step 3, axis 1 is not finite");
+  EXPECT_EQ(after.reason, "window starts at step 11, after the run's last step 10");
+  EXPECT_TRUE(within.accepted) << within.reason;
+  EXPECT_FALSE(huge.accepted || just_over.accepted || minus_inf.accepted || after.accepted);
+  const std::vector<double> zero{0.0, 0.0};
+  for (std::int64_t k = 0; k < 10; ++k) loop.on_command(command(k, zero), true);
+  loop.poll();
+  ASSERT_EQ(out.summaries.size(), 1u);
+  EXPECT_EQ(out.summaries[0].rejected_injections, 5u);
+  ASSERT_EQ(out.states.size(), 11u);
+  EXPECT_EQ(out.states[4].d_applied, (std::vector<double>{1000.0, 0.0}));  // only the accepted one
+  EXPECT_EQ(out.states[5].d_applied, zero);
+}
+
 // xi_{k+1} = xi_k + h (-xi_k + u_k) with u = 1000 and h = 0.01: 10, 19.9, 29.701, ...; bound 25: step 3 diverges.
 TEST(PlantLoop, DivergenceEndsTheRunDiverged) {
   Small small;
