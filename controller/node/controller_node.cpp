@@ -19,6 +19,7 @@
 #include "idl/pmaPubSubTypes.h"
 #include "runtime/run_table.hpp"
 #include "runtime/sample_check.hpp"
+#include "runtime/state_intake.hpp"
 #include "scenario/gains_check.hpp"
 #include "scenario/scenario.hpp"
 #include "transport/health.hpp"
@@ -42,10 +43,11 @@ struct ControllerRun {
   std::vector<PendingGains> pending;  // accepted, waiting for their step
   std::vector<double> u;
   msg::Command command;
-  std::uint64_t token = 0;                 // of this controller's claim: carried in every command
-  bool granted = false;                    // the plant took the claim: answer from next_step on
-  bool local_reference = false;            // lockstep: xi*_k from the scenario, not from pma/reference
-  std::set<std::uint32_t> acked_requests;  // each ack is an instance of pma/gains_ack, unregistered at the end
+  std::uint64_t token = 0;                     // of this controller's claim: carried in every command
+  bool granted = false;                        // the plant took the claim: answer from next_step on
+  bool local_reference = false;                // lockstep: xi*_k from the scenario, not from pma/reference
+  std::set<std::uint32_t> acked_requests;      // each ack is an instance of pma/gains_ack, unregistered at the end
+  std::optional<runtime::StateIntake> intake;  // states from the run's plant only; the run's bad-input record
   [[nodiscard]] bool complete() const { return next_step > scenario.steps; }  // every state 0..N answered
 };
 
@@ -55,7 +57,16 @@ struct EarlySample {
   std::int64_t step;
   std::vector<double> values;
   bool is_reference;
+  SourceId from;  // a state's writer
 };
+
+/// The intake's view of a sample's writer: its participant's GUID prefix.
+SourceId source_of(const net::SampleOrigin& origin) {
+  SourceId id;
+  std::copy(origin.participant.begin(), origin.participant.end(), id.bytes.begin());
+  id.size = static_cast<std::uint8_t>(origin.participant.size());
+  return id;
+}
 
 }  // namespace
 
@@ -71,6 +82,7 @@ struct ControllerNode::Impl {
   // Live runs, the samples of runs not started yet, the finished ones (their START, states and summaries are
   // ignored).
   RunTable<ControllerRun, EarlySample> runs;
+  FinishedRuns unknown_logged{kRememberedRuns};        // unknown runs whose states were logged
   StrayAcks<msg::GainsAck> stray_acks{kMaxStrayAcks};  // acks for runs not live here, the oldest unregistered first
   // Unregisters wait for acknowledgments that arrive on the middleware's receive threads, where the callbacks run:
   // they run on a thread of their own. While a run's command instance waits to be unregistered, no command is
@@ -108,11 +120,13 @@ struct ControllerNode::Impl {
     node.make_reader(net::topics::kReference, [this](const msg::ReferenceSample& r) {
       on_sample(r.run_id().to_string(), static_cast<std::int64_t>(r.step()), r.xi_ref(), true);
     });
-    node.make_reader(net::topics::kState, [this](const msg::PlantState& s) {
-      on_sample(s.run_id().to_string(), static_cast<std::int64_t>(s.step()), s.xi(), false);
+    node.make_reader_with_origin(net::topics::kState, [this](const msg::PlantState& s, const net::SampleOrigin& from) {
+      on_sample(s.run_id().to_string(), static_cast<std::int64_t>(s.step()), s.xi(), false, source_of(from));
     });
     node.make_reader(net::topics::kGains, [this](const msg::GainsUpdate& g) { on_gains(g); });
-    node.make_reader(net::topics::kClaimAck, [this](const msg::ClaimAck& a) { on_claim_ack(a); });
+    node.make_reader_with_origin(net::topics::kClaimAck, [this](const msg::ClaimAck& a, const net::SampleOrigin& from) {
+      on_claim_ack(a, source_of(from));
+    });
     // The plant's summary ends a run it finished early (failed, stopped, diverged) or whose last state never came.
     node.make_reader(net::topics::kSummary, [this](const msg::EpisodeSummary& s) {
       const std::string id = s.run_id().to_string();
@@ -159,6 +173,8 @@ struct ControllerNode::Impl {
     std::optional<ControllerRun> ended = runs.finish(id);
     if (taking_over(id)) end_take_over(take_over.failure);
     if (!ended) return;
+    const std::string record = ended->intake->record();
+    spdlog::info("run {}: ended here; {}", id, record);
     ++commands_held;
     unregisters.post([this, id, acked = std::move(ended->acked_requests)] {
       msg::Command command_key;
@@ -177,7 +193,7 @@ struct ControllerNode::Impl {
       std::lock_guard lock(mutex);
       if (--commands_held == 0) answer_held();
     });
-    health.report(runtime::ParticipantState::done, id);
+    health.report(runtime::ParticipantState::done, id, record);  // the run's bad-input record (docs/dds.md)
   }
 
   /// Answers what arrived while commands were held (under `mutex`).
@@ -214,6 +230,7 @@ struct ControllerNode::Impl {
       run.scenario = load_scenario_text(e.scenario_json().to_string(), id);
       run.controller = make_controller(run.scenario);
       run.u.assign(run.scenario.dim(), 0.0);
+      run.intake.emplace(run.scenario.dim());
       run.local_reference = e.mode() == msg::LOOP_LOCKSTEP;
       run.command.run_id(id);
       do {
@@ -233,7 +250,7 @@ struct ControllerNode::Impl {
       auto started = runs.start(id, std::move(run));
       health.report(runtime::ParticipantState::running, id);
       for (const EarlySample& sample : started.early) {
-        accept(id, started.run, sample.step, sample.values, sample.is_reference);
+        accept(id, started.run, sample.step, sample.values, sample.is_reference, sample.from);
       }
       if (started.run.complete()) end_run(id);
     } catch (const std::exception& ex) {
@@ -243,8 +260,9 @@ struct ControllerNode::Impl {
     }
   }
 
-  /// The plant's answer to a claim of this participant: answer from its step on, or stop serving the run.
-  void on_claim_ack(const msg::ClaimAck& a) {
+  /// The plant's answer to a claim of this participant: answer from its step on, or stop serving the run. Its
+  /// writer is the run's plant: the only participant whose states are answered.
+  void on_claim_ack(const msg::ClaimAck& a, const SourceId& plant) {
     const std::string id = a.run_id().to_string();
     if (!serves(id) || a.participant().to_string() != participant) return;
     std::lock_guard lock(mutex);
@@ -258,6 +276,7 @@ struct ControllerNode::Impl {
     }
     if (run->granted) return;
     run->granted = true;
+    run->intake->know_plant(plant);
     const std::int64_t from = std::max<std::int64_t>(a.from_step(), 0);
     if (taking_over(id)) {
       take_over.granted = true;
@@ -268,38 +287,78 @@ struct ControllerNode::Impl {
     run->next_step = std::max(run->next_step, from);
     run->states.erase(run->states.begin(), run->states.lower_bound(run->next_step));
     run->references.erase(run->references.begin(), run->references.lower_bound(run->next_step));
+    // The states that came before this ack: the plant's are answered, the others counted.
+    std::vector<std::string> first_rejections;
+    for (const runtime::HeldState& held : run->intake->take_held(first_rejections)) {
+      store(*run, held.step, held.xi, false);
+    }
+    for (const std::string& why : first_rejections) warn_rejected(id, why);
     answer_ready(id, *run);
     if (run->complete()) end_run(id);
   }
 
-  void on_sample(const std::string& id, std::int64_t step, const std::vector<double>& values, bool is_reference) {
+  void on_sample(const std::string& id, std::int64_t step, const std::vector<double>& values, bool is_reference,
+                 const SourceId& from = {}) {
     if (!serves(id)) return;
     std::lock_guard lock(mutex);
     ControllerRun* run = runs.find(id);
     if (run == nullptr) {
       // Held unless the run has finished here (a late sample), or beyond the table's bounds.
-      if (runs.standing(id) == RunStanding::unknown) runs.hold_early(id, EarlySample{step, values, is_reference});
+      if (runs.standing(id) != RunStanding::unknown) return;
+      runs.hold_early(id, EarlySample{step, values, is_reference, from});
+      // A run whose START never came is a stray writer's: counted in the runs live meanwhile, as the plant counts
+      // commands of unknown runs (its START may also be on its way: then it is answered once it comes).
+      if (!is_reference) count_unknown_run_state(id, step, from);
       return;
     }
-    accept(id, *run, step, values, is_reference);
+    accept(id, *run, step, values, is_reference, from);
     // The last state answered: the plant needs nothing more from this run.
     if (run->complete()) end_run(id);
   }
 
   void accept(const std::string& id, ControllerRun& run, std::int64_t step, const std::vector<double>& values,
-              bool is_reference) {
-    if (step < run.next_step) return;  // a duplicate (late-joiner history): already answered
-    const std::string bad = check_sample(values, run.scenario.dim(), is_reference ? "reference" : "state xi");
-    if (!bad.empty()) {
-      spdlog::warn("run {}: sample {} rejected: {}", id, step, bad);  // no command: the plant times out or holds
-      return;
+              bool is_reference, const SourceId& from) {
+    if (!is_reference) {
+      // No command from a state the run's plant did not publish: the plant times out or holds (docs/dds.md).
+      const runtime::StateAdmission a = run.intake->admit(step, values, from);
+      if (a.verdict == runtime::StateVerdict::rejected && a.first_of_kind) warn_rejected(id, a.reason);
+      if (a.verdict != runtime::StateVerdict::accepted) return;
     }
+    if (is_reference) {
+      const std::string bad = check_sample(values, run.scenario.dim(), "reference");
+      if (!bad.empty()) {
+        spdlog::warn("run {}: sample {} rejected: {}", id, step, bad);
+        return;
+      }
+    }
+    store(run, step, values, is_reference);
+    answer_ready(id, run);
+  }
+
+  /// Keeps a sample that passed every check until its step is answered.
+  static void store(ControllerRun& run, std::int64_t step, const std::vector<double>& values, bool is_reference) {
+    if (step < run.next_step) return;  // a duplicate (late-joiner history): already answered
     (is_reference ? run.references : run.states)[step] = values;
     if (!is_reference && run.local_reference && step <= run.scenario.steps) {
       const auto col = run.scenario.reference_samples.col(step);
       run.references.try_emplace(step, std::vector<double>(col.data(), col.data() + col.size()));
     }
-    answer_ready(id, run);
+  }
+
+  void warn_rejected(const std::string& id, const std::string& why) {
+    spdlog::warn("run {}: {}; further states rejected for this reason are only counted", id, why);
+  }
+
+  /// A state of a run served here whose START did not come (under `mutex`).
+  void count_unknown_run_state(const std::string& id, std::int64_t step, const SourceId& from) {
+    if (!unknown_logged.contains(id)) {
+      unknown_logged.insert(id);
+      spdlog::warn(
+          "state for unknown run '{}' (step {}, from participant {}) not answered; counted in the live runs' "
+          "records, further ones of this run only counted",
+          id, step, from.hex());
+    }
+    for (auto& [live_id, run] : runs.live()) run.intake->count_unknown_run();
   }
 
   // Answers every step whose state and reference both arrived, in order.
@@ -384,8 +443,12 @@ struct ControllerNode::Impl {
     }
     if (!ack_writer.write(ack)) spdlog::error("run {}: ack of gains request {} not written", id, g.request_id());
     if (live != nullptr) {
+      if (!reason.empty()) live->intake->count_refused_gains();
       live->acked_requests.insert(g.request_id());
       return;
+    }
+    if (runs.standing(id) == RunStanding::unknown) {  // counted in the runs live meanwhile, as a state of one is
+      for (auto& [live_id, run] : runs.live()) run.intake->count_refused_gains();
     }
     // Kept for a late-matching `pma gains`, but only so many: the oldest is unregistered.
     if (auto oldest = stray_acks.push(ack)) unregisters.post([this, key = *oldest] { ack_writer.unregister(key); });

@@ -3,16 +3,22 @@
 /// The controller participant: runs the scenario's controller (PMA or any baseline) for every run it serves.
 ///
 /// Reads   pma/episode       EpisodeControl   latest  START builds the controller from the resolved scenario
-///         pma/plant_state   PlantState       stream  xi_k (validated: dimension, finite)
+///         pma/plant_state   PlantState       stream  xi_k (validated: dimension, finite, written by the run's plant)
 ///         pma/reference     ReferenceSample  stream  xi*_k in real time; in lockstep xi*_k is the scenario's
-///         pma/claim_ack     ClaimAck         latest  the plant's answer to this controller's claims
+///         pma/claim_ack     ClaimAck         latest  the plant's answer to this controller's claims; its writer is
+///                                                    the run's plant
 ///         pma/gains         GainsUpdate      queue   new PMA gains, validated, applied from a stated step
 ///         pma/summary       EpisodeSummary   latest  the plant's end of a run (any status)
 /// Writes  pma/run_claim     RunClaim         latest  once a run's law is built: this participant, a token per run
 ///         pma/command       Command          stream  u_k, once both xi_k and xi*_k arrived, in step order, with the
 ///                                                    claim's token
 ///         pma/gains_ack     GainsAck         latest  accepted (with the step it applies from) or refused
-///         pma/health        ParticipantHealth latest
+///         pma/health        ParticipantHealth latest  done: with the run's bad-input record as its detail
+///
+/// Bad input (runtime/state_intake.hpp): a state is answered only when it has d finite entries and its writer is the
+/// participant that acked this controller's claim; the others are counted by kind (not_finite, wrong_dimension,
+/// not_from_plant, unknown_run), the first of each kind logged, with the refused gains updates. The record goes out
+/// with the run's `done` and in the log.
 ///
 /// Claims (docs/dds.md, "Claims and command authorisation"): a run is answered only once the plant took this
 /// controller's claim, from the step its ack names; a refused claim (another controller serves the run) or a revoked

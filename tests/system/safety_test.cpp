@@ -31,45 +31,6 @@ std::string shortest(double x) {
   return error == std::errc{} ? std::string(text, end) : std::string("?");
 }
 
-/// The test's own participant as the orchestrator: writes START, records every state and the run's summary.
-class Observer {
- public:
-  explicit Observer(int domain) : node(domain, "test-orchestrator", net::Transport::shm) {
-    episode = &node.make_writer(net::topics::kEpisode);
-    node.make_reader(net::topics::kState, [this](const msg::PlantState& s) {
-      std::lock_guard lock(mutex);
-      states[static_cast<std::int64_t>(s.step())] = s;
-      changed.notify_all();
-    });
-    summary_reader = &node.make_reader(net::topics::kSummary, [this](const msg::EpisodeSummary& s) {
-      std::lock_guard lock(mutex);
-      summary = s;
-      changed.notify_all();
-    });
-  }
-
-  /// Waits until some state of step >= k arrived; returns the latest step then, or -1 after the timeout.
-  std::int64_t wait_state(std::int64_t k, std::chrono::milliseconds timeout = 30s) {
-    std::unique_lock lock(mutex);
-    const bool ok = changed.wait_for(lock, timeout, [&] { return !states.empty() && states.rbegin()->first >= k; });
-    return ok ? states.rbegin()->first : -1;
-  }
-
-  std::optional<msg::EpisodeSummary> wait_summary(std::chrono::milliseconds timeout = 30s) {
-    std::unique_lock lock(mutex);
-    changed.wait_for(lock, timeout, [&] { return summary.has_value(); });
-    return summary;
-  }
-
-  net::DdsNode node;
-  net::Writer<msg::EpisodeControl>* episode = nullptr;
-  net::Reader<msg::EpisodeSummary>* summary_reader = nullptr;
-  std::mutex mutex;
-  std::condition_variable changed;
-  std::map<std::int64_t, msg::PlantState> states;
-  std::optional<msg::EpisodeSummary> summary;
-};
-
 // Real time: the controller dies mid-run. Three ticks later the plant applies the safe command (zero), publishes
 // the state it reaches, and ends the run aborted there; before, it held the dead controller's last command.
 TEST(Safety, RealTimeRunWhoseControllerIsKilledEndsAbortedWithTheSafeCommand) {
