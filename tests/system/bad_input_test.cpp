@@ -355,7 +355,7 @@ TEST(BadInput, BadInjectionsAndGainsAreRefusedWithTheirReasonCountedAndNeverAppl
 // the wrong dimension, and one for a run the controller serves but never started. The controller answers only the
 // plant's states (the writer of its claim's ack), counts the rest by kind and logs the first of each; the plant's
 // trajectory is the clean run's. Without the check the controller would answer the rogue's state k+1, which comes
-// ~100 ms before the plant's at this pace, and the plant would take that command.
+// ~200 ms before the plant's at this pace, and the plant would take that command.
 TEST(BadInput, InvalidStartsAreRefusedThenRogueStatesOfTheNextRunAreNeverAnswered) {
   TestDir dir;
   const std::string id = "rogue_states";
@@ -402,7 +402,7 @@ TEST(BadInput, InvalidStartsAreRefusedThenRogueStatesOfTheNextRunAreNeverAnswere
                          "controller.k_beta: expected a number > 0, got '-0.1'"))
         << o.summaries.at("bad_gain").message().to_string();
   }
-  ASSERT_TRUE(o.episode->write(start_message(id, s, 10.0)));
+  ASSERT_TRUE(o.episode->write(start_message(id, s, 5.0)));  // 200 ms a step: the rogue has ample time
   const auto state = [](const std::string& run, std::int64_t k, std::vector<double> xi) {
     msg::PlantState st;
     st.run_id(run);
