@@ -37,13 +37,14 @@ std::string segment_of_lock(std::string_view name) {
   return hex ? std::string(name.substr(0, name.size() - 3)) : "";
 }
 
-/// "fastrtps_port<1 to 5 digits>_el" or "_sl": the port's name, else "".
+/// "fastrtps_port<1 to 10 digits>_el" or "_sl" (a 32-bit port id: our shm data ports are drawn up to 2e9): the
+/// port's name, else "".
 std::string port_of_lock(std::string_view name) {
   if (name.substr(0, kPortPrefix.size()) != kPortPrefix || !(ends_with(name, "_el") || ends_with(name, "_sl"))) {
     return "";
   }
   const std::string_view number = name.substr(kPortPrefix.size(), name.size() - kPortPrefix.size() - 3);
-  const bool digits = !number.empty() && number.size() <= 5 && std::all_of(number.begin(), number.end(), [](char c) {
+  const bool digits = !number.empty() && number.size() <= 10 && std::all_of(number.begin(), number.end(), [](char c) {
     return std::isdigit(static_cast<unsigned char>(c)) != 0;
   });
   return digits ? std::string(name.substr(0, name.size() - 3)) : "";

@@ -28,7 +28,10 @@ class ShmReclaimTest : public ::testing::Test {
     dir = fs::temp_directory_path() / ("pma_shm_reclaim_" + std::to_string(::getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);
-    // A participant killed long ago: its segment, its unicast port.
+    // A participant killed long ago: its segment, its unicast port, its shared-memory data port (drawn at random).
+    make_old("fastrtps_port1908643040");
+    make_old("fastrtps_port1908643040_el");
+    make_old("sem.fastrtps_port1908643040_mutex");
     make_old("fastrtps_00000000000000a1");
     make_old("fastrtps_00000000000000a1_el");
     make_old("fastrtps_port7410");
@@ -52,7 +55,7 @@ class ShmReclaimTest : public ::testing::Test {
     make_old("sem.fastrtps_port7411_mutex");
     // Not Fast DDS's names.
     make_old("fastrtps_00000000000000zz_el");
-    make_old("fastrtps_port123456_el");
+    make_old("fastrtps_port12345678901_el");  // 11 digits: more than a 32-bit port id
     make_old("other_el");
   }
   void TearDown() override {
@@ -85,16 +88,20 @@ class ShmReclaimTest : public ::testing::Test {
 TEST_F(ShmReclaimTest, OnlyUnlockedOldSegmentsAndPortsAreStale) {
   std::vector<StaleShm> stale = find_stale_shm(dir, 2s);
   std::sort(stale.begin(), stale.end(), [](const StaleShm& a, const StaleShm& b) { return a.name < b.name; });
-  ASSERT_EQ(stale.size(), 2u);
+  ASSERT_EQ(stale.size(), 3u);
   EXPECT_EQ(stale[0].kind, ShmKind::segment);
   EXPECT_EQ(stale[0].name, "fastrtps_00000000000000a1");
   EXPECT_EQ(stale[0].files, (std::vector<std::string>{"fastrtps_00000000000000a1", "fastrtps_00000000000000a1_el"}));
   EXPECT_EQ(stale[1].kind, ShmKind::port);
-  EXPECT_EQ(stale[1].name, "fastrtps_port7410");
-  EXPECT_EQ(stale[1].files,
+  EXPECT_EQ(stale[1].name, "fastrtps_port1908643040");
+  EXPECT_EQ(stale[1].files, (std::vector<std::string>{"fastrtps_port1908643040", "fastrtps_port1908643040_el",
+                                                      "sem.fastrtps_port1908643040_mutex"}));
+  EXPECT_EQ(stale[2].kind, ShmKind::port);
+  EXPECT_EQ(stale[2].name, "fastrtps_port7410");
+  EXPECT_EQ(stale[2].files,
             (std::vector<std::string>{"fastrtps_port7410", "fastrtps_port7410_el", "sem.fastrtps_port7410_mutex"}));
   // The young one is judged once it is old enough.
-  EXPECT_EQ(find_stale_shm(dir, 0s).size(), 3u);
+  EXPECT_EQ(find_stale_shm(dir, 0s).size(), 4u);
 }
 
 TEST_F(ShmReclaimTest, ReclaimRemovesExactlyTheStaleFilesUnderThePortsMutex) {
@@ -108,14 +115,16 @@ TEST_F(ShmReclaimTest, ReclaimRemovesExactlyTheStaleFilesUnderThePortsMutex) {
   };
   const std::set<std::string> before = files();
   const std::vector<std::string> removed = reclaim_stale_shm(options);
-  EXPECT_EQ(std::set<std::string>(removed.begin(), removed.end()),
-            (std::set<std::string>{"fastrtps_00000000000000a1", "fastrtps_00000000000000a1_el", "fastrtps_port7410",
-                                   "fastrtps_port7410_el", "sem.fastrtps_port7410_mutex"}));
+  EXPECT_EQ(
+      std::set<std::string>(removed.begin(), removed.end()),
+      (std::set<std::string>{"fastrtps_00000000000000a1", "fastrtps_00000000000000a1_el", "fastrtps_port1908643040",
+                             "fastrtps_port1908643040_el", "sem.fastrtps_port1908643040_mutex", "fastrtps_port7410",
+                             "fastrtps_port7410_el", "sem.fastrtps_port7410_mutex"}));
   std::set<std::string> expected = before;
   for (const auto& r : removed) expected.erase(r);
   EXPECT_EQ(files(), expected);  // every file of a live owner, a young one or an unknown one is still there
-  EXPECT_EQ(mutexes_taken, std::vector<std::string>{"fastrtps_port7410"});
-  EXPECT_EQ(released, 1);
+  EXPECT_EQ(mutexes_taken, (std::vector<std::string>{"fastrtps_port1908643040", "fastrtps_port7410"}));
+  EXPECT_EQ(released, 2);
 }
 
 TEST_F(ShmReclaimTest, PortWhoseMutexIsBusyIsLeft) {
