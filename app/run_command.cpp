@@ -43,7 +43,7 @@ constexpr auto kInterruptBudget = 1800ms;
 /// writes the run's files; the rest is for stopping the children one after the other.
 constexpr auto kInterruptGrace = 1100ms;
 /// After a failure, the wind-down for the failed run's record (the plant's summary and the monitor's files).
-constexpr auto kFailureWindDown = 3s;
+constexpr auto kFailureWindDown = 5s;
 /// Each child's SIGTERM grace at the end of a run, SIGKILL after it.
 constexpr auto kStopGrace = 5s;
 

@@ -184,11 +184,11 @@ void Orchestrator::wind_down(const Run& run, Result& result) {
     std::lock_guard lock(mutex_);
     if (interrupt_deadline_) deadline = *interrupt_deadline_;
   }
-  // The monitor reports done only for a run whose summary it has, so without the summary there is nothing to wait for.
-  if (wait(
-          deadline, [this] { return summary_.has_value(); }, Phase::wind_down, options_.summary_writer) != Wait::done) {
-    return;
-  }
+  // The monitor reports done for a run whose summary it has, and for a run whose plant it saw go (it records it
+  // aborted at the plant's last state once the plant's liveliness lapsed): with neither, nothing is to wait for.
+  const Wait summary = wait(
+      deadline, [this] { return summary_.has_value(); }, Phase::wind_down, options_.summary_writer);
+  if (summary != Wait::done && summary != Wait::exited) return;
   for (const std::string& role : run.await_done) {
     wait(
         deadline, [&] { return done_locked(role, run.id); }, Phase::wind_down, role);

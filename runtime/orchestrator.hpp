@@ -7,8 +7,8 @@
 /// exited: its role, pid and how it ended).
 ///
 /// A started run that fails or is interrupted gets STOP at once, then a bounded wind-down: the summary, unless its
-/// writer is gone, and the done reports of the awaited participants still running, so that even a failed run
-/// leaves a complete record.
+/// writer is gone, and the done reports of the awaited participants still running (also when the summary's writer
+/// is gone: a monitor records the run of a plant it saw go), so that even a failed run leaves a complete record.
 ///
 /// Everything outside is injected: the clock and the waiting (Waiter), starting the participants and publishing
 /// START and STOP (Hooks), and what the domain reports (the on_* events, fed from any thread). `pma run` and the dds

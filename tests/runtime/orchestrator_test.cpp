@@ -515,16 +515,29 @@ TEST_F(OrchestratorFailureTest, KilledParticipantIsReportedAtOnceThenStopAndTheR
   EXPECT_EQ(r.summary->steps, 120u);
 }
 
-TEST_F(OrchestratorFailureTest, KilledSummaryWriterEndsTheRunWithoutWindDown) {
-  Orchestrator o = make_supervising();
+// The plant killed: no summary can come, but the monitor records the run of a plant it saw go (its liveliness
+// lapsed), so its done is awaited, within the wind-down.
+TEST_F(OrchestratorFailureTest, KilledSummaryWriterWaitsForTheMonitorsRecordWithinTheWindDown) {
+  Orchestrator o = make_supervising(4s);
   ready(o);
   clock.at(3s, [&] { o.on_participant_exited("plant", 101, "was killed by SIGKILL"); });
+  clock.at(6500ms, [&] { o.on_health(103, ParticipantState::done, "r1"); });
   const auto r = o.run(run_of("r1", 60s, {"monitor"}));
   EXPECT_EQ(r.outcome, Outcome::exited);
   EXPECT_EQ(r.reason, "the plant (pid 101) was killed by SIGKILL");
   EXPECT_EQ(time_of("STOP r1"), 3.0);
-  EXPECT_EQ(clock.elapsed(), 3.0);  // no summary can come
+  EXPECT_EQ(clock.elapsed(), 6.5);  // the monitor's record of the lost plant
   EXPECT_FALSE(r.summary.has_value());
+
+}
+
+TEST_F(OrchestratorFailureTest, KilledSummaryWriterWithoutTheMonitorsRecordIsBoundedByTheWindDown) {
+  Orchestrator o = make_supervising(4s);
+  ready(o);
+  clock.at(3s, [&] { o.on_participant_exited("plant", 101, "was killed by SIGKILL"); });
+  const auto r = o.run(run_of("r1", 60s, {"monitor"}));
+  EXPECT_EQ(r.outcome, Outcome::exited);
+  EXPECT_EQ(clock.elapsed(), 7.0);  // STOP, then the 4 s wind-down and no longer
 }
 
 TEST_F(OrchestratorFailureTest, WindDownIsBounded) {
@@ -559,7 +572,7 @@ TEST_F(OrchestratorFailureTest, FirstOfSeveralExitsIsNamed) {
   });
   const auto r = o.run(run_of("r1", 60s, {"monitor"}));
   EXPECT_EQ(r.reason, "the controller (pid 102) was killed by SIGKILL");
-  EXPECT_EQ(clock.elapsed(), 3.0);  // the plant is gone too: no summary to wait for
+  EXPECT_EQ(clock.elapsed(), 5.0);  // the plant is gone too: no summary; the monitor's record, within the wind-down
 }
 
 TEST_F(OrchestratorFailureTest, TimeoutStopsTheRunAndWaitsForItsRecord) {

@@ -402,7 +402,7 @@ TEST(BadInput, InvalidStartsAreRefusedThenRogueStatesOfTheNextRunAreNeverAnswere
                          "controller.k_beta: expected a number > 0, got '-0.1'"))
         << o.summaries.at("bad_gain").message().to_string();
   }
-  ASSERT_TRUE(o.episode->write(start_message(id, s, 5.0)));  // 200 ms a step: the rogue has ample time
+  ASSERT_TRUE(o.episode->write(start_message(id, s, 2.0)));  // 500 ms a step: the rogue has ample time, even under load
   const auto state = [](const std::string& run, std::int64_t k, std::vector<double> xi) {
     msg::PlantState st;
     st.run_id(run);

@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <map>
 #include <optional>
@@ -25,6 +26,7 @@ const std::string kRun = "03_pma_reference_1";
 struct RunUnderTest {
   RunUnderTest(const fs::path& dir, const std::string& domain, std::vector<std::string> extra = {})
       : log(dir / ("run_" + domain + ".log")), out(dir / "out") {
+    fs::create_directories(dir);
     std::vector<std::string> args{"run", kPma1.string(), "--domain", domain, "--out", out.string()};
     args.insert(args.end(), extra.begin(), extra.end());
     process = start_pma(args, log);
@@ -105,6 +107,62 @@ TEST(Supervision, KilledChildIsNamedAtOnceAndTheRunIsStoppedAndRecorded) {
   EXPECT_FALSE(fs::exists(run.out / kRun));
 }
 
+// The plant, then the monitor, killed under `pma run` (one after the other on one domain): each is named, the others
+// stopped, exit status 5. A killed plant sends no summary: the monitor sees it go (liveliness) and records the run
+// aborted at the plant's last state, which `pma run` waits for; a killed monitor leaves its staged rows and the
+// plant's summary says the run was aborted by its orchestrator.
+TEST(Supervision, KilledPlantOrMonitorIsNamedAndTheRunRecordedAsFarAsItCanBe) {
+  TestDir dir;
+  {
+    RunUnderTest run(dir.path() / "plant", "69", {"--pace", "50", "--no-plots"});
+    ASSERT_TRUE(run.wait_live()) << slurp(run.log);
+    const pid_t plant = run.pids.at("plant");
+    ASSERT_EQ(::kill(plant, SIGKILL), 0);
+    const std::string named = "the plant (pid " + std::to_string(plant) + ") was killed by SIGKILL";
+    EXPECT_TRUE(eventually([&] { return slurp(run.log).find(named) != std::string::npos; }, 2s)) << slurp(run.log);
+    EXPECT_EQ(wait_exit(*run.process, 30s), 5) << slurp(run.log);
+    EXPECT_TRUE(run.children_gone());
+    const auto record = run.record();
+    ASSERT_TRUE(record.has_value()) << slurp(run.log);
+    ASSERT_TRUE(fs::exists(*record / "summary.json")) << slurp(run.log);
+    const auto summary = read_json(*record / "summary.json");
+    EXPECT_EQ(summary["status"], "aborted");
+    EXPECT_TRUE(summary["plant_summary"].is_null());
+    EXPECT_NE(summary["plant_lost"].get<std::string>().find("its plant"), std::string::npos) << summary.dump();
+    EXPECT_EQ(summary["monitor"]["rows"].get<std::int64_t>(),
+              summary["monitor"]["lost_peers"][0]["after_state"].get<std::int64_t>() + 1);
+    EXPECT_TRUE(fs::exists(*record / "logs" / "plant.log"));
+    EXPECT_NE(slurp(*record / "logs" / "monitor.log").find("monitor: shutting down"), std::string::npos);
+  }
+  {
+    RunUnderTest run(dir.path() / "monitor", "69", {"--pace", "50", "--no-plots"});
+    ASSERT_TRUE(run.wait_live()) << slurp(run.log);
+    const pid_t monitor = run.pids.at("monitor");
+    // Killed once it has flushed some rows (it does every 0.5 s).
+    const fs::path staged = run.out / ("." + kRun + ".recording-" + std::to_string(monitor)) / "trajectory.csv";
+    ASSERT_TRUE(eventually(
+        [&] {
+          const std::string text = slurp(staged);
+          return std::count(text.begin(), text.end(), '\n') >= 3;
+        },
+        20s));
+    ASSERT_EQ(::kill(monitor, SIGKILL), 0);
+    const std::string named = "the monitor (pid " + std::to_string(monitor) + ") was killed by SIGKILL";
+    EXPECT_TRUE(eventually([&] { return slurp(run.log).find(named) != std::string::npos; }, 2s)) << slurp(run.log);
+    EXPECT_EQ(wait_exit(*run.process, 30s), 5) << slurp(run.log);
+    EXPECT_TRUE(run.children_gone());
+    // Its recording, moved beside the run's place by `pma run`, with the children's logs.
+    const auto record = run.record();
+    ASSERT_TRUE(record.has_value()) << slurp(run.log);
+    const std::string plant_log = slurp(*record / "logs" / "plant.log");
+    EXPECT_NE(plant_log.find("by its orchestrator: a participant of the run was lost"), std::string::npos) << plant_log;
+    EXPECT_FALSE(fs::exists(*record / "summary.json")) << "the monitor was killed before the plant's summary";
+    const std::string csv = slurp(*record / "trajectory.csv");
+    ASSERT_FALSE(csv.empty()) << *record;
+    EXPECT_EQ(csv.back(), '\n') << "every row written is whole";
+  }
+}
+
 /// SIGINT and SIGTERM: exit 130 and 143, the run recorded as `interrupted` with every log complete, every child gone
 /// within 2 s of the signal.
 void expect_interrupted_by(int signal, const std::string& domain, int code) {
@@ -177,9 +235,11 @@ TEST(Supervision, FailedRunLeavesThePreviousGoodRecordOfItsIdByteIdentical) {
   EXPECT_TRUE(slurp(place / "logs" / "plant.log") == plant_log);
   const auto record = failed.record();
   ASSERT_TRUE(record.has_value()) << slurp(failed.log);
-  EXPECT_FALSE(fs::exists(*record / "summary.json"));  // no summary came
+  // No summary came: the monitor saw the plant go and recorded the run aborted at its last state (u = d = 0 there).
+  EXPECT_EQ(read_json(*record / "summary.json")["status"], "aborted");
   const std::string partial = slurp(*record / "trajectory.csv");
-  EXPECT_EQ(csv.compare(0, partial.size(), partial), 0) << "the partial trajectory is a prefix of the good one";
+  const std::string upto_last = partial.substr(0, partial.rfind('\n', partial.size() - 2) + 1);
+  EXPECT_EQ(csv.compare(0, upto_last.size(), upto_last), 0) << "the partial trajectory is a prefix of the good one";
   EXPECT_LT(partial.size(), csv.size());
   EXPECT_NE(slurp(*record / "logs" / "controller.log").find("controller: shutting down"), std::string::npos);
 }
