@@ -58,6 +58,7 @@
 #include <thread>
 #include <vector>
 
+#include "runtime/source_id.hpp"
 #include "transport/topics.hpp"
 #include "transport/transport_options.hpp"
 
@@ -304,6 +305,13 @@ struct SampleOrigin {
   std::array<std::uint8_t, 12> participant{};
   /// 24 hexadecimal digits, as DdsNode::guid writes a participant.
   [[nodiscard]] std::string participant_text() const;
+  /// The cores' view of it: the participant's GUID prefix, compared and shown, never looked into.
+  [[nodiscard]] SourceId source() const {
+    SourceId id;
+    std::copy(participant.begin(), participant.end(), id.bytes.begin());
+    id.size = static_cast<std::uint8_t>(participant.size());
+    return id;
+  }
 };
 
 template <class T>

@@ -62,14 +62,6 @@ struct EarlySample {
   SourceId from;  // a state's writer
 };
 
-/// The intake's view of a sample's writer: its participant's GUID prefix.
-SourceId source_of(const net::SampleOrigin& origin) {
-  SourceId id;
-  std::copy(origin.participant.begin(), origin.participant.end(), id.bytes.begin());
-  id.size = static_cast<std::uint8_t>(origin.participant.size());
-  return id;
-}
-
 }  // namespace
 
 struct ControllerNode::Impl {
@@ -125,16 +117,16 @@ struct ControllerNode::Impl {
     });
     auto& states = node.make_reader_with_origin(
         net::topics::kState, [this](const msg::PlantState& s, const net::SampleOrigin& from) {
-          on_sample(s.run_id().to_string(), static_cast<std::int64_t>(s.step()), s.xi(), false, source_of(from));
+          on_sample(s.run_id().to_string(), static_cast<std::int64_t>(s.step()), s.xi(), false, from.source());
         });
     state_deadline_s = static_cast<double>(states.qos().deadline().period.to_ns()) * 1e-9;
     states.on_deadline_missed([this](const msg::PlantState& key) { on_silent(key.run_id().to_string()); });
     node.make_reader(net::topics::kGains, [this](const msg::GainsUpdate& g) { on_gains(g); });
     auto& acks = node.make_reader_with_origin(
         net::topics::kClaimAck,
-        [this](const msg::ClaimAck& a, const net::SampleOrigin& from) { on_claim_ack(a, source_of(from)); });
+        [this](const msg::ClaimAck& a, const net::SampleOrigin& from) { on_claim_ack(a, from.source()); });
     // The plant that granted a claim writes claim acks: that writer's liveliness is the plant's.
-    acks.on_writer_gone([this](const net::SampleOrigin& from) { on_plant_gone(source_of(from)); });
+    acks.on_writer_gone([this](const net::SampleOrigin& from) { on_plant_gone(from.source()); });
     // The plant's summary ends a run it finished early (failed, stopped, diverged) or whose last state never came.
     node.make_reader(net::topics::kSummary, [this](const msg::EpisodeSummary& s) {
       const std::string id = s.run_id().to_string();

@@ -64,9 +64,13 @@ struct MonitorRun {
   std::unique_ptr<TrajectoryFile> csv;
   bool csv_failed = false;
   std::unique_ptr<RunRecorder> recorder;
-  // Its peers, as their samples name them (docs/dds.md, "Lost peers").
-  std::string plant;       // the participant that wrote its first state
-  std::string controller;  // the participant whose controller claim came first
+  // Its peers (docs/dds.md, "Lost peers"). The plant: the writer of the plant's answer to this monitor's claim (or,
+  // when that never came, of the run's summary); only its states are recorded.
+  std::optional<SourceId> plant_source;
+  std::string plant;                                         // plant_source in hexadecimal
+  std::vector<std::pair<ObservedState, SourceId>> unplaced;  // states that came before the plant was known
+  std::uint64_t not_from_plant = 0;  // states of the run written by another participant: never recorded
+  std::string controller;            // the participant whose controller claim came first
   std::vector<LostPeer> lost_peers;
   std::uint64_t silences = 0;   // deadlines missed on its state stream
   bool silence_logged = false;  // the silence in progress was logged
@@ -145,8 +149,12 @@ struct MonitorNode::Impl {
         net::topics::kRunClaim, [this](const msg::RunClaim& c, const net::SampleOrigin& from) { on_claim(c, from); });
     claim_reader.on_writer_gone([this](const net::SampleOrigin& from) { on_peer_gone(from, false); });
     node->make_reader(net::topics::kReference, [this](const msg::ReferenceSample& r) { on_reference(r); });
-    auto& summary_reader =
-        node->make_reader(net::topics::kSummary, [this](const msg::EpisodeSummary& s) { on_summary(s); });
+    auto& summary_reader = node->make_reader_with_origin(
+        net::topics::kSummary,
+        [this](const msg::EpisodeSummary& s, const net::SampleOrigin& from) { on_summary(s, from); });
+    node->make_reader_with_origin(
+        net::topics::kClaimAck,
+        [this](const msg::ClaimAck& a, const net::SampleOrigin& from) { on_claim_ack(a, from); });
     node->make_reader(net::topics::kGainsAck, [this](const msg::GainsAck& a) { on_gains_ack(a); });
     node->make_reader(net::topics::kDisturbanceAck, [this](const msg::DisturbanceAck& a) { on_disturbance_ack(a); });
     // Threads last: nothing below can throw, so a failed construction never leaves a joinable thread behind.
@@ -263,15 +271,52 @@ struct MonitorNode::Impl {
     if (stopping) return;
     MonitorRun& run = run_for_locked(id);
     if (run.phase == Phase::closed) return;
-    if (run.plant.empty()) run.plant = from.participant_text();
-    run.last_state = std::max(run.last_state, as_step(s.step()));
-    run.silence_logged = false;
     ObservedState observed{as_step(s.step()), s.xi(), s.u_applied(), s.d_applied()};
+    if (!run.plant_source) {
+      if (run.unplaced.size() < EarlySamples::kMaxPerTopic)
+        run.unplaced.emplace_back(std::move(observed), from.source());
+      return;
+    }
+    take_state_locked(run, std::move(observed), from.source());
+  }
+
+  /// A state of the run, once its plant is known: the plant's is recorded, anyone else's counted (under the lock).
+  void take_state_locked(MonitorRun& run, ObservedState observed, const SourceId& from) {
+    if (!(from == *run.plant_source)) {
+      if (run.not_from_plant++ < kLoggedRejections) {
+        status.log(spdlog::level::warn,
+                   fmt::format("run {}: state {} rejected: written by {}, not by the run's plant {}{}", run.id,
+                               observed.k, from.hex(), run.plant,
+                               run.not_from_plant == kLoggedRejections ? " (further ones are only counted)" : ""));
+      }
+      return;
+    }
+    run.last_state = std::max(run.last_state, observed.k);
+    run.silence_logged = false;
     if (run.phase == Phase::recording) {
       run.recorder->add_state(std::move(observed));
     } else {
       keep_early_locked(run, run.early.add_state(std::move(observed)));
     }
+  }
+
+  /// The run's plant is known (the first answer names it): the states held until now are sorted out.
+  void know_plant_locked(MonitorRun& run, const SourceId& plant) {
+    if (run.plant_source || run.phase == Phase::closed) return;
+    run.plant_source = plant;
+    run.plant = plant.hex();
+    auto unplaced = std::move(run.unplaced);
+    run.unplaced.clear();
+    for (auto& [state, from] : unplaced) take_state_locked(run, std::move(state), from);
+  }
+
+  /// The plant's answer to this monitor's claim of a run: its writer is the run's plant.
+  void on_claim_ack(const msg::ClaimAck& a, const net::SampleOrigin& from) {
+    const std::string id = a.run_id().to_string();
+    if (!serves(id) || a.participant().to_string() != node->guid()) return;
+    std::lock_guard lock(mutex);
+    if (stopping) return;
+    know_plant_locked(run_for_locked(id), from.source());
   }
 
   void on_claim(const msg::RunClaim& c, const net::SampleOrigin& from) {
@@ -345,13 +390,14 @@ struct MonitorNode::Impl {
     }
   }
 
-  void on_summary(const msg::EpisodeSummary& s) {
+  void on_summary(const msg::EpisodeSummary& s, const net::SampleOrigin& from) {
     const std::string id = s.run_id().to_string();
     if (!serves(id)) return;
     std::lock_guard lock(mutex);
     if (stopping) return;
     MonitorRun& run = run_for_locked(id);
     if (run.phase == Phase::closed || run.summary) return;
+    know_plant_locked(run, from.source());  // no answer to the claim came (a run that ended before it)
     run.summary = s;
     if (run.phase == Phase::recording) run.recorder->add_summary(as_step(s.steps()));
   }
@@ -521,6 +567,7 @@ struct MonitorNode::Impl {
     job.rejected_samples = closed.rejected_samples;
     job.lost_peers = run.lost_peers;
     job.silences = run.silences;
+    job.states_not_from_plant = run.not_from_plant;
     job.plant_lost = plant_lost;
     finish_queue.push_back(std::move(job));
     finish_ready.notify_one();

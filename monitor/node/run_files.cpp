@@ -213,7 +213,8 @@ void write_run_summary(const FinishedRun& run) {
         {"ise_matches_plant", run.plant_lost ? nlohmann::json(nullptr) : nlohmann::json(run.ise_matches_plant())},
         {"rows", run.rows},
         {"lost_peers", lost_peers},
-        {"silences", run.silences}}},
+        {"silences", run.silences},
+        {"states_not_from_plant", run.states_not_from_plant}}},
   };
   StagedOutput staged(run.dir);
   std::ofstream out(staged.dir() / "summary.json");

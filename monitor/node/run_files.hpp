@@ -91,7 +91,8 @@ struct FinishedRun {
   std::uint64_t disturbance_acks = 0;
   std::uint64_t rejected_samples = 0;
   std::vector<LostPeer> lost_peers;
-  std::uint64_t silences = 0;  ///< deadlines missed on the run's state stream
+  std::uint64_t silences = 0;               ///< deadlines missed on the run's state stream
+  std::uint64_t states_not_from_plant = 0;  ///< states of the run another participant wrote: never recorded
   /// The plant was gone without its summary: `plant` is the monitor's account (aborted, its last state's step, why),
   /// and summary.json's plant_summary is null.
   bool plant_lost = false;

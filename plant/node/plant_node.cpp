@@ -24,14 +24,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// The loop's view of a sample's writer: its participant's GUID prefix.
-SourceId source_of(const net::SampleOrigin& origin) {
-  SourceId id;
-  std::copy(origin.participant.begin(), origin.participant.end(), id.bytes.begin());
-  id.size = static_cast<std::uint8_t>(origin.participant.size());
-  return id;
-}
-
 /// A claim of a served run whose START has not been processed yet (readers run on separate threads).
 struct EarlyClaim {
   msg::RunClaim claim;
@@ -226,7 +218,7 @@ void PlantNode::Impl::Session::on_command(const msg::Command& c, const net::Samp
   const auto due = loop_->wake_at();
   // The step is left to the run's thread while the state writer is held (see run()): this thread must stay free.
   loop_->on_command(PlantCommand{static_cast<std::int64_t>(c.step()), c.u(), c.exec_time_us(), c.held_non_finite(),
-                                 source_of(origin), c.claim_token()},
+                                 origin.source(), c.claim_token()},
                     !node_.state_writer.writes_held());
   if (loop_->wake_at() < due) wake_.notify_all();
 }
@@ -251,7 +243,7 @@ void PlantNode::Impl::Session::on_claim(const msg::RunClaim& c, const net::Sampl
   }
   const auto due = loop_->wake_at();
   loop_->on_claim(PlantClaim{c.role() == msg::ROLE_MONITOR ? ClaimRole::monitor : ClaimRole::controller,
-                             source_of(origin), participant, c.token(), c.take_over()});
+                             origin.source(), participant, c.token(), c.take_over()});
   if (loop_->wake_at() < due) wake_.notify_all();
 }
 
@@ -481,7 +473,7 @@ void PlantNode::Impl::on_claimant_lost(const net::SampleOrigin& origin) {
     for (auto& [id, session] : runs.live()) live.push_back(session);
   }
   spdlog::warn("participant {} {}", origin.participant_text(), runtime::kPeerGone);
-  const SourceId source = source_of(origin);
+  const SourceId source = origin.source();
   for (const auto& session : live) session->on_source_lost(source);
 }
 

@@ -528,7 +528,6 @@ TEST_F(OrchestratorFailureTest, KilledSummaryWriterWaitsForTheMonitorsRecordWith
   EXPECT_EQ(time_of("STOP r1"), 3.0);
   EXPECT_EQ(clock.elapsed(), 6.5);  // the monitor's record of the lost plant
   EXPECT_FALSE(r.summary.has_value());
-
 }
 
 TEST_F(OrchestratorFailureTest, KilledSummaryWriterWithoutTheMonitorsRecordIsBoundedByTheWindDown) {

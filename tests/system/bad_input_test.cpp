@@ -364,6 +364,9 @@ TEST(BadInput, InvalidStartsAreRefusedThenRogueStatesOfTheNextRunAreNeverAnswere
                 dir.path() / "plant.log");
   auto controller =
       start_pma({"controller", "--domain", "232", "--run", id, "--run", "ghost"}, dir.path() / "controller.log");
+  auto monitor = start_pma(
+      {"monitor", "--domain", "232", "--run", id, "--out", (dir.path() / "out").string(), "--no-plots", "--no-status"},
+      dir.path() / "monitor.log");
   const Scenario s = load_scenario(kPma1, {"t_final=0.1"});  // N = 10
   const std::int64_t n = s.steps;
   Observer o(232);
@@ -371,7 +374,7 @@ TEST(BadInput, InvalidStartsAreRefusedThenRogueStatesOfTheNextRunAreNeverAnswere
   net::DdsNode rogue_node(232, "test-rogue", net::Transport::shm);
   auto& rogue = rogue_node.make_writer(net::topics::kState);
   o.ignore_states_of(rogue_node.guid());
-  ASSERT_TRUE(o.episode->matches().wait_for(2, 20s) && rogue.matches().wait_for(2, 20s));
+  ASSERT_TRUE(o.episode->matches().wait_for(3, 20s) && rogue.matches().wait_for(3, 20s));
   ASSERT_TRUE(o.summary_reader->matches().wait_for(1, 20s));
   const auto start = [&](const std::string& run, nlohmann::json scenario) {
     return o.episode->write(net::episode_start(run, scenario.dump(), true));
@@ -424,8 +427,21 @@ TEST(BadInput, InvalidStartsAreRefusedThenRogueStatesOfTheNextRunAreNeverAnswere
   const auto summary = o.wait_summary_of(id);
   ASSERT_TRUE(summary.has_value()) << slurp(dir.path() / "plant.log");
   const std::string detail = record.wait(id);
+  // The monitor records the plant's states only (the writer of its claim's ack): every rogue state of the run is
+  // counted, none is a row, so its ISE is the plant's to the bit.
+  const fs::path recorded = dir.path() / "out" / id / "summary.json";
+  ASSERT_TRUE(eventually([&] { return fs::exists(recorded); }, 20s)) << slurp(dir.path() / "monitor.log");
   plant->stop(5s);
   controller->stop(5s);
+  monitor->stop(5s);
+  const auto kept = read_json(recorded);
+  EXPECT_EQ(kept["status"], "ok");
+  EXPECT_EQ(kept["monitor"]["states_not_from_plant"].get<std::int64_t>(), 4 * n) << kept["monitor"].dump();
+  EXPECT_EQ(kept["monitor"]["rejected_samples"].get<std::int64_t>(), 0);
+  EXPECT_EQ(kept["monitor"]["rows"].get<std::int64_t>(), n + 1);
+  EXPECT_EQ(kept["monitor"]["ise_matches_plant"], true);
+  EXPECT_TRUE(
+      contains(slurp(dir.path() / "monitor.log"), "written by " + rogue_node.guid() + ", not by the run's plant"));
 
   EXPECT_EQ(std::string(net::to_string(summary->status())), "ok") << summary->message().to_string();
   EXPECT_EQ(detail,
