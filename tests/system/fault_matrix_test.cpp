@@ -17,7 +17,7 @@
 namespace pma::system_test {
 namespace {
 
-// Domain ids: 220..224 for this file; every test has its own.
+// Domain ids: 220..226 for this file; every test has its own.
 const fs::path kPma1 = source_dir() / "scenarios" / "03_pma_reference_1.yaml";
 
 /// A plant, a controller and a monitor serving one run id on one domain, and the test as its orchestrator.
@@ -168,12 +168,9 @@ TEST(FaultMatrix, LockstepControllerKilledAbortsTheRunAtOnceAndTheMonitorRecords
 
 // The monitor killed: the run is not the monitor's to stop (standalone, no monitor was required): it completes,
 // the plant notes the lost monitor, and the dead monitor's staged trajectory keeps complete rows up to its end.
-TEST(FaultMatrix, MonitorKilledLeavesTheRunToCompleteAndItsRowsOnDisk) {
-  TestDir dir;
-  Services s(dir.path(), 223, "ls_monitor");
-  const Scenario scenario = load_scenario(kPma1);
+void expect_monitor_loss_leaves_the_run(Services& s, const Scenario& scenario, const msg::EpisodeControl& start) {
   ASSERT_TRUE(s.ready()) << s.log("plant");
-  ASSERT_TRUE(s.observer->episode->write(start_message(s.id, scenario, 50.0)));  // 300 steps at 50 steps/s: 6 s
+  ASSERT_TRUE(s.observer->episode->write(start));
   ASSERT_GE(s.observer->wait_state(50), 50) << s.log("plant");
   const pid_t monitor_pid = s.monitor->pid();
   s.monitor->kill();
@@ -191,25 +188,36 @@ TEST(FaultMatrix, MonitorKilledLeavesTheRunToCompleteAndItsRowsOnDisk) {
       << s.log("plant");
   const fs::path staged = s.out / ("." + s.id + ".recording-" + std::to_string(monitor_pid)) / "trajectory.csv";
   const std::string csv = slurp(staged);
-  std::string listing;
-  for (const auto& e : fs::recursive_directory_iterator(s.out)) listing += e.path().string() + "\n";
-  ASSERT_FALSE(csv.empty()) << staged << " not found or empty; OUT holds:\n" << listing << s.log("monitor");
+  ASSERT_FALSE(csv.empty()) << staged << " not found or empty\n" << s.log("monitor");
   EXPECT_EQ(csv.back(), '\n') << "every row written is whole";
   EXPECT_GE(std::count(csv.begin(), csv.end(), '\n'), 2) << "the header and the rows flushed before the kill";
   s.expect_survivors_stop_within_2s({s.plant.get(), s.controller.get()});
 }
 
-// An injector killed while it waits for the plant's answer: the run is unaffected and completes.
-TEST(FaultMatrix, InjectorKilledMidRequestLeavesTheRunToComplete) {
+TEST(FaultMatrix, LockstepMonitorKilledLeavesTheRunToCompleteAndItsRowsOnDisk) {
   TestDir dir;
-  Services s(dir.path(), 224, "ls_injector");
+  Services s(dir.path(), 223, "ls_monitor");
   const Scenario scenario = load_scenario(kPma1);
+  expect_monitor_loss_leaves_the_run(s, scenario, start_message(s.id, scenario, 50.0));  // 300 steps at 50/s: 6 s
+}
+
+TEST(FaultMatrix, RealTimeMonitorKilledLeavesTheRunToCompleteAndItsRowsOnDisk) {
+  TestDir dir;
+  Services s(dir.path(), 225, "rt_monitor");
+  const Scenario scenario = load_scenario(kPma1);  // 300 ticks of 20 ms: 6 s
+  expect_monitor_loss_leaves_the_run(s, scenario,
+                                     net::episode_start(s.id, scenario_to_json(scenario).dump(), false, 2.0));
+}
+
+// An injector killed while it waits for the plant's answer: the run is unaffected and completes.
+void expect_injector_loss_leaves_the_run(Services& s, int domain, const Scenario& scenario,
+                                         const msg::EpisodeControl& start) {
   ASSERT_TRUE(s.ready()) << s.log("plant");
-  ASSERT_TRUE(s.observer->episode->write(start_message(s.id, scenario, 100.0)));
+  ASSERT_TRUE(s.observer->episode->write(start));
   ASSERT_GE(s.observer->wait_state(20), 20) << s.log("plant");
-  auto injector = start_pma(
-      {"disturb", "--domain", "224", "--run", s.id, "--profile", "step", "--window", "2.0:2.5", "--amplitude", "0.1"},
-      dir.path() / "disturb.log");
+  auto injector = start_pma({"disturb", "--domain", std::to_string(domain), "--run", s.id, "--profile", "step",
+                             "--window", "2.0:2.5", "--amplitude", "0.1"},
+                            s.dir / "disturb.log");
   std::this_thread::sleep_for(100ms);
   injector->kill();
   const auto summary = s.observer->wait_summary(30s);
@@ -217,6 +225,21 @@ TEST(FaultMatrix, InjectorKilledMidRequestLeavesTheRunToComplete) {
   EXPECT_EQ(std::string(net::to_string(summary->status())), "ok") << summary->message().to_string();
   EXPECT_EQ(static_cast<std::int64_t>(summary->steps()), scenario.steps);
   s.expect_survivors_stop_within_2s({s.plant.get(), s.controller.get(), s.monitor.get()});
+}
+
+TEST(FaultMatrix, LockstepInjectorKilledMidRequestLeavesTheRunToComplete) {
+  TestDir dir;
+  Services s(dir.path(), 224, "ls_injector");
+  const Scenario scenario = load_scenario(kPma1);
+  expect_injector_loss_leaves_the_run(s, 224, scenario, start_message(s.id, scenario, 100.0));
+}
+
+TEST(FaultMatrix, RealTimeInjectorKilledMidRequestLeavesTheRunToComplete) {
+  TestDir dir;
+  Services s(dir.path(), 226, "rt_injector");
+  const Scenario scenario = load_scenario(kPma1);
+  expect_injector_loss_leaves_the_run(s, 226, scenario,
+                                      net::episode_start(s.id, scenario_to_json(scenario).dump(), false));
 }
 
 }  // namespace

@@ -107,60 +107,84 @@ TEST(Supervision, KilledChildIsNamedAtOnceAndTheRunIsStoppedAndRecorded) {
   EXPECT_FALSE(fs::exists(run.out / kRun));
 }
 
-// The plant, then the monitor, killed under `pma run` (one after the other on one domain): each is named, the others
-// stopped, exit status 5. A killed plant sends no summary: the monitor sees it go (liveliness) and records the run
-// aborted at the plant's last state, which `pma run` waits for; a killed monitor leaves its staged rows and the
-// plant's summary says the run was aborted by its orchestrator.
+/// A killed plant under `pma run`: named, the others stopped, exit status 5. It sends no summary: the monitor sees it
+/// go (liveliness) and records the run aborted at the plant's last state, which `pma run` waits for.
+void expect_killed_plant_recorded(const fs::path& dir, const std::vector<std::string>& mode) {
+  std::vector<std::string> extra{"--no-plots"};
+  extra.insert(extra.end(), mode.begin(), mode.end());
+  RunUnderTest run(dir, "69", extra);
+  ASSERT_TRUE(run.wait_live()) << slurp(run.log);
+  const pid_t plant = run.pids.at("plant");
+  ASSERT_EQ(::kill(plant, SIGKILL), 0);
+  const std::string named = "the plant (pid " + std::to_string(plant) + ") was killed by SIGKILL";
+  EXPECT_TRUE(eventually([&] { return slurp(run.log).find(named) != std::string::npos; }, 2s)) << slurp(run.log);
+  EXPECT_EQ(wait_exit(*run.process, 30s), 5) << slurp(run.log);
+  EXPECT_TRUE(run.children_gone());
+  const auto record = run.record();
+  ASSERT_TRUE(record.has_value()) << slurp(run.log);
+  ASSERT_TRUE(fs::exists(*record / "summary.json")) << slurp(run.log);
+  const auto summary = read_json(*record / "summary.json");
+  EXPECT_EQ(summary["status"], "aborted");
+  EXPECT_TRUE(summary["plant_summary"].is_null());
+  EXPECT_NE(summary["plant_lost"].get<std::string>().find("its plant"), std::string::npos) << summary.dump();
+  ASSERT_EQ(summary["monitor"]["lost_peers"].size(), 1u) << summary.dump();
+  EXPECT_EQ(summary["monitor"]["rows"].get<std::int64_t>(),
+            summary["monitor"]["lost_peers"][0]["after_state"].get<std::int64_t>() + 1);
+  EXPECT_TRUE(fs::exists(*record / "logs" / "plant.log"));
+  EXPECT_NE(slurp(*record / "logs" / "monitor.log").find("monitor: shutting down"), std::string::npos);
+}
+
+/// A killed monitor under `pma run`: named, exit status 5; the plant ends the run aborted by its orchestrator, and
+/// the monitor's recording keeps the rows it flushed.
+void expect_killed_monitor_leaves_its_rows(const fs::path& dir, const std::vector<std::string>& mode) {
+  std::vector<std::string> extra{"--no-plots"};
+  extra.insert(extra.end(), mode.begin(), mode.end());
+  RunUnderTest run(dir, "69", extra);
+  ASSERT_TRUE(run.wait_live()) << slurp(run.log);
+  const pid_t monitor = run.pids.at("monitor");
+  // Killed once it has flushed some rows (it does every 0.5 s).
+  const fs::path staged = run.out / ("." + kRun + ".recording-" + std::to_string(monitor)) / "trajectory.csv";
+  ASSERT_TRUE(eventually(
+      [&] {
+        const std::string text = slurp(staged);
+        return std::count(text.begin(), text.end(), '\n') >= 3;
+      },
+      20s));
+  ASSERT_EQ(::kill(monitor, SIGKILL), 0);
+  const std::string named = "the monitor (pid " + std::to_string(monitor) + ") was killed by SIGKILL";
+  EXPECT_TRUE(eventually([&] { return slurp(run.log).find(named) != std::string::npos; }, 2s)) << slurp(run.log);
+  EXPECT_EQ(wait_exit(*run.process, 30s), 5) << slurp(run.log);
+  EXPECT_TRUE(run.children_gone());
+  // Its recording, moved beside the run's place by `pma run`, with the children's logs.
+  const auto record = run.record();
+  ASSERT_TRUE(record.has_value()) << slurp(run.log);
+  const std::string plant_log = slurp(*record / "logs" / "plant.log");
+  EXPECT_NE(plant_log.find("by its orchestrator: a participant of the run was lost"), std::string::npos) << plant_log;
+  EXPECT_FALSE(fs::exists(*record / "summary.json")) << "the monitor was killed before the plant's summary";
+  const std::string csv = slurp(*record / "trajectory.csv");
+  ASSERT_FALSE(csv.empty()) << *record;
+  EXPECT_EQ(csv.back(), '\n') << "every row written is whole";
+}
+
+// The plant, then the monitor, killed under `pma run`, in lockstep and in real time (one run after the other on
+// one domain). The controller: KilledChildIsNamedAtOnceAndTheRunIsStoppedAndRecorded above, and in real time here.
 TEST(Supervision, KilledPlantOrMonitorIsNamedAndTheRunRecordedAsFarAsItCanBe) {
   TestDir dir;
-  {
-    RunUnderTest run(dir.path() / "plant", "69", {"--pace", "50", "--no-plots"});
-    ASSERT_TRUE(run.wait_live()) << slurp(run.log);
-    const pid_t plant = run.pids.at("plant");
-    ASSERT_EQ(::kill(plant, SIGKILL), 0);
-    const std::string named = "the plant (pid " + std::to_string(plant) + ") was killed by SIGKILL";
-    EXPECT_TRUE(eventually([&] { return slurp(run.log).find(named) != std::string::npos; }, 2s)) << slurp(run.log);
-    EXPECT_EQ(wait_exit(*run.process, 30s), 5) << slurp(run.log);
-    EXPECT_TRUE(run.children_gone());
-    const auto record = run.record();
-    ASSERT_TRUE(record.has_value()) << slurp(run.log);
-    ASSERT_TRUE(fs::exists(*record / "summary.json")) << slurp(run.log);
-    const auto summary = read_json(*record / "summary.json");
-    EXPECT_EQ(summary["status"], "aborted");
-    EXPECT_TRUE(summary["plant_summary"].is_null());
-    EXPECT_NE(summary["plant_lost"].get<std::string>().find("its plant"), std::string::npos) << summary.dump();
-    EXPECT_EQ(summary["monitor"]["rows"].get<std::int64_t>(),
-              summary["monitor"]["lost_peers"][0]["after_state"].get<std::int64_t>() + 1);
-    EXPECT_TRUE(fs::exists(*record / "logs" / "plant.log"));
-    EXPECT_NE(slurp(*record / "logs" / "monitor.log").find("monitor: shutting down"), std::string::npos);
-  }
-  {
-    RunUnderTest run(dir.path() / "monitor", "69", {"--pace", "50", "--no-plots"});
-    ASSERT_TRUE(run.wait_live()) << slurp(run.log);
-    const pid_t monitor = run.pids.at("monitor");
-    // Killed once it has flushed some rows (it does every 0.5 s).
-    const fs::path staged = run.out / ("." + kRun + ".recording-" + std::to_string(monitor)) / "trajectory.csv";
-    ASSERT_TRUE(eventually(
-        [&] {
-          const std::string text = slurp(staged);
-          return std::count(text.begin(), text.end(), '\n') >= 3;
-        },
-        20s));
-    ASSERT_EQ(::kill(monitor, SIGKILL), 0);
-    const std::string named = "the monitor (pid " + std::to_string(monitor) + ") was killed by SIGKILL";
-    EXPECT_TRUE(eventually([&] { return slurp(run.log).find(named) != std::string::npos; }, 2s)) << slurp(run.log);
-    EXPECT_EQ(wait_exit(*run.process, 30s), 5) << slurp(run.log);
-    EXPECT_TRUE(run.children_gone());
-    // Its recording, moved beside the run's place by `pma run`, with the children's logs.
-    const auto record = run.record();
-    ASSERT_TRUE(record.has_value()) << slurp(run.log);
-    const std::string plant_log = slurp(*record / "logs" / "plant.log");
-    EXPECT_NE(plant_log.find("by its orchestrator: a participant of the run was lost"), std::string::npos) << plant_log;
-    EXPECT_FALSE(fs::exists(*record / "summary.json")) << "the monitor was killed before the plant's summary";
-    const std::string csv = slurp(*record / "trajectory.csv");
-    ASSERT_FALSE(csv.empty()) << *record;
-    EXPECT_EQ(csv.back(), '\n') << "every row written is whole";
-  }
+  expect_killed_plant_recorded(dir.path() / "ls_plant", {"--pace", "50"});
+  expect_killed_monitor_leaves_its_rows(dir.path() / "ls_monitor", {"--pace", "50"});
+  expect_killed_plant_recorded(dir.path() / "rt_plant", {"--mode", "realtime", "--time-scale", "2"});
+  expect_killed_monitor_leaves_its_rows(dir.path() / "rt_monitor", {"--mode", "realtime", "--time-scale", "2"});
+  // Real time, the controller killed: the orchestrator's STOP or the plant's watchdog ends the run, aborted.
+  RunUnderTest run(dir.path() / "rt_controller", "69", {"--mode", "realtime", "--time-scale", "2", "--no-plots"});
+  ASSERT_TRUE(run.wait_live()) << slurp(run.log);
+  ASSERT_EQ(::kill(run.pids.at("controller"), SIGKILL), 0);
+  EXPECT_EQ(wait_exit(*run.process, 30s), 5) << slurp(run.log);
+  EXPECT_TRUE(run.children_gone());
+  const auto record = run.record();
+  ASSERT_TRUE(record.has_value()) << slurp(run.log);
+  const auto summary = read_json(*record / "summary.json");
+  EXPECT_EQ(summary["status"], "aborted");
+  EXPECT_EQ(summary["plant_summary"]["safety"]["abort_step"], summary["plant_summary"]["steps"]);
 }
 
 /// SIGINT and SIGTERM: exit 130 and 143, the run recorded as `interrupted` with every log complete, every child gone
