@@ -127,5 +127,33 @@ TEST(Monitor, ReadyAfterPlantWaitsForAPlantsWriters) {
   plant->stop(5s);
 }
 
+// A monitor started in the middle of a run records the whole run: the state stream is TRANSIENT_LOCAL and keeps a
+// run's 4096 latest states per writer, so the late joiner gets states 0.. first (docs/dds.md, "QoS"). Its ISE is
+// the plant's to the bit, every row is there.
+TEST(Monitor, AMonitorStartedMidRunRecordsTheWholeRun) {
+  TestDir dir;
+  const std::string id = "late_monitor";
+  auto plant = start_pma({"plant", "--domain", "143", "--run", id}, dir.path() / "plant.log");
+  auto controller = start_pma({"controller", "--domain", "143", "--run", id}, dir.path() / "controller.log");
+  Observer o(143);
+  ASSERT_TRUE(o.episode->matches().wait_for(2, 20s) && o.summary_reader->matches().wait_for(1, 20s));
+  const Scenario s = load_scenario(kPma1);
+  ASSERT_TRUE(o.episode->write(start_message(id, s, 100.0)));  // 300 steps at 100 steps/s: 3 s
+  ASSERT_GE(o.wait_state(100), 100) << slurp(dir.path() / "plant.log");
+  auto monitor = start_pma(
+      {"monitor", "--domain", "143", "--run", id, "--no-plots", "--no-status", "--out", (dir.path() / "out").string()},
+      dir.path() / "monitor.log");
+  const fs::path recorded = dir.path() / "out" / id / "summary.json";
+  ASSERT_TRUE(eventually([&] { return fs::exists(recorded); }, 30s)) << slurp(dir.path() / "monitor.log");
+  const auto summary = read_json(recorded);
+  EXPECT_EQ(summary["status"], "ok");
+  EXPECT_EQ(summary["monitor"]["rows"].get<std::int64_t>(), s.steps + 1);
+  EXPECT_EQ(summary["monitor"]["ise_matches_plant"], true);
+  EXPECT_EQ(summary["monitor"]["rejected_samples"].get<std::int64_t>(), 0);
+  EXPECT_TRUE(monitor->stop(5s));
+  EXPECT_TRUE(controller->stop(5s));
+  EXPECT_TRUE(plant->stop(5s));
+}
+
 }  // namespace
 }  // namespace pma::system_test
