@@ -472,7 +472,7 @@ void PlantNode::Impl::on_claimant_lost(const net::SampleOrigin& origin) {
     std::lock_guard lock(runs_mutex);
     for (auto& [id, session] : runs.live()) live.push_back(session);
   }
-  spdlog::warn("participant {} {}", origin.participant_text(), runtime::kPeerGone);
+  spdlog::info("participant {} {}", origin.participant_text(), runtime::kPeerGone);  // its runs say what it meant
   const SourceId source = origin.source();
   for (const auto& session : live) session->on_source_lost(source);
 }
