@@ -5,6 +5,7 @@
 /// and the ids of the runs it finished, so that a re-delivered START (a late joiner's replay of an orchestrator's
 /// history) never starts a run twice. Not thread-safe: the participant guards it with its own lock.
 
+#include <chrono>
 #include <cstddef>
 #include <deque>
 #include <functional>
@@ -65,11 +66,13 @@ struct NoEarlySamples {};
 /// The live runs of a participant (each a `Run`, the participant's own state of it) with their lifecycle: a run is
 /// started at most once, and ends once (finish), after which its id is remembered as finished. Samples of a served
 /// run not started yet are held, bounded, and handed over when it starts: readers run on separate threads, so a
-/// state can overtake its START.
+/// state can overtake its START. Held samples whose START never comes are dropped by count (limits.early_runs) and,
+/// for a participant that passes arrival times, by age (expire_early).
 template <class Run, class Sample = NoEarlySamples>
 class RunTable {
  public:
   using Live = std::map<std::string, Run, std::less<>>;  // looked up by a sample's run id without a copy of it
+  using Clock = std::chrono::steady_clock;
 
   /// Throws std::invalid_argument unless every limit is >= 1.
   explicit RunTable(RunFilter filter, RunTableLimits limits = {})
@@ -122,21 +125,40 @@ class RunTable {
 
   /// Holds a sample of run `id` until its START; only for a run whose standing is unknown (else ignored). False
   /// when the sample is not held: the run holds limits.early_samples already, or it is not unknown. A new run
-  /// beyond limits.early_runs drops the samples of the run that began waiting first.
-  bool hold_early(const std::string& id, Sample sample) {
+  /// beyond limits.early_runs drops the samples of the run that began waiting first. `now`, the sample's arrival,
+  /// matters only for the run's first held sample: the run has waited since then (expire_early). A participant
+  /// that never calls expire_early may leave it out.
+  bool hold_early(const std::string& id, Sample sample, Clock::time_point now = {}) {
     if (standing(id) != RunStanding::unknown) return false;
     auto it = early_.find(id);
     if (it == early_.end()) {
       if (early_.size() >= limits_.early_runs) {
-        early_.erase(early_order_.front());
+        early_.erase(early_order_.front().id);
         early_order_.pop_front();
       }
       it = early_.emplace(id, std::vector<Sample>{}).first;
-      early_order_.push_back(id);
+      early_order_.push_back(Waiting{id, now});
     }
     if (it->second.size() >= limits_.early_samples) return false;
     it->second.push_back(std::move(sample));
     return true;
+  }
+
+  /// Drops the samples held for every run that began waiting before `cutoff`: a START that never comes (e.g. one
+  /// that a STOP replaced in the orchestrator's history before this participant matched it). Returns their ids, in
+  /// the order they began waiting. The runs stay unknown: a START of one later still starts it.
+  std::vector<std::string> expire_early(Clock::time_point cutoff) {
+    std::vector<std::string> expired;
+    for (auto w = early_order_.begin(); w != early_order_.end();) {
+      if (w->since >= cutoff) {
+        ++w;
+        continue;
+      }
+      early_.erase(w->id);
+      expired.push_back(std::move(w->id));
+      w = early_order_.erase(w);
+    }
+    return expired;
   }
 
   /// Drops the samples held for run `id` (a STOP of a run that never started).
@@ -151,16 +173,22 @@ class RunTable {
   [[nodiscard]] Live& live() { return live_; }
   [[nodiscard]] const Live& live() const { return live_; }
   [[nodiscard]] const FinishedRuns& finished() const { return finished_; }
+  [[nodiscard]] const RunTableLimits& limits() const { return limits_; }
 
  private:
+  struct Waiting {
+    std::string id;
+    Clock::time_point since;  // its first held sample's arrival
+  };
+
   std::vector<Sample> take_early(const std::string& id) {
     const auto it = early_.find(id);
     if (it == early_.end()) return {};
     std::vector<Sample> samples = std::move(it->second);
     early_.erase(it);
-    for (auto o = early_order_.begin(); o != early_order_.end(); ++o) {
-      if (*o == id) {
-        early_order_.erase(o);
+    for (auto w = early_order_.begin(); w != early_order_.end(); ++w) {
+      if (w->id == id) {
+        early_order_.erase(w);
         break;
       }
     }
@@ -172,7 +200,7 @@ class RunTable {
   Live live_;
   FinishedRuns finished_;
   std::map<std::string, std::vector<Sample>> early_;
-  std::deque<std::string> early_order_;  // ids of early_, the first to wait first
+  std::deque<Waiting> early_order_;  // the runs of early_, the first to wait first
 };
 
 /// Acks a participant wrote for runs not live here (unknown, or finished): kept, so that a requester matching late

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -118,6 +119,47 @@ TEST(RunTable, TheRunThatWaitedFirstLosesItsEarlySamplesFirst) {
   t.finish("m");  // ended before it started: its samples are dropped
   EXPECT_EQ(t.early_count("m"), 0u);
   EXPECT_TRUE(t.start("b", "run b").early == std::vector<Sample>{{0}});
+}
+
+TEST(RunTable, HeldSamplesExpireWithTheAgeOfTheRunsFirstOne) {
+  using namespace std::chrono_literals;
+  const Table::Clock::time_point t0{};
+  Table t(RunFilter{});
+  EXPECT_EQ(t.limits().early_runs, RunTableLimits{}.early_runs);
+  t.hold_early("a", Sample{0}, t0 + 1s);
+  t.hold_early("b", Sample{0}, t0 + 10s);
+  t.hold_early("a", Sample{1}, t0 + 20s);  // a later sample: a has still waited since 1 s
+  t.hold_early("c", Sample{0}, t0 + 5s);   // arrival times need not be in order
+  EXPECT_TRUE(t.expire_early(t0 + 1s).empty()) << "a began waiting at the cutoff, not before it";
+  EXPECT_EQ(t.expire_early(t0 + 10s), (std::vector<std::string>{"a", "c"}));
+  EXPECT_EQ(t.early_count("a"), 0u);
+  EXPECT_EQ(t.early_count("c"), 0u);
+  EXPECT_EQ(t.early_count("b"), 1u);
+  EXPECT_EQ(t.standing("a"), RunStanding::unknown) << "an expired run may still start";
+  EXPECT_TRUE(t.start("a", "run a").early.empty());
+  t.hold_early("c", Sample{7}, t0 + 30s);  // c waits anew
+  EXPECT_EQ(t.expire_early(t0 + 30s), (std::vector<std::string>{"b"}));
+  EXPECT_EQ(t.start("c", "run c").early, (std::vector<Sample>{{7}}));
+  EXPECT_TRUE(t.expire_early(t0 + 1h).empty());
+}
+
+TEST(RunTable, ARunNoLongerWaitingNeverExpires) {
+  using namespace std::chrono_literals;
+  const Table::Clock::time_point t0{};
+  RunTableLimits limits;
+  limits.early_runs = 2;
+  Table t(RunFilter{}, limits);
+  t.hold_early("old", Sample{0}, t0);
+  t.hold_early("started", Sample{0}, t0);
+  t.hold_early("new", Sample{0}, t0 + 1s);  // a third run: old's samples go, by count
+  EXPECT_EQ(t.start("started", "run").early, (std::vector<Sample>{{0}}));
+  t.hold_early("ended", Sample{0}, t0);
+  t.finish("ended");  // its end came before its START
+  EXPECT_EQ(t.expire_early(t0 + 1h), (std::vector<std::string>{"new"}))
+      << "neither the run dropped by count, nor the started one, nor the finished one waits any more";
+  EXPECT_EQ(t.standing("started"), RunStanding::live);
+  EXPECT_EQ(t.standing("ended"), RunStanding::finished);
+  EXPECT_EQ(t.early_count("new"), 0u);
 }
 
 TEST(RunTable, SamplesOfRunsNotServedAreNeverHeld) {
