@@ -9,11 +9,12 @@
 #include <condition_variable>
 #include <deque>
 #include <limits>
-#include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <thread>
+#include <variant>
 #include <vector>
 
 #include "idl/pmaPubSubTypes.h"
@@ -21,6 +22,7 @@
 #include "monitor/node/status_line.hpp"
 #include "runtime/peer_gone.hpp"
 #include "runtime/run_recorder.hpp"
+#include "runtime/run_table.hpp"
 #include "scenario/scenario.hpp"
 #include "transport/health.hpp"
 #include "transport/messages.hpp"
@@ -34,27 +36,60 @@ using Clock = std::chrono::steady_clock;
 constexpr auto kFlushPeriod = std::chrono::milliseconds(500);
 /// Samples of a run whose START never arrives (e.g. a START that a STOP replaced) are dropped after this.
 constexpr auto kPendingLifetime = std::chrono::seconds(30);
+/// The run table's bounds: a run waiting for its START holds as many samples as EarlySamples would (both streams),
+/// plus its few acks and claims.
+constexpr RunTableLimits kRunTableLimits{
+    .finished = 4096, .early_runs = 64, .early_samples = 2 * EarlySamples::kMaxPerTopic + 1024};
 constexpr auto kPlantMatchWait = std::chrono::milliseconds(30000);  // MonitorNodeOptions::ready_after_plant
 /// A gone plant's summary is waited for this long before its run's record ends without it.
 constexpr auto kGoneGrace = std::chrono::seconds(1);
 /// Rejected samples of one run logged individually; later ones are only counted.
 constexpr std::uint64_t kLoggedRejections = 10;
 
+/// A live run's phase; before its START a run is only its held samples in the run table, and once closed it is
+/// finished there (every further sample is ignored).
 enum class Phase {
-  pending,    // samples seen, no START yet
   starting,   // START being parsed (outside the lock)
   recording,  // the recorder and the CSV exist
-  closed,     // finished, or skipped: every further sample is ignored
+  closed,     // finished, or skipped: leaves the run table once the call that closed it returns
 };
 
-/// The monitor's bookkeeping of one run id it has seen: the samples that came before START, then the run's
-/// recorder and trajectory file. (The plant's and controller's per-run tables are runtime/'s; this one stays here
-/// until they share one.)
+/// What the monitor takes of each topic for a run, held in the run table when it comes before the run's START and
+/// applied, once the run starts, in arrival order as if it had just come.
+struct SeenState {
+  ObservedState state;
+  SourceId from;
+};
+struct SeenReference {
+  ObservedReference reference;
+};
+struct SeenSummary {
+  msg::EpisodeSummary summary;
+  SourceId from;
+};
+struct SeenClaimAck {  // the plant's answer to this monitor's claim
+  SourceId from;
+};
+struct SeenControllerClaim {
+  std::string participant;
+  bool take_over = false;
+};
+struct SeenAck {
+  bool gains = false;  // else a disturbance ack
+};
+using RunSample = std::variant<SeenState, SeenReference, SeenSummary, SeenClaimAck, SeenControllerClaim, SeenAck>;
+
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+
+/// The monitor's bookkeeping of one live run: the samples that came before the recorder exists, then the run's
+/// recorder and trajectory file. Its lifecycle (filter, samples before START, finished ids) is the run table's.
 struct MonitorRun {
   std::string id;
-  Phase phase = Phase::pending;
-  Clock::time_point first_seen;
-  EarlySamples early;  // until START
+  Phase phase = Phase::starting;
+  EarlySamples early;  // until the recorder exists
   bool overflow_logged = false;
   std::optional<msg::EpisodeSummary> summary;
   std::uint64_t gains_acks = 0;
@@ -116,7 +151,9 @@ struct MonitorNode::Impl {
   StatusLine status;
 
   std::mutex mutex;  // every run, the stop flag and the finish queue: callbacks of different readers may overlap
-  std::map<std::string, std::unique_ptr<MonitorRun>> runs;
+  RunTable<MonitorRun, RunSample> runs;
+  std::vector<std::string> retiring;  // live runs closed during the current call: finished in `runs` at its end
+  std::set<std::string> early_overflow_logged;  // runs waiting for START whose dropped samples were logged
   bool stopping = false;
   std::condition_variable housekeeper_wake;
   std::deque<FinishedRun> finish_queue;
@@ -133,7 +170,9 @@ struct MonitorNode::Impl {
   double state_deadline_s = 0.0;  // the state stream's deadline, from its reader's QoS
 
   explicit Impl(MonitorNodeOptions o)
-      : options(std::move(o)), status(options.status_line && ::isatty(STDERR_FILENO) == 1) {
+      : options(std::move(o)),
+        status(options.status_line && ::isatty(STDERR_FILENO) == 1),
+        runs(RunFilter{options.runs, {}}, kRunTableLimits) {
     for (const std::string& id : options.runs) validate_run_folder(id);
     node = std::make_unique<net::DdsNode>(options.domain, "pma-monitor", options.transport);
     health = std::make_unique<net::HealthReporter>(*node, msg::ROLE_MONITOR);
@@ -180,9 +219,10 @@ struct MonitorNode::Impl {
     {
       // A run whose summary arrived but whose last samples are still missing is written with what arrived.
       std::lock_guard lock(mutex);
-      for (auto& [id, run] : runs) {
-        if (run->phase == Phase::recording && run->recorder->summary_arrived()) run->recorder->close_now();
+      for (auto& [id, run] : runs.live()) {
+        if (run.phase == Phase::recording && run.recorder->summary_arrived()) run.recorder->close_now();
       }
+      retire_closed_locked();
     }
     finish_ready.notify_all();
     finisher.join();
@@ -195,35 +235,61 @@ struct MonitorNode::Impl {
     {
       // What is left has no summary: its CSV keeps the rows so far.
       std::lock_guard lock(mutex);
-      for (auto& [id, run] : runs) {
-        if (run->phase == Phase::recording) run->recorder->close_now();
+      for (auto& [id, run] : runs.live()) {
+        if (run.phase == Phase::recording) run.recorder->close_now();
       }
+      retire_closed_locked();
     }
     status.clear();
   }
 
-  bool serves(const std::string& id) const { return options.runs.empty() || options.runs.count(id) != 0; }
-
   // ---- reader callbacks (middleware threads) ----
 
-  /// The run's record, created (pending) on its first sample. Requires the lock.
-  MonitorRun& run_for_locked(const std::string& id) {
-    auto& slot = runs[id];
-    if (!slot) {
-      slot = std::make_unique<MonitorRun>();
-      slot->id = id;
-      slot->first_seen = Clock::now();
+  /// A sample of run `id`: applied to the live run, held until the run's START while it is unknown, ignored once it
+  /// is finished (or skipped). Requires the lock.
+  void deliver_locked(const std::string& id, RunSample sample) {
+    if (MonitorRun* run = runs.find(id)) {
+      apply_locked(*run, std::move(sample));
+      retire_closed_locked();
+      return;
     }
-    return *slot;
+    if (runs.standing(id) != RunStanding::unknown) return;
+    if (runs.hold_early(id, std::move(sample), Clock::now()) || !early_overflow_logged.insert(id).second) return;
+    status.log(spdlog::level::warn,
+               fmt::format("run {}: no START yet and {} samples held: dropping more", id, runs.limits().early_samples));
+  }
+
+  /// A sample of the live `run` (under the lock); one of a closed run is ignored.
+  void apply_locked(MonitorRun& run, RunSample sample) {
+    if (run.phase == Phase::closed) return;
+    std::visit(Overloaded{
+                   [&](SeenState& s) { take_or_hold_state_locked(run, std::move(s.state), s.from); },
+                   [&](SeenReference& r) { take_reference_locked(run, std::move(r.reference)); },
+                   [&](SeenSummary& s) { take_summary_locked(run, s.summary, s.from); },
+                   [&](SeenClaimAck& a) { know_plant_locked(run, a.from); },
+                   [&](SeenControllerClaim& c) {
+                     // A take-over's claim names the controller that serves the run from then on.
+                     if (run.controller.empty() || c.take_over) run.controller = std::move(c.participant);
+                   },
+                   [&](SeenAck& a) { ++(a.gains ? run.gains_acks : run.disturbance_acks); },
+               },
+               sample);
+  }
+
+  /// Runs closed during this call leave the live runs: finished in the table, so that their later samples and a
+  /// re-delivered START are ignored. Not from within a recorder's call, which the run owns. Requires the lock.
+  void retire_closed_locked() {
+    for (const std::string& id : retiring) runs.finish(id);
+    retiring.clear();
   }
 
   void on_episode(const msg::EpisodeControl& e) {
     const std::string id = e.run_id().to_string();
-    if (!serves(id)) return;
+    if (!runs.serves(id)) return;
     if (e.command() == msg::EPISODE_STOP) {
       std::lock_guard lock(mutex);
-      const auto it = runs.find(id);
-      if (!stopping && it != runs.end() && it->second->phase == Phase::recording) {
+      const MonitorRun* run = runs.find(id);
+      if (!stopping && run != nullptr && run->phase == Phase::recording) {
         status.log(spdlog::level::info, fmt::format("run {}: STOP requested, waiting for the plant's summary", id));
       }
       return;
@@ -231,13 +297,18 @@ struct MonitorNode::Impl {
     {
       std::lock_guard lock(mutex);
       if (stopping) return;
-      MonitorRun& run = run_for_locked(id);
-      if (run.phase != Phase::pending) {
+      if (runs.standing(id) != RunStanding::unknown) {
         status.log(spdlog::level::warn,
                    fmt::format("run {}: a second START ignored (the run is already recorded)", id));
         return;
       }
-      run.phase = Phase::starting;  // samples keep being buffered while the scenario is built
+      // Starting (samples keep being buffered in the run while the scenario is built): what came before START is
+      // applied to it now.
+      MonitorRun fresh;
+      fresh.id = id;
+      auto started = runs.start(id, std::move(fresh));
+      early_overflow_logged.erase(id);
+      for (RunSample& sample : started.early) apply_locked(started.run, std::move(sample));
     }
     // Parsing builds the models (a GMR fit can take seconds): not under the lock, which the stream callbacks need.
     std::shared_ptr<const Scenario> scenario;
@@ -255,29 +326,32 @@ struct MonitorNode::Impl {
       }
     }
     std::lock_guard lock(mutex);
-    if (stopping) return;
-    MonitorRun& run = run_for_locked(id);
+    MonitorRun* run = runs.find(id);
+    if (stopping || run == nullptr) return;  // a starting run leaves the table only when skipped, here
     if (!error.empty()) {
-      skip_locked(run, error);
-      return;
+      skip_locked(*run, error);
+    } else {
+      start_recording_locked(*run, std::move(scenario), e.mode() == msg::LOOP_LOCKSTEP);
     }
-    start_recording_locked(run, std::move(scenario), e.mode() == msg::LOOP_LOCKSTEP);
+    retire_closed_locked();
   }
 
   void on_state(const msg::PlantState& s, const net::SampleOrigin& from) {
     const std::string id = s.run_id().to_string();
-    if (!serves(id)) return;
+    if (!runs.serves(id)) return;
     std::lock_guard lock(mutex);
     if (stopping) return;
-    MonitorRun& run = run_for_locked(id);
-    if (run.phase == Phase::closed) return;
-    ObservedState observed{as_step(s.step()), s.xi(), s.u_applied(), s.d_applied()};
+    deliver_locked(id,
+                   SeenState{ObservedState{as_step(s.step()), s.xi(), s.u_applied(), s.d_applied()}, from.source()});
+  }
+
+  /// A state of the run: held while its plant is not known, then taken (under the lock).
+  void take_or_hold_state_locked(MonitorRun& run, ObservedState observed, const SourceId& from) {
     if (!run.plant_source) {
-      if (run.unplaced.size() < EarlySamples::kMaxPerTopic)
-        run.unplaced.emplace_back(std::move(observed), from.source());
+      if (run.unplaced.size() < EarlySamples::kMaxPerTopic) run.unplaced.emplace_back(std::move(observed), from);
       return;
     }
-    take_state_locked(run, std::move(observed), from.source());
+    take_state_locked(run, std::move(observed), from);
   }
 
   /// A state of the run, once its plant is known: the plant's is recorded, anyone else's counted (under the lock).
@@ -313,20 +387,18 @@ struct MonitorNode::Impl {
   /// The plant's answer to this monitor's claim of a run: its writer is the run's plant.
   void on_claim_ack(const msg::ClaimAck& a, const net::SampleOrigin& from) {
     const std::string id = a.run_id().to_string();
-    if (!serves(id) || a.participant().to_string() != node->guid()) return;
+    if (!runs.serves(id) || a.participant().to_string() != node->guid()) return;
     std::lock_guard lock(mutex);
     if (stopping) return;
-    know_plant_locked(run_for_locked(id), from.source());
+    deliver_locked(id, SeenClaimAck{from.source()});
   }
 
   void on_claim(const msg::RunClaim& c, const net::SampleOrigin& from) {
     const std::string id = c.run_id().to_string();
-    if (c.role() != msg::ROLE_CONTROLLER || !serves(id)) return;
+    if (c.role() != msg::ROLE_CONTROLLER || !runs.serves(id)) return;
     std::lock_guard lock(mutex);
     if (stopping) return;
-    MonitorRun& run = run_for_locked(id);
-    // A take-over's claim names the controller that serves the run from then on.
-    if (run.controller.empty() || c.take_over()) run.controller = from.participant_text();
+    deliver_locked(id, SeenControllerClaim{from.participant_text(), c.take_over()});
   }
 
   /// A writer of states (the plant) or of claims (a controller) is gone: DDS liveliness says that it left, or that
@@ -337,8 +409,7 @@ struct MonitorNode::Impl {
     const std::string who = from.participant_text();
     std::lock_guard lock(mutex);
     if (stopping) return;
-    for (auto& [id, slot] : runs) {
-      MonitorRun& run = *slot;
+    for (auto& [id, run] : runs.live()) {
       if (run.phase != Phase::recording || run.summary) continue;
       const bool plant = writes_states && run.plant == who;
       if (!plant && (writes_states || run.controller != who)) continue;
@@ -361,11 +432,11 @@ struct MonitorNode::Impl {
 
   /// A recording run whose plant wrote no state within the stream's deadline: counted, logged once per silence.
   void on_silent(const std::string& id) {
-    if (!serves(id)) return;
+    if (!runs.serves(id)) return;
     std::lock_guard lock(mutex);
-    const auto it = runs.find(id);
-    if (stopping || it == runs.end()) return;
-    MonitorRun& run = *it->second;
+    MonitorRun* live = runs.find(id);
+    if (stopping || live == nullptr) return;
+    MonitorRun& run = *live;
     if (run.phase != Phase::recording || run.summary) return;
     ++run.silences;
     if (run.silence_logged) return;
@@ -377,12 +448,13 @@ struct MonitorNode::Impl {
 
   void on_reference(const msg::ReferenceSample& r) {
     const std::string id = r.run_id().to_string();
-    if (!serves(id)) return;
+    if (!runs.serves(id)) return;
     std::lock_guard lock(mutex);
     if (stopping) return;
-    MonitorRun& run = run_for_locked(id);
-    if (run.phase == Phase::closed) return;
-    ObservedReference observed{as_step(r.step()), r.xi_ref()};
+    deliver_locked(id, SeenReference{ObservedReference{as_step(r.step()), r.xi_ref()}});
+  }
+
+  void take_reference_locked(MonitorRun& run, ObservedReference observed) {
     if (run.phase == Phase::recording) {
       run.recorder->add_reference(std::move(observed));
     } else {
@@ -392,19 +464,22 @@ struct MonitorNode::Impl {
 
   void on_summary(const msg::EpisodeSummary& s, const net::SampleOrigin& from) {
     const std::string id = s.run_id().to_string();
-    if (!serves(id)) return;
+    if (!runs.serves(id)) return;
     std::lock_guard lock(mutex);
     if (stopping) return;
-    MonitorRun& run = run_for_locked(id);
-    if (run.phase == Phase::closed || run.summary) return;
-    know_plant_locked(run, from.source());  // no answer to the claim came (a run that ended before it)
+    deliver_locked(id, SeenSummary{s, from.source()});
+  }
+
+  void take_summary_locked(MonitorRun& run, const msg::EpisodeSummary& s, const SourceId& from) {
+    if (run.summary) return;
+    know_plant_locked(run, from);  // no answer to the claim came (a run that ended before it)
     run.summary = s;
     if (run.phase == Phase::recording) run.recorder->add_summary(as_step(s.steps()));
   }
 
   void on_gains_ack(const msg::GainsAck& a) {
     const std::string id = a.run_id().to_string();
-    if (!serves(id)) return;
+    if (!runs.serves(id)) return;
     if (a.accepted()) {
       status.log(spdlog::level::info, fmt::format("run {}: gains request {} accepted, applies from step {}", id,
                                                   a.request_id(), a.applied_from_step()));
@@ -414,13 +489,12 @@ struct MonitorNode::Impl {
     }
     std::lock_guard lock(mutex);
     if (stopping) return;
-    MonitorRun& run = run_for_locked(id);
-    if (run.phase != Phase::closed) ++run.gains_acks;
+    deliver_locked(id, SeenAck{true});
   }
 
   void on_disturbance_ack(const msg::DisturbanceAck& a) {
     const std::string id = a.run_id().to_string();
-    if (!serves(id)) return;
+    if (!runs.serves(id)) return;
     if (a.accepted()) {
       status.log(spdlog::level::info, fmt::format("run {}: disturbance {} accepted", id, a.injection_id()));
     } else {
@@ -429,8 +503,7 @@ struct MonitorNode::Impl {
     }
     std::lock_guard lock(mutex);
     if (stopping) return;
-    MonitorRun& run = run_for_locked(id);
-    if (run.phase != Phase::closed) ++run.disturbance_acks;
+    deliver_locked(id, SeenAck{false});
   }
 
   // ---- run life cycle (all with the lock held) ----
@@ -446,11 +519,12 @@ struct MonitorNode::Impl {
     status.log(spdlog::level::err, fmt::format("run {}: skipped: {}", run.id, why));
     run.phase = Phase::closed;
     run.early = {};
+    retiring.push_back(run.id);
     health->report(runtime::ParticipantState::failed, run.id, net::bounded("monitor: " + why, 256));
   }
 
-  /// The recorder's events for `run`, which owns the recorder (and outlives it: runs are only erased while
-  /// pending). They are called with the lock held.
+  /// The recorder's events for `run`, which owns the recorder (and outlives its calls: a closed run leaves the
+  /// table only once they returned, retire_closed_locked). They are called with the lock held.
   RunRecorderEvents events_for(MonitorRun& run) {
     MonitorRun* r = &run;
     RunRecorderEvents events;
@@ -513,6 +587,7 @@ struct MonitorNode::Impl {
     }
     run.csv.reset();
     run.phase = Phase::closed;
+    retiring.push_back(run.id);
     const bool plant_lost = closed.end == RunEnd::plant_lost;
     if (plant_lost) {
       // No summary will come: the monitor's account stands in for the plant's.
@@ -589,13 +664,11 @@ struct MonitorNode::Impl {
       if (stopping) break;
       const auto now = Clock::now();
       std::vector<RunProgress> progress;
-      for (auto it = runs.begin(); it != runs.end();) {
-        MonitorRun& run = *it->second;
-        if (run.phase == Phase::pending && now - run.first_seen > kPendingLifetime) {
-          spdlog::debug("run {}: samples without a START dropped", run.id);
-          it = runs.erase(it);
-          continue;
-        }
+      for (const std::string& id : runs.expire_early(now - kPendingLifetime)) {
+        spdlog::debug("run {}: samples without a START dropped", id);
+      }
+      std::erase_if(early_overflow_logged, [this](const std::string& id) { return runs.early_count(id) == 0; });
+      for (auto& [id, run] : runs.live()) {
         if (run.phase == Phase::recording) {
           flush_locked(run);
           run.recorder->check_grace();
@@ -604,8 +677,8 @@ struct MonitorNode::Impl {
             progress.push_back({run.id, run.recorder->rows(), run.recorder->steps(), run.recorder->metrics().ise});
           }
         }
-        ++it;
       }
+      retire_closed_locked();
       lock.unlock();
       status.show(progress);
       lock.lock();
