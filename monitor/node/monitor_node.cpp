@@ -108,7 +108,7 @@ struct MonitorRun {
   std::string controller;            // the participant whose controller claim came first
   std::vector<LostPeer> lost_peers;
   std::uint64_t silences = 0;   // deadlines missed on its state stream
-  bool silence_logged = false;  // the silence in progress was logged
+  bool silence_logged = false;  // its first silence was logged
   std::int64_t last_state = -1;
   std::optional<Clock::time_point> plant_gone_at;
 };
@@ -162,6 +162,10 @@ struct MonitorNode::Impl {
 
   std::thread housekeeper;  // flushes CSVs, refreshes the status line, closes runs whose grace expired
   std::thread finisher;     // writes summary.json, plots, runs.csv (slow: gnuplot), outside the lock
+
+  // Each run's claim is an instance of pma/run_claim: unregistered once the run is closed (a writer holds at most
+  // 256), on a thread of its own (an unregister waits for acknowledgments, which the callbacks' threads receive).
+  net::UnregisterQueue unregisters;
 
   // Declared last so they are destroyed first: no callback runs once the node is gone.
   std::unique_ptr<net::DdsNode> node;
@@ -230,6 +234,7 @@ struct MonitorNode::Impl {
     // all its files.
     for (; !finish_queue.empty(); finish_queue.pop_front()) write_outputs_or_log(finish_queue.front());
     health->report(runtime::ParticipantState::stopping);
+    unregisters.stop();  // before the writers go
     health.reset();
     node.reset();
     {
@@ -366,7 +371,6 @@ struct MonitorNode::Impl {
       return;
     }
     run.last_state = std::max(run.last_state, observed.k);
-    run.silence_logged = false;
     if (run.phase == Phase::recording) {
       run.recorder->add_state(std::move(observed));
     } else {
@@ -430,7 +434,8 @@ struct MonitorNode::Impl {
     run.recorder->close_plant_lost();
   }
 
-  /// A recording run whose plant wrote no state within the stream's deadline: counted, logged once per silence.
+  /// A recording run whose plant wrote no state within the stream's deadline: counted, the first one logged (a
+  /// lockstep run paced below one step per deadline would otherwise log every step).
   void on_silent(const std::string& id) {
     if (!runs.serves(id)) return;
     std::lock_guard lock(mutex);
@@ -442,8 +447,9 @@ struct MonitorNode::Impl {
     if (run.silence_logged) return;
     run.silence_logged = true;
     status.log(spdlog::level::warn,
-               fmt::format("run {}: no state for over {} s after state {} (its plant is alive, but silent)", id,
-                           state_deadline_s, run.last_state));
+               fmt::format("run {}: no state for over {} s after state {} (its plant is alive, but silent; further "
+                           "silences are only counted)",
+                           id, state_deadline_s, run.last_state));
   }
 
   void on_reference(const msg::ReferenceSample& r) {
@@ -588,6 +594,12 @@ struct MonitorNode::Impl {
     run.csv.reset();
     run.phase = Phase::closed;
     retiring.push_back(run.id);
+    unregisters.post([this, id = run.id] {
+      msg::RunClaim key;
+      key.run_id(id);
+      key.participant(node->guid());
+      claim_writer->unregister(key);
+    });
     const bool plant_lost = closed.end == RunEnd::plant_lost;
     if (plant_lost) {
       // No summary will come: the monitor's account stands in for the plant's.

@@ -6,6 +6,8 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <thread>
+#include <vector>
 
 #include "dds_support.hpp"
 #include "system_support.hpp"
@@ -150,6 +152,24 @@ TEST(Monitor, AMonitorStartedMidRunRecordsTheWholeRun) {
   EXPECT_EQ(summary["monitor"]["rows"].get<std::int64_t>(), s.steps + 1);
   EXPECT_EQ(summary["monitor"]["ise_matches_plant"], true);
   EXPECT_EQ(summary["monitor"]["rejected_samples"].get<std::int64_t>(), 0);
+  // Its claim of the run was unregistered once the run was closed (a writer holds at most 256 instances): a reader
+  // that matches now gets no claim of the monitor's, though the topic is TRANSIENT_LOCAL. The controller's claim,
+  // unregistered when its run ended too, is the sign that the replay would have come by then.
+  std::mutex m;
+  std::vector<msg::RunClaim> replayed;
+  net::DdsNode late(143, "test-late-reader", net::Transport::shm);
+  auto& claims = late.make_reader(net::topics::kRunClaim, [&](const msg::RunClaim& c) {
+    std::lock_guard lock(m);
+    replayed.push_back(c);
+  });
+  ASSERT_TRUE(claims.matches().wait_for(2, 20s));  // the monitor's and the controller's claim writers
+  std::this_thread::sleep_for(1s);
+  {
+    std::lock_guard lock(m);
+    for (const msg::RunClaim& c : replayed) {
+      EXPECT_NE(c.role(), msg::ROLE_MONITOR) << "the monitor's claim of a closed run is still kept for late joiners";
+    }
+  }
   EXPECT_TRUE(monitor->stop(5s));
   EXPECT_TRUE(controller->stop(5s));
   EXPECT_TRUE(plant->stop(5s));
