@@ -157,10 +157,11 @@ void PlantLoop::on_source_lost(const SourceId& source) {
   }
   if (controller_ && controller_->source == source) {
     const std::string who = "its controller " + controller_->participant + lost;
-    if (!lockstep() && begun_) {
+    if (!lockstep() && begun_ && commanded_) {
       output_.note(LoopNote{published_, true, who + "; the watchdog keeps the plant safe"});
     } else if (begun_) {
-      // Lockstep time stands still between steps: the plant stays where it is, which is its safe state.
+      // Lockstep time stands still between steps, and a real-time run not commanded yet is under the safe command:
+      // the plant stays where it is, which is its safe state.
       abort_step_ = k_;
       end(RunStatus::aborted, "aborted at step " + std::to_string(k_) + " (t = " + number(time_of(k_)) + " s): " + who +
                                   "; the plant stays at state " + std::to_string(k_));
@@ -452,17 +453,26 @@ void PlantLoop::tick(TimePoint now) {
   jitter_.add(std::abs(micros(now - (t0_ + (k_ + 1) * tick_))));
   const runtime::PlantSafety& safety = config_.safety;
   bool aborting = false;
+  bool no_first_command = false;
   if (has_queued_) {
     take_command(queued_.u, queued_.exec_time_us, queued_.held_non_finite);
     if (queued_.arrival - published_at_ > deadline_) ++late_;
     has_queued_ = false;
     missing_in_row_ = 0;
+    commanded_ = true;
     if (safe_engaged_) {
       safe_engaged_ = false;
       output_.note(LoopNote{k_, false,
                             "commands resumed at step " + std::to_string(k_) + " after " +
                                 std::to_string(k_ - safe_since_) + " steps under the safe command"});
     }
+  } else if (!commanded_) {
+    // Before its controller's first command (its answer to state 0 may still be on its way: the claim's ack and the
+    // first states reach it on different topics), the plant applies the safe command; the watchdog arms with that
+    // first command, and a controller that sends none within the claim timeout ends the run.
+    ++missing_;
+    if (safety.safe_command == runtime::SafeCommandKind::value) std::copy(safe_.begin(), safe_.end(), u_.begin());
+    if (now - t0_ >= config_.claim_timeout) no_first_command = true;
   } else {
     ++missing_;
     // A tick that follows its state at once (the plant catching up after a stall of its own) gave the controller
@@ -489,7 +499,12 @@ void PlantLoop::tick(TimePoint now) {
   if (!advance()) return;
   last_tick_ = now;
   ++k_;
-  if (aborting) {
+  if (no_first_command) {
+    abort_step_ = k_;
+    end(RunStatus::aborted, "aborted at step " + std::to_string(k_) + " (t = " + number(time_of(k_)) +
+                                " s): no command within " + std::to_string(config_.claim_timeout.count()) +
+                                " ms of step 0; safe command applied until then");
+  } else if (aborting) {
     // The state reached under the safe command is the last one, published below: where the plant stays.
     abort_step_ = k_;
     const std::string safe = safety.safe_command == runtime::SafeCommandKind::value

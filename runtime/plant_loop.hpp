@@ -336,6 +336,7 @@ class PlantLoop {
 
   std::int64_t missing_in_row_ = 0;  // real time: ticks in a row without a command
   bool safe_engaged_ = false;        // degrade: the safe command is applied until a command returns
+  bool commanded_ = false;           // real time: the run's controller sent its first command
   std::int64_t safe_since_ = -1;     // the step it was engaged at
 
   DurationSeries period_, jitter_, exec_;

@@ -320,8 +320,13 @@ TEST(PlantLoop, ALostRealTimeControllerOrMonitorIsNotedAndTheWatchdogActs) {
   const SourceId monitor = source(0x33);
   ASSERT_EQ(loop.on_claim(controller_claim()), ClaimUse::taken);
   ASSERT_EQ(loop.on_claim(PlantClaim{ClaimRole::monitor, monitor, monitor.hex(), 0, false}), ClaimUse::taken);
+  const TimePoint t0 = clock.t;
   loop.poll();
   ASSERT_TRUE(loop.begun());
+  clock.t = t0 + 1ms;
+  ASSERT_EQ(loop.on_command(command(0, {0.5, 0.5}), true), CommandUse::queued);
+  clock.t = t0 + 10ms;
+  loop.poll();  // tick 1: the first command taken, the watchdog armed
   loop.on_source_lost(monitor);
   loop.on_source_lost(kController);
   loop.poll();
@@ -333,13 +338,13 @@ TEST(PlantLoop, ALostRealTimeControllerOrMonitorIsNotedAndTheWatchdogActs) {
       out.noted("its controller " + kController.hex() +
                 " is gone (it left, or gave no sign of life within its liveliness lease); the watchdog keeps the "
                 "plant safe"));
-  for (int tick = 1; tick <= 3; ++tick) {
-    clock.t += 10ms;
+  for (int tick = 2; tick <= 4; ++tick) {
+    clock.t = t0 + tick * 10ms;
     loop.poll();
   }
   ASSERT_EQ(out.summaries.size(), 1u);
   EXPECT_EQ(out.summaries[0].status, RunStatus::aborted);
-  EXPECT_EQ(out.summaries[0].abort_step, 3);
+  EXPECT_EQ(out.summaries[0].abort_step, 4);
 
   Recorder early;
   PlantLoop waiting(small.parts(), config, early, clock.now());
@@ -352,6 +357,63 @@ TEST(PlantLoop, ALostRealTimeControllerOrMonitorIsNotedAndTheWatchdogActs) {
                                             " is gone (it left, or gave no sign of life within its liveliness lease)");
   EXPECT_EQ(early.summaries[0].abort_step, -1);
   EXPECT_TRUE(early.states.empty());
+}
+
+// Real time before the controller's first command (its answer to state 0 may be on its way): the plant applies the
+// safe command and counts the ticks missing, without the watchdog; the first command arms it. No first command
+// within the claim timeout ends the run there; a controller gone before its first command ends it at once.
+TEST(PlantLoop, RealTimeBeforeTheFirstCommandTheSafeCommandHoldsAndTheWatchdogWaits) {
+  Small small;
+  FakeClock clock;
+  Recorder out;
+  PlantLoopConfig config = small.config(LoopMode::realtime);  // 3 periods, zero, abort
+  config.claim_timeout = 100ms;
+  PlantLoop loop(small.parts(), config, out, clock.now());
+  serve(loop);
+  const TimePoint t0 = clock.t;
+  const std::vector<double> zero{0.0, 0.0}, u{1.0, -1.0};
+  for (int tick = 1; tick <= 5; ++tick) {  // five ticks without a command: more than the 3 periods
+    clock.t = t0 + tick * 10ms;
+    loop.poll();
+    ASSERT_FALSE(loop.over()) << "tick " << tick;
+  }
+  ASSERT_EQ(out.states.size(), 6u);
+  for (std::size_t k = 1; k < out.states.size(); ++k) EXPECT_EQ(out.states[k].u_applied, zero) << "state " << k;
+  clock.t = t0 + 51ms;
+  ASSERT_EQ(loop.on_command(command(5, u), true), CommandUse::queued);
+  clock.t = t0 + 60ms;
+  loop.poll();
+  EXPECT_EQ(out.states.back().u_applied, u);
+  for (int tick = 7; tick <= 9; ++tick) {  // armed: three missing in a row abort
+    clock.t = t0 + tick * 10ms;
+    loop.poll();
+  }
+  ASSERT_EQ(out.summaries.size(), 1u);
+  EXPECT_EQ(out.summaries[0].status, RunStatus::aborted);
+  EXPECT_EQ(out.summaries[0].abort_step, 9);
+  EXPECT_EQ(out.summaries[0].missing_commands, 8u);
+
+  Recorder silent;
+  PlantLoop never(small.parts(), config, silent, clock.now());
+  serve(never);
+  const TimePoint s0 = clock.t;
+  for (int tick = 1; tick <= 10 && !never.finished(); ++tick) {
+    clock.t = s0 + tick * 10ms;
+    never.poll();
+  }
+  ASSERT_EQ(silent.summaries.size(), 1u);
+  EXPECT_EQ(silent.summaries[0].status, RunStatus::aborted);
+  EXPECT_EQ(silent.summaries[0].message,
+            "aborted at step 10 (t = 0.1 s): no command within 100 ms of step 0; safe command applied until then");
+
+  Recorder gone;
+  PlantLoop lost(small.parts(), config, gone, clock.now());
+  serve(lost);
+  lost.on_source_lost(kController);
+  lost.poll();
+  ASSERT_EQ(gone.summaries.size(), 1u);
+  EXPECT_EQ(gone.summaries[0].status, RunStatus::aborted);
+  EXPECT_EQ(gone.summaries[0].abort_step, 0);
 }
 
 TEST(PlantLoop, PacedLockstepStepsNoEarlierThanThePace) {
