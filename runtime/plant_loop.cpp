@@ -125,13 +125,17 @@ ClaimUse PlantLoop::on_claim(const PlantClaim& c) {
   const auto same = [&](const std::optional<Claimant>& who) {
     return who && who->source == c.source && who->token == c.token;
   };
-  if (same(controller_) || same(taking_over_)) return ClaimUse::repeated;
+  if (same(controller_)) {
+    controller_->heard = now_();
+    return ClaimUse::repeated;
+  }
+  if (same(taking_over_)) return ClaimUse::repeated;
   if (!c.take_over) {
     if (controller_) {
       return refuse(c, run + " is served by the controller " + controller_->participant +
                            "; another controller must ask to take it over");
     }
-    controller_ = Claimant{c.source, c.participant, c.token};
+    controller_ = Claimant{c.source, c.participant, c.token, now_()};
     output_.note(LoopNote{published_, false, "claimed by the controller " + c.participant});
     output_.publish_claim_ack(ClaimAck{c.participant, c.token, true, 0, {}});
     return ClaimUse::taken;
@@ -140,7 +144,7 @@ ClaimUse PlantLoop::on_claim(const PlantClaim& c) {
   if (!begun_) return refuse(c, run + " has not begun: there is nothing to take over");
   if (taking_over_) return refuse(c, "a take-over of " + run + " by " + taking_over_->participant + " is pending");
   if (controller_->source == c.source) return refuse(c, c.participant + " already serves " + run);
-  taking_over_ = Claimant{c.source, c.participant, c.token};
+  taking_over_ = Claimant{c.source, c.participant, c.token, now_()};
   output_.note(LoopNote{published_, false,
                         "take-over requested by the controller " + c.participant + ": it replaces " +
                             controller_->participant + " at the next tick"});
@@ -156,6 +160,12 @@ void PlantLoop::on_source_lost(const SourceId& source) {
     taking_over_.reset();
   }
   if (controller_ && controller_->source == source) {
+    if (now_() - controller_->heard < config_.peer_lease / 2) {
+      output_.note(LoopNote{published_, true,
+                            "its controller " + controller_->participant +
+                                " was reported gone, but was heard from within half its liveliness lease: ignored"});
+      return;
+    }
     const std::string who = "its controller " + controller_->participant + lost;
     if (!lockstep() && begun_ && commanded_) {
       output_.note(LoopNote{published_, true, who + "; the watchdog keeps the plant safe"});
@@ -217,6 +227,7 @@ CommandUse PlantLoop::on_command(const PlantCommand& c, bool may_step) {
   if (c.token != controller_->token) {
     return reject(Rejection::unauthorised, c, "its token is not the one of the controller's claim");
   }
+  controller_->heard = arrival;
   if (!begun_ || c.step > k_) {
     return reject(Rejection::future_step, c,
                   begun_ ? "the latest state is step " + std::to_string(k_) : std::string("no state published yet"));

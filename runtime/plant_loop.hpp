@@ -78,8 +78,11 @@ struct PlantLoopConfig {
   double deadline_fraction = 1.0;  ///< real time: a command later than this share of the tick is late
   double pace_steps_per_s = 0.0;   ///< lockstep: at most this many steps a second; 0: as fast as the commands come
   std::chrono::milliseconds command_timeout{5000};  ///< lockstep: the longest wait for one command
-  std::chrono::milliseconds claim_timeout{15000};   ///< from construction: the longest wait to be served
-  bool require_monitor = false;                     ///< step 0 also waits for a monitor's claim
+  /// The liveliness lease of the participants' writers: a participant heard from within half of it is not taken for
+  /// gone (on_source_lost).
+  std::chrono::milliseconds peer_lease{2000};
+  std::chrono::milliseconds claim_timeout{15000};  ///< from construction: the longest wait to be served
+  bool require_monitor = false;                    ///< step 0 also waits for a monitor's claim
   runtime::PlantSafety safety;
 };
 
@@ -264,6 +267,7 @@ class PlantLoop {
     SourceId source;
     std::string participant;
     std::uint64_t token = 0;
+    TimePoint heard{};  // its last claim or command (with its source and token)
   };
   struct QueuedCommand {
     std::vector<double> u;

@@ -50,6 +50,7 @@ struct ControllerRun {
   std::set<std::uint32_t> acked_requests;      // each ack is an instance of pma/gains_ack, unregistered at the end
   std::optional<runtime::StateIntake> intake;  // states from the run's plant only; the run's bad-input record
   bool silence_logged = false;                 // a deadline missed on its states was logged
+  std::chrono::steady_clock::time_point plant_heard{};                        // the plant's last state answered
   [[nodiscard]] bool complete() const { return next_step > scenario.steps; }  // every state 0..N answered
 };
 
@@ -89,7 +90,8 @@ struct ControllerNode::Impl {
   static constexpr std::size_t kMaxStrayAcks = 64;
 
   std::mt19937_64 tokens{std::random_device{}()};
-  double state_deadline_s = 0.0;  // the state stream's deadline, from its reader's QoS
+  double state_deadline_s = 0.0;                // the state stream's deadline, from its reader's QoS
+  std::chrono::milliseconds plant_lease{2000};  // the liveliness lease of the claim acks' writers, from the QoS
 
   /// A take-over's progress (options.take_over), under `mutex`; serve() waits for `ended`.
   struct TakeOver {
@@ -126,6 +128,7 @@ struct ControllerNode::Impl {
         net::topics::kClaimAck,
         [this](const msg::ClaimAck& a, const net::SampleOrigin& from) { on_claim_ack(a, from.source()); });
     // The plant that granted a claim writes claim acks: that writer's liveliness is the plant's.
+    plant_lease = std::chrono::milliseconds(acks.qos().liveliness().lease_duration.to_ns() / 1'000'000);
     acks.on_writer_gone([this](const net::SampleOrigin& from) { on_plant_gone(from.source()); });
     // The plant's summary ends a run it finished early (failed, stopped, diverged) or whose last state never came.
     node.make_reader(net::topics::kSummary, [this](const msg::EpisodeSummary& s) {
@@ -266,8 +269,18 @@ struct ControllerNode::Impl {
   void on_plant_gone(const SourceId& plant) {
     std::lock_guard lock(mutex);
     std::vector<std::string> lost;
+    const auto now = std::chrono::steady_clock::now();
     for (auto& [id, run] : runs.live()) {
-      if (run.intake && run.intake->is_plant(plant)) lost.push_back(id);
+      if (!run.intake || !run.intake->is_plant(plant)) continue;
+      // A dead plant's lease lapses at least half a lease after its last state (docs/dds.md, "Lost peers").
+      if (now - run.plant_heard < plant_lease / 2) {
+        spdlog::warn(
+            "run {}: its plant {} was reported gone, but a state of it came within half its liveliness "
+            "lease: ignored",
+            id, plant.hex());
+        continue;
+      }
+      lost.push_back(id);
     }
     for (const std::string& id : lost) {
       spdlog::error("run {}: its plant {} {} after state {}; the run ends here", id, plant.hex(), runtime::kPeerGone,
@@ -350,6 +363,7 @@ struct ControllerNode::Impl {
       const runtime::StateAdmission a = run.intake->admit(step, values, from);
       if (a.verdict == runtime::StateVerdict::rejected && a.first_of_kind) warn_rejected(id, a.reason);
       if (a.verdict != runtime::StateVerdict::accepted) return;
+      run.plant_heard = std::chrono::steady_clock::now();
     }
     if (is_reference) {
       const std::string bad = check_sample(values, run.scenario.dim(), "reference");

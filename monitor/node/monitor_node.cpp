@@ -111,6 +111,7 @@ struct MonitorRun {
   bool silence_logged = false;  // its first silence was logged
   std::int64_t last_state = -1;
   std::optional<Clock::time_point> plant_gone_at;
+  Clock::time_point plant_heard{};  // its plant's last state
 };
 
 /// The run id names the run's output folder: net::validate_run_id, and no leading '.' (".." would leave OUT, and
@@ -371,6 +372,7 @@ struct MonitorNode::Impl {
       return;
     }
     run.last_state = std::max(run.last_state, observed.k);
+    run.plant_heard = Clock::now();
     if (run.phase == Phase::recording) {
       run.recorder->add_state(std::move(observed));
     } else {
@@ -428,6 +430,15 @@ struct MonitorNode::Impl {
   /// A gone plant's run whose summary did not follow (under the lock).
   void close_if_plant_gone_locked(MonitorRun& run, Clock::time_point now) {
     if (!run.plant_gone_at || run.summary || now - *run.plant_gone_at < kGoneGrace) return;
+    if (run.plant_heard > *run.plant_gone_at) {
+      // It wrote again after the report (Fast DDS 2.9.1 was seen to name a live writer in a liveliness change).
+      status.log(spdlog::level::warn,
+                 fmt::format("run {}: its plant {} was reported gone but wrote state {} since: not gone", run.id,
+                             run.plant, run.last_state));
+      run.plant_gone_at.reset();
+      if (!run.lost_peers.empty() && run.lost_peers.back().role == "plant") run.lost_peers.pop_back();
+      return;
+    }
     status.log(spdlog::level::err,
                fmt::format("run {}: no summary from its gone plant: the record ends at state {}, aborted", run.id,
                            run.last_state));

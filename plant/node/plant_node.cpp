@@ -64,6 +64,8 @@ struct PlantNode::Impl {
   std::mutex retired_mutex;
   std::optional<Retired> retired;
 
+  std::chrono::milliseconds claimant_lease{2000};  // the liveliness lease of the claims' writers, from the QoS
+
   static constexpr std::size_t kRememberedRuns = 4096;
   static constexpr std::size_t kMaxStrayAcks = 64;
   static constexpr std::size_t kMaxEarlyRuns = 64;
@@ -161,6 +163,7 @@ PlantNode::Impl::Session::Session(Impl& node, std::string id, const msg::Episode
     c.pace_steps_per_s = start.pace_steps_per_s();
     c.command_timeout = node_.options.command_timeout;
     c.claim_timeout = node_.options.match_timeout;
+    c.peer_lease = node_.claimant_lease;
     c.require_monitor = start.require_monitor();
     c.safety = s.plant.safety;
     PlantLoopParts parts{make_plant(s), std::move(s.reference_samples), s.schedule, s.target};
@@ -377,6 +380,7 @@ PlantNode::Impl::Impl(PlantNodeOptions o)
   auto& claims = node.make_reader_with_origin(
       net::topics::kRunClaim, [this](const msg::RunClaim& c, const net::SampleOrigin& from) { on_claim(c, from); });
   // Whoever claims a run (its controller, its monitor) writes claims: that writer's liveliness is theirs.
+  claimant_lease = std::chrono::milliseconds(claims.qos().liveliness().lease_duration.to_ns() / 1'000'000);
   claims.on_writer_gone([this](const net::SampleOrigin& from) { on_claimant_lost(from); });
   node.make_reader(net::topics::kDisturbance, [this](const msg::DisturbanceInjection& d) { on_disturbance(d); });
   node.make_reader(net::topics::kEpisode, [this](const msg::EpisodeControl& e) { on_episode(e); });

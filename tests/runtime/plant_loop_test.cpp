@@ -293,7 +293,13 @@ TEST(PlantLoop, ALostLockstepControllerAbortsTheRunAtOnceAtItsStep) {
   loop.on_source_lost(source(0x55));
   loop.poll();
   EXPECT_FALSE(loop.over()) << "not the run's controller";
-  clock.t += 2s;
+  clock.t += 999ms;  // its command came less than half the 2 s lease ago: a report of it gone is not believed
+  loop.on_source_lost(kController);
+  loop.poll();
+  EXPECT_FALSE(loop.over());
+  EXPECT_TRUE(out.noted("its controller " + kController.hex() +
+                        " was reported gone, but was heard from within half its liveliness lease: ignored"));
+  clock.t += 1001ms;
   loop.on_source_lost(kController);
   EXPECT_EQ(loop.wake_at(), TimePoint::min());
   loop.poll();
@@ -316,6 +322,7 @@ TEST(PlantLoop, ALostRealTimeControllerOrMonitorIsNotedAndTheWatchdogActs) {
   Recorder out;
   PlantLoopConfig config = small.config(LoopMode::realtime);
   config.require_monitor = true;
+  config.peer_lease = 10ms;  // its last command, 9 ms before the report, is more than half a lease old
   PlantLoop loop(small.parts(), config, out, clock.now());
   const SourceId monitor = source(0x33);
   ASSERT_EQ(loop.on_claim(controller_claim()), ClaimUse::taken);
@@ -349,6 +356,7 @@ TEST(PlantLoop, ALostRealTimeControllerOrMonitorIsNotedAndTheWatchdogActs) {
   Recorder early;
   PlantLoop waiting(small.parts(), config, early, clock.now());
   ASSERT_EQ(waiting.on_claim(controller_claim()), ClaimUse::taken);
+  clock.t += 5ms;  // half a lease after its claim
   waiting.on_source_lost(kController);
   waiting.poll();
   ASSERT_EQ(early.summaries.size(), 1u);
@@ -407,6 +415,7 @@ TEST(PlantLoop, RealTimeBeforeTheFirstCommandTheSafeCommandHoldsAndTheWatchdogWa
             "aborted at step 10 (t = 0.1 s): no command within 100 ms of step 0; safe command applied until then");
 
   Recorder gone;
+  config.peer_lease = 0ms;  // reported at once after its claim
   PlantLoop lost(small.parts(), config, gone, clock.now());
   serve(lost);
   lost.on_source_lost(kController);
@@ -838,6 +847,7 @@ TEST(PlantLoop, StepZeroWaitsUntilTheRunIsServed) {
   Recorder out;
   PlantLoopConfig config = small.config(LoopMode::realtime);
   config.require_monitor = true;
+  config.peer_lease = 10ms;  // its last command, 9 ms before the report, is more than half a lease old
   config.claim_timeout = 5000ms;
   const TimePoint created = clock.t;
   PlantLoop loop(small.parts(), config, out, clock.now());
