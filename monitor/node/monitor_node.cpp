@@ -417,6 +417,13 @@ struct MonitorNode::Impl {
     if (stopping) return;
     for (auto& [id, run] : runs.live()) {
       if (run.phase != Phase::recording || run.summary) continue;
+      // Gone before its answer to this monitor's claim came: the writer of the run's states is the plant (no one
+      // else answered), so its states are the record.
+      if (writes_states && !run.plant_source &&
+          std::any_of(run.unplaced.begin(), run.unplaced.end(),
+                      [&](const auto& held) { return held.second == from.source(); })) {
+        know_plant_locked(run, from.source());
+      }
       const bool plant = writes_states && run.plant == who;
       if (!plant && (writes_states || run.controller != who)) continue;
       run.lost_peers.push_back(LostPeer{plant ? "plant" : "controller", who, run.last_state});
