@@ -57,7 +57,14 @@ TEST(Lockstep, FourConcurrentRunsOnOneDomainDoNotCrossTalk) {
                              dir.path() / ("run_" + name + ".log")));
   }
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    EXPECT_EQ(wait_exit(*runs[i], 180s), 0) << names[i] << ":\n" << slurp(dir.path() / ("run_" + names[i] + ".log"));
+    const int code = wait_exit(*runs[i], 180s);
+    std::string logs;
+    if (code != 0) {
+      for (const auto& e : fs::recursive_directory_iterator(dir.path() / "dds")) {
+        if (e.path().extension() == ".log") logs += "== " + e.path().string() + "\n" + slurp(e.path());
+      }
+    }
+    EXPECT_EQ(code, 0) << names[i] << ":\n" << slurp(dir.path() / ("run_" + names[i] + ".log")) << logs;
   }
   for (const auto& name : names) {
     ASSERT_EQ(run_pma({"simulate", (source_dir() / "scenarios" / (name + ".yaml")).string(), "--no-plots", "-q",
