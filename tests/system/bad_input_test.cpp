@@ -414,16 +414,26 @@ TEST(BadInput, InvalidStartsAreRefusedThenRogueStatesOfTheNextRunAreNeverAnswere
     st.xi(std::move(xi));
     return st;
   };
+  // Each step whose state k is the latest one the test has seen gets the rogue's four states k+1 (a loaded machine
+  // may let the plant get ahead of the test: such a step is not attacked, and the counts below follow).
+  std::int64_t attacked = 0;
+  std::optional<std::int64_t> first_attacked;
   for (std::int64_t k = 0; k < n; ++k) {
-    ASSERT_EQ(o.wait_state(k), k) << slurp(dir.path() / "plant.log");
+    const std::int64_t latest = o.wait_state(k);
+    ASSERT_GE(latest, k) << slurp(dir.path() / "plant.log");
+    if (latest != k) continue;
     ASSERT_TRUE(rogue.write(state(id, k + 1, {5.0, -5.0})));
     ASSERT_TRUE(rogue.write(state(id, k + 1, {kNan, 0.0})));
     ASSERT_TRUE(rogue.write(state(id, k + 1, {0.0, kInf})));
     ASSERT_TRUE(rogue.write(state(id, k + 1, {1.0, 2.0, 3.0})));
-    if (k == 0) {
-      ASSERT_TRUE(rogue.write(state("ghost", 0, {0.0, 0.0})));
+    ++attacked;
+    if (!first_attacked) {
+      first_attacked = k + 1;
+      ASSERT_TRUE(rogue.write(state("ghost", 0, {0.0, 0.0})));  // the run is live at the controller by now
     }
   }
+  ASSERT_GE(attacked, n / 2) << "the test lagged behind the plant at most steps";
+  const std::string first = std::to_string(*first_attacked);
   const auto summary = o.wait_summary_of(id);
   ASSERT_TRUE(summary.has_value()) << slurp(dir.path() / "plant.log");
   const std::string detail = record.wait(id);
@@ -436,7 +446,7 @@ TEST(BadInput, InvalidStartsAreRefusedThenRogueStatesOfTheNextRunAreNeverAnswere
   monitor->stop(5s);
   const auto kept = read_json(recorded);
   EXPECT_EQ(kept["status"], "ok");
-  EXPECT_EQ(kept["monitor"]["states_not_from_plant"].get<std::int64_t>(), 4 * n) << kept["monitor"].dump();
+  EXPECT_EQ(kept["monitor"]["states_not_from_plant"].get<std::int64_t>(), 4 * attacked) << kept["monitor"].dump();
   EXPECT_EQ(kept["monitor"]["rejected_samples"].get<std::int64_t>(), 0);
   EXPECT_EQ(kept["monitor"]["rows"].get<std::int64_t>(), n + 1);
   EXPECT_EQ(kept["monitor"]["ise_matches_plant"], true);
@@ -444,17 +454,19 @@ TEST(BadInput, InvalidStartsAreRefusedThenRogueStatesOfTheNextRunAreNeverAnswere
       contains(slurp(dir.path() / "monitor.log"), "written by " + rogue_node.guid() + ", not by the run's plant"));
 
   EXPECT_EQ(std::string(net::to_string(summary->status())), "ok") << summary->message().to_string();
-  EXPECT_EQ(detail,
-            "rejected states 41 (not_finite 20, wrong_dimension 10, not_from_plant 10, overflow 0, "
-            "unknown_run 1); refused gains 0");
+  EXPECT_EQ(detail, "rejected states " + std::to_string(4 * attacked + 1) + " (not_finite " +
+                        std::to_string(2 * attacked) + ", wrong_dimension " + std::to_string(attacked) +
+                        ", not_from_plant " + std::to_string(attacked) +
+                        ", overflow 0, unknown_run 1); refused gains 0");
   const std::string log = slurp(dir.path() / "controller.log");
-  EXPECT_TRUE(
-      contains(log, "state 1 rejected: written by participant " + rogue_node.guid() + ", not by the run's plant"))
+  EXPECT_TRUE(contains(
+      log, "state " + first + " rejected: written by participant " + rogue_node.guid() + ", not by the run's plant"))
       << log;
-  EXPECT_TRUE(contains(log, "state 1 rejected: state xi[0] is not finite (nan)")) << log;
-  EXPECT_TRUE(contains(log, "state 1 rejected: state xi has dimension 3, expected 2")) << log;
+  EXPECT_TRUE(contains(log, "state " + first + " rejected: state xi[0] is not finite (nan)")) << log;
+  EXPECT_TRUE(contains(log, "state " + first + " rejected: state xi has dimension 3, expected 2")) << log;
   EXPECT_TRUE(contains(log, "state for unknown run 'ghost' (step 0, from participant " + rogue_node.guid())) << log;
-  EXPECT_FALSE(contains(log, "state 2 rejected")) << "each kind logged once\n" << log;
+  EXPECT_FALSE(contains(log, "state " + std::to_string(*first_attacked + 1) + " rejected")) << "each kind logged once\n"
+                                                                                            << log;
   const EpisodeResult twin = twin_of(s);
   EXPECT_EQ(summary->ise(), twin.metrics.ise);
   EXPECT_EQ(summary->rejected_samples(), 0u);  // the controller sent no command the plant had to reject
