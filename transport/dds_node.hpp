@@ -327,6 +327,13 @@ class Reader final : public eprosima::fastdds::dds::DataReaderListener {
   [[nodiscard]] const MatchCounter& matches() const { return matches_; }
   /// The QoS the middleware holds for this reader: its topic kind's profile (docs/dds.md, "QoS").
   [[nodiscard]] eprosima::fastdds::dds::DataReaderQos qos() const { return reader_->get_qos(); }
+  /// Its writers' liveliness lease and its deadline per instance, from that QoS (docs/dds.md, "Lost peers").
+  [[nodiscard]] std::chrono::nanoseconds lease() const {
+    return std::chrono::nanoseconds(qos().liveliness().lease_duration.to_ns());
+  }
+  [[nodiscard]] std::chrono::nanoseconds deadline() const {
+    return std::chrono::nanoseconds(qos().deadline().period.to_ns());
+  }
 
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
     const CallbackGate::Pass pass(gate_);

@@ -121,14 +121,14 @@ struct ControllerNode::Impl {
         net::topics::kState, [this](const msg::PlantState& s, const net::SampleOrigin& from) {
           on_sample(s.run_id().to_string(), static_cast<std::int64_t>(s.step()), s.xi(), false, from.source());
         });
-    state_deadline_s = static_cast<double>(states.qos().deadline().period.to_ns()) * 1e-9;
+    state_deadline_s = std::chrono::duration<double>(states.deadline()).count();
     states.on_deadline_missed([this](const msg::PlantState& key) { on_silent(key.run_id().to_string()); });
     node.make_reader(net::topics::kGains, [this](const msg::GainsUpdate& g) { on_gains(g); });
     auto& acks = node.make_reader_with_origin(
         net::topics::kClaimAck,
         [this](const msg::ClaimAck& a, const net::SampleOrigin& from) { on_claim_ack(a, from.source()); });
     // The plant that granted a claim writes claim acks: that writer's liveliness is the plant's.
-    plant_lease = std::chrono::milliseconds(acks.qos().liveliness().lease_duration.to_ns() / 1'000'000);
+    plant_lease = std::chrono::duration_cast<std::chrono::milliseconds>(acks.lease());
     acks.on_writer_gone([this](const net::SampleOrigin& from) { on_plant_gone(from.source()); });
     // The plant's summary ends a run it finished early (failed, stopped, diverged) or whose last state never came.
     node.make_reader(net::topics::kSummary, [this](const msg::EpisodeSummary& s) {

@@ -187,7 +187,7 @@ struct MonitorNode::Impl {
         net::topics::kState, [this](const msg::PlantState& s, const net::SampleOrigin& from) { on_state(s, from); });
     state_reader.on_writer_gone([this](const net::SampleOrigin& from) { on_peer_gone(from, true); });
     state_reader.on_deadline_missed([this](const msg::PlantState& key) { on_silent(key.run_id().to_string()); });
-    state_deadline_s = static_cast<double>(state_reader.qos().deadline().period.to_ns()) * 1e-9;
+    state_deadline_s = std::chrono::duration<double>(state_reader.deadline()).count();
     // A run's controller claims it: the claim names it, and its claim writer's liveliness is the controller's.
     auto& claim_reader = node->make_reader_with_origin(
         net::topics::kRunClaim, [this](const msg::RunClaim& c, const net::SampleOrigin& from) { on_claim(c, from); });

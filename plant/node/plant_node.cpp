@@ -380,7 +380,7 @@ PlantNode::Impl::Impl(PlantNodeOptions o)
   auto& claims = node.make_reader_with_origin(
       net::topics::kRunClaim, [this](const msg::RunClaim& c, const net::SampleOrigin& from) { on_claim(c, from); });
   // Whoever claims a run (its controller, its monitor) writes claims: that writer's liveliness is theirs.
-  claimant_lease = std::chrono::milliseconds(claims.qos().liveliness().lease_duration.to_ns() / 1'000'000);
+  claimant_lease = std::chrono::duration_cast<std::chrono::milliseconds>(claims.lease());
   claims.on_writer_gone([this](const net::SampleOrigin& from) { on_claimant_lost(from); });
   node.make_reader(net::topics::kDisturbance, [this](const msg::DisturbanceInjection& d) { on_disturbance(d); });
   node.make_reader(net::topics::kEpisode, [this](const msg::EpisodeControl& e) { on_episode(e); });
