@@ -366,7 +366,7 @@ struct MonitorNode::Impl {
       if (run.not_from_plant++ < kLoggedRejections) {
         status.log(spdlog::level::warn,
                    fmt::format("run {}: state {} rejected: written by {}, not by the run's plant {}{}", run.id,
-                               observed.k, from.hex(), run.plant,
+                               observed.k, from.hex(), run.plant_source->hex(),
                                run.not_from_plant == kLoggedRejections ? " (further ones are only counted)" : ""));
       }
       return;
@@ -384,7 +384,6 @@ struct MonitorNode::Impl {
   void know_plant_locked(MonitorRun& run, const SourceId& plant) {
     if (run.plant_source || run.phase == Phase::closed) return;
     run.plant_source = plant;
-    run.plant = plant.hex();
     auto unplaced = std::move(run.unplaced);
     run.unplaced.clear();
     for (auto& [state, from] : unplaced) take_state_locked(run, std::move(state), from);
@@ -424,7 +423,7 @@ struct MonitorNode::Impl {
                       [&](const auto& held) { return held.second == from.source(); })) {
         know_plant_locked(run, from.source());
       }
-      const bool plant = writes_states && run.plant == who;
+      const bool plant = writes_states && run.plant_source == from.source();
       if (!plant && (writes_states || run.controller != who)) continue;
       run.lost_peers.push_back(LostPeer{plant ? "plant" : "controller", who, run.last_state});
       if (plant) run.plant_gone_at = Clock::now();
@@ -441,7 +440,7 @@ struct MonitorNode::Impl {
       // It wrote again after the report (Fast DDS 2.9.1 was seen to name a live writer in a liveliness change).
       status.log(spdlog::level::warn,
                  fmt::format("run {}: its plant {} was reported gone but wrote state {} since: not gone", run.id,
-                             run.plant, run.last_state));
+                             run.plant_source->hex(), run.last_state));
       run.plant_gone_at.reset();
       if (!run.lost_peers.empty() && run.lost_peers.back().role == "plant") run.lost_peers.pop_back();
       return;
@@ -627,7 +626,8 @@ struct MonitorNode::Impl {
       account.steps(static_cast<std::uint64_t>(std::max<std::int64_t>(closed.rows - 1, 0)));
       account.ise(closed.metrics.ise);
       account.message(net::bounded("aborted after step " + std::to_string(std::max<std::int64_t>(closed.rows - 1, 0)) +
-                                       ": its plant " + run.plant + " " + std::string(runtime::kPeerGone) +
+                                       ": its plant " + run.plant_source->hex() + " " +
+                                       std::string(runtime::kPeerGone) +
                                        " and sent no summary; the monitor ended the record at its last state",
                                    256));
       run.summary = account;
