@@ -276,6 +276,13 @@ bool profile_defined(const char* name, bool writer) {
 void load_shipped_profiles() {
   fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
   factory->load_profiles();  // FASTRTPS_DEFAULT_PROFILES_FILE, then DEFAULT_FASTRTPS_PROFILES.xml; loaded once
+  // No intra-process delivery, whatever a user's XML says: in 2.9.1 a write from a reader's callback to a writer
+  // that a reader of the same process matched can deadlock with that writer's heartbeat or liveliness assertion
+  // (docs/dds.md, "Intra-process delivery"). Samples between entities of one process then go over the transport.
+  eprosima::fastrtps::LibrarySettingsAttributes library =
+      eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings();
+  library.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(library);
   const std::string source = "transport/qos_profiles.xml (built into the program)";
   const std::string_view text = shipped_qos_profiles();
   tinyxml2::XMLDocument document;

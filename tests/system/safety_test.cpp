@@ -14,6 +14,7 @@
 #include "dds_support.hpp"
 #include "episode/episode.hpp"
 #include "idl/pmaPubSubTypes.h"
+#include "runtime/peer_gone.hpp"
 #include "scenario/scenario.hpp"
 #include "system_support.hpp"
 #include "transport/dds_node.hpp"
@@ -90,10 +91,18 @@ TEST(Safety, LockstepRunWhoseControllerIsKilledEndsAbortedAtItsStep) {
   EXPECT_EQ(k, static_cast<std::int64_t>(summary->steps()));
   EXPECT_GE(k, at_kill);
   EXPECT_LT(k, s.steps);
-  EXPECT_EQ(summary->message().to_string(), "aborted at step " + std::to_string(k) +
-                                                " (t = " + shortest(static_cast<double>(k) * s.h) +
-                                                " s): no command for step " + std::to_string(k) +
-                                                " within 1000 ms; the plant stays at state " + std::to_string(k));
+  // Whichever comes first ends the run, both at the step it stood at: the 1 s command timeout, or the report that
+  // the controller's writers are gone (seen here to come sooner than the timeout now and then: the killed process's
+  // shared-memory port can be found dead before its liveliness lease lapses).
+  const std::string head =
+      "aborted at step " + std::to_string(k) + " (t = " + shortest(static_cast<double>(k) * s.h) + " s): ";
+  const std::string tail = "; the plant stays at state " + std::to_string(k);
+  const std::string timeout = "no command for step " + std::to_string(k) + " within 1000 ms";
+  const std::string message = summary->message().to_string();
+  ASSERT_TRUE(message.starts_with(head) && message.ends_with(tail)) << message;
+  const std::string why = message.substr(head.size(), message.size() - head.size() - tail.size());
+  EXPECT_TRUE(why == timeout || (why.starts_with("its controller ") && why.ends_with(std::string(runtime::kPeerGone))))
+      << why;
   std::lock_guard lock(o.mutex);
   EXPECT_EQ(o.states.rbegin()->first, k);
 }

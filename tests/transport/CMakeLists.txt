@@ -4,3 +4,5 @@ pma_add_test(transport_qos_test SOURCES qos_test.cpp DEPS pma::transport)
 pma_add_test(messages_test SOURCES messages_test.cpp DEPS pma::transport)
 # Which Fast DDS shared-memory files belong to no live process (transport/shm_reclaim.hpp), on files the test makes.
 pma_add_test(shm_reclaim_test SOURCES shm_reclaim_test.cpp DEPS pma::transport)
+# A reader callback that writes, in a participant that reads what it writes, never deadlocks (no intra-process delivery).
+pma_add_test(callback_write_test SOURCES callback_write_test.cpp DEPS pma::transport)

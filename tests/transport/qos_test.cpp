@@ -24,9 +24,9 @@ namespace fdds = eprosima::fastdds::dds;
 namespace rtps = eprosima::fastrtps::rtps;
 using eprosima::fastrtps::Duration_t;
 
-// Domain ids: 190 and 191 for this file (the system tests use 100-183, the DDS benchmark 200-229).
-constexpr int kDomain = 190;
-constexpr int kOverrideDomain = 191;
+// Domain ids: 101 and 102 for this file.
+constexpr int kDomain = 101;
+constexpr int kOverrideDomain = 102;
 
 /// What docs/dds.md ("QoS") gives an endpoint of a kind: all RELIABLE, TRANSIENT_LOCAL, KEEP_LAST, at most 256
 /// instances of `depth` samples, 16 samples allocated up front.
