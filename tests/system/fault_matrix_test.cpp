@@ -19,6 +19,9 @@ namespace {
 
 // Domain ids: 220..226 for this file; every test has its own.
 const fs::path kPma1 = source_dir() / "scenarios" / "03_pma_reference_1.yaml";
+// A real-time run whose subject is another peer's loss: its watchdog allows half a second without a command
+// (50 ticks), not three, which a loaded 2-core machine can miss now and then (the watchdog has tests of its own).
+Scenario tolerant_real_time() { return load_scenario(kPma1, {"plant.safety.command_timeout_periods=50"}); }
 
 /// A plant, a controller and a monitor serving one run id on one domain, and the test as its orchestrator.
 struct Services {
@@ -123,7 +126,7 @@ TEST(FaultMatrix, LockstepPlantKilledEndsTheControllersRunAndTheMonitorRecordsIt
 TEST(FaultMatrix, RealTimePlantKilledEndsTheControllersRunAndTheMonitorRecordsItAborted) {
   TestDir dir;
   Services s(dir.path(), 221, "rt_plant");
-  const Scenario scenario = load_scenario(kPma1);  // 300 ticks of 10 ms
+  const Scenario scenario = tolerant_real_time();  // 300 ticks of 10 ms
   expect_plant_loss_is_recorded(s, scenario, net::episode_start(s.id, scenario_to_json(scenario).dump(), false));
 }
 
@@ -204,7 +207,7 @@ TEST(FaultMatrix, LockstepMonitorKilledLeavesTheRunToCompleteAndItsRowsOnDisk) {
 TEST(FaultMatrix, RealTimeMonitorKilledLeavesTheRunToCompleteAndItsRowsOnDisk) {
   TestDir dir;
   Services s(dir.path(), 225, "rt_monitor");
-  const Scenario scenario = load_scenario(kPma1);  // 300 ticks of 20 ms: 6 s
+  const Scenario scenario = tolerant_real_time();  // 300 ticks of 20 ms: 6 s
   expect_monitor_loss_leaves_the_run(s, scenario,
                                      net::episode_start(s.id, scenario_to_json(scenario).dump(), false, 2.0));
 }
@@ -237,7 +240,7 @@ TEST(FaultMatrix, LockstepInjectorKilledMidRequestLeavesTheRunToComplete) {
 TEST(FaultMatrix, RealTimeInjectorKilledMidRequestLeavesTheRunToComplete) {
   TestDir dir;
   Services s(dir.path(), 226, "rt_injector");
-  const Scenario scenario = load_scenario(kPma1);
+  const Scenario scenario = tolerant_real_time();
   expect_injector_loss_leaves_the_run(s, 226, scenario,
                                       net::episode_start(s.id, scenario_to_json(scenario).dump(), false));
 }

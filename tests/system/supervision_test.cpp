@@ -172,8 +172,12 @@ TEST(Supervision, KilledPlantOrMonitorIsNamedAndTheRunRecordedAsFarAsItCanBe) {
   TestDir dir;
   expect_killed_plant_recorded(dir.path() / "ls_plant", {"--pace", "50"});
   expect_killed_monitor_leaves_its_rows(dir.path() / "ls_monitor", {"--pace", "50"});
-  expect_killed_plant_recorded(dir.path() / "rt_plant", {"--mode", "realtime", "--time-scale", "2"});
-  expect_killed_monitor_leaves_its_rows(dir.path() / "rt_monitor", {"--mode", "realtime", "--time-scale", "2"});
+  // Real time, the plant or the monitor killed: the watchdog allows half a second without a command (25 ticks), not
+  // three ticks, which a loaded 2-core machine can miss now and then; it is not the subject here.
+  const std::vector<std::string> real_time{"--mode", "realtime", "--time-scale",
+                                           "2",      "--set",    "plant.safety.command_timeout_periods=25"};
+  expect_killed_plant_recorded(dir.path() / "rt_plant", real_time);
+  expect_killed_monitor_leaves_its_rows(dir.path() / "rt_monitor", real_time);
   // Real time, the controller killed: the orchestrator's STOP or the plant's watchdog ends the run, aborted.
   RunUnderTest run(dir.path() / "rt_controller", "69", {"--mode", "realtime", "--time-scale", "2", "--no-plots"});
   ASSERT_TRUE(run.wait_live()) << slurp(run.log);
