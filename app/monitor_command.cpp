@@ -11,6 +11,7 @@
 
 #include "app/cli_checks.hpp"
 #include "app/dds_options.hpp"
+#include "app/web_options.hpp"
 #include "monitor/node/monitor_node.hpp"
 
 namespace pma {
@@ -22,6 +23,7 @@ struct MonitorCommandOptions {
   bool plots = true;
   bool status_line = true;
   bool ready_after_plant = false;
+  WebCliOptions web;
 };
 
 void run_monitor(const MonitorCommandOptions& o) {
@@ -36,7 +38,12 @@ void run_monitor(const MonitorCommandOptions& o) {
   options.plots = o.plots;
   options.status_line = o.status_line;
   options.ready_after_plant = o.ready_after_plant;
+  if (o.web.enabled()) options.live = std::make_shared<web::LiveRuns>();
+  const std::shared_ptr<web::LiveRuns> live = options.live;
   MonitorNode monitor(std::move(options));
+  // Declared after the monitor, so it stops first: no page reads a snapshot the monitor no longer feeds.
+  std::unique_ptr<web::WebServer> web_view;
+  if (o.web.enabled()) web_view = start_web_view(o.web, o.out, {}, live, std::nullopt);
   spdlog::info("monitor: domain {}, transport {}, recording {} into {}", o.dds.domain, o.dds.transport,
                o.dds.runs.empty() ? std::string("every run") : fmt::format("runs {}", fmt::join(o.dds.runs, ", ")),
                o.out);
@@ -59,6 +66,7 @@ void add_monitor_command(CLI::App& app) {
   cmd->add_flag("--ready-after-plant", options->ready_after_plant,
                 "Report ready only once a plant's state and summary writers are matched (at most 30 s; `pma run` "
                 "uses it, so that its START goes out only when this monitor will get the whole run)");
+  add_web_options(cmd, options->web, true);
   cmd->callback([options] {
     cli::require_output_folder("--out", options->out);
     run_monitor(*options);

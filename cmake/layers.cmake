@@ -32,6 +32,7 @@ set(PMA_LAYER_TABLE
   "transport        3  idl"
   "output           3"
   "optimizer/output 3  output"
+  "web              3  optimizer/output"
   "plant/node       4"
   "controller/node  4"
   "disturb/node     4"

@@ -506,6 +506,7 @@ struct MonitorNode::Impl {
     if (a.accepted()) {
       status.log(spdlog::level::info, fmt::format("run {}: gains request {} accepted, applies from step {}", id,
                                                   a.request_id(), a.applied_from_step()));
+      if (options.live) options.live->gains_applied(id, a.applied_from_step());
     } else {
       status.log(spdlog::level::warn,
                  fmt::format("run {}: gains request {} refused: {}", id, a.request_id(), a.reason().to_string()));
@@ -551,7 +552,10 @@ struct MonitorNode::Impl {
   RunRecorderEvents events_for(MonitorRun& run) {
     MonitorRun* r = &run;
     RunRecorderEvents events;
-    events.on_row = [r](const RecordedRow& row) { r->csv->write(row); };
+    events.on_row = [this, r](const RecordedRow& row) {
+      r->csv->write(row);
+      if (options.live) options.live->add_row(r->id, row.k, row.xi, row.reference, row.d);
+    };
     events.on_rejected = [this, r](const RejectedSample& s) {
       const std::uint64_t count = r->recorder->rejected_samples();
       if (count > kLoggedRejections) return;
@@ -585,6 +589,10 @@ struct MonitorNode::Impl {
       (void)run.csv->close();
       run.csv.reset();
       return skip_locked(run, ex.what());
+    }
+    if (options.live) {
+      options.live->start({run.id, lockstep ? "lockstep" : "realtime", s.name, s.dim(), s.h, s.steps,
+                           std::vector<double>(s.target.data(), s.target.data() + s.target.size())});
     }
     run.scenario = std::move(scenario);
     run.phase = Phase::recording;
@@ -633,6 +641,11 @@ struct MonitorNode::Impl {
       run.summary = account;
     }
     if (!run.summary) {
+      if (options.live)
+        options.live->finish(run.id, {.status = "no summary",
+                                      .steps = closed.rows - 1,
+                                      .ise = closed.metrics.ise,
+                                      .faults = faults_of(run, closed.rejected_samples)});
       std::filesystem::path kept = csv_path.parent_path();
       try {
         kept = place_record(kept, run.id, false);
@@ -674,8 +687,25 @@ struct MonitorNode::Impl {
     job.silences = run.silences;
     job.states_not_from_plant = run.not_from_plant;
     job.plant_lost = plant_lost;
+    if (options.live) {
+      const msg::LoopStatistics& loop = run.summary->loop();
+      options.live->finish(run.id,
+                           {.status = std::string(net::to_string(run.summary->status())),
+                            .steps = reported,
+                            .ise = closed.metrics.ise,
+                            .faults = faults_of(run, closed.rejected_samples) + run.summary->controller_faults(),
+                            .late_commands = loop.late_commands(),
+                            .missing_commands = loop.missing_commands(),
+                            .period_p50_us = loop.period_p50_us(),
+                            .period_p99_us = loop.period_p99_us()});
+    }
     finish_queue.push_back(std::move(job));
     finish_ready.notify_one();
+  }
+
+  /// What the web view counts as a run's faults so far: rejected samples, states not from its plant, lost peers.
+  static std::uint64_t faults_of(const MonitorRun& run, std::uint64_t rejected_samples) {
+    return rejected_samples + run.not_from_plant + run.lost_peers.size();
   }
 
   void flush_locked(MonitorRun& run) {
@@ -703,6 +733,8 @@ struct MonitorNode::Impl {
           flush_locked(run);
           run.recorder->check_grace();
           close_if_plant_gone_locked(run, now);
+          if (options.live && run.phase == Phase::recording)
+            options.live->set_faults(run.id, faults_of(run, run.recorder->rejected_samples()));
           if (run.phase == Phase::recording && status.live()) {
             progress.push_back({run.id, run.recorder->rows(), run.recorder->steps(), run.recorder->metrics().ise});
           }

@@ -37,6 +37,7 @@
 #include <string>
 
 #include "transport/transport_options.hpp"
+#include "web/live_runs.hpp"
 
 namespace pma {
 
@@ -53,6 +54,9 @@ struct MonitorNodeOptions {
   /// waits for "ready" before its START then knows this monitor listens. (A plant keeps a finished run's samples
   /// for late joiners until its next run ends, and drops them then.)
   bool ready_after_plant = false;
+  /// The web view's snapshot (web/live_runs.hpp), fed with each run's start, rows, gains changes and end; null: none.
+  /// The monitor's threads only push into it, under its short lock; the HTTP threads read it.
+  std::shared_ptr<web::LiveRuns> live;
 };
 
 class MonitorNode {
