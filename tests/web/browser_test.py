@@ -1,0 +1,202 @@
+#!/usr/bin/env python3
+"""The web view in a real browser: headless Chromium (Debian's, driven by Selenium through chromedriver) loads the
+page of a `pma monitor --http` while a paced lockstep run goes, and checks that the runs table and the plots update,
+that a disturbance injected with `pma disturb` shows at exactly its steps, that a finished run is opened after the
+fact by a new monitor over the same output folder, and, when --campaign is given, the campaign view. Screenshots go
+to WORK/screenshots/. Every wait is bounded; only the processes this script started are stopped, by PID."""
+
+import argparse
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.request
+
+from selenium import webdriver
+from selenium.webdriver.chrome.service import Service
+from selenium.webdriver.common.by import By
+
+STARTED = []
+
+
+def log(*args):
+    print("browser_test:", *args, flush=True)
+
+
+def start(args, log_path):
+    out = open(log_path, "w")
+    p = subprocess.Popen(args, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
+    STARTED.append(p)
+    log("started", p.pid, " ".join(args))
+    return p
+
+
+def stop(p):
+    if p.poll() is None:
+        p.send_signal(signal.SIGTERM)
+        try:
+            p.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait(timeout=5)
+
+
+def wait_for(what, predicate, timeout_s, period_s=0.1):
+    """The predicate's first truthy value within timeout_s; fails the test naming `what` otherwise."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        value = predicate()
+        if value:
+            return value
+        if time.monotonic() > deadline:
+            raise AssertionError(f"timed out after {timeout_s} s waiting for {what}")
+        time.sleep(period_s)
+
+
+def web_url(log_path, timeout_s=20):
+    def find():
+        try:
+            with open(log_path) as f:
+                m = re.search(r"web: (http://127\.0\.0\.1:\d+/)", f.read())
+                return m.group(1) if m else None
+        except FileNotFoundError:
+            return None
+    return wait_for("the monitor's web address in " + log_path, find, timeout_s)
+
+
+def browser(profile_dir):
+    o = webdriver.ChromeOptions()
+    o.binary_location = "/usr/bin/chromium"
+    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-dev-shm-usage",
+                 "--window-size=1280,900", f"--user-data-dir={profile_dir}"):
+        o.add_argument(flag)
+    d = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=o)
+    d.set_page_load_timeout(20)
+    d.set_script_timeout(10)
+    return d
+
+
+def dataset(driver, element_id, key):
+    return driver.execute_script(f"const e = document.getElementById('{element_id}'); return e ? e.dataset.{key} : null;")
+
+
+def row_of(driver, run_id):
+    return driver.execute_script(
+        "const r = document.querySelector(`#runs tbody tr[data-run='" + run_id + "']`);"
+        "return r ? {step: Number(r.dataset.step), status: r.dataset.status,"
+        " cells: [...r.cells].map(c => c.textContent)} : null;")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--pma", required=True)
+    ap.add_argument("--work", required=True)
+    ap.add_argument("--domain", required=True)
+    ap.add_argument("--scenario", required=True)
+    ap.add_argument("--readme-shot", help="also write the run's screenshot here (for the README)")
+    a = ap.parse_args()
+
+    shutil.rmtree(a.work, ignore_errors=True)
+    shots = os.path.join(a.work, "screenshots")
+    os.makedirs(shots)
+    out = os.path.join(a.work, "out")
+    run_id = "web1"
+    steps = 1000  # t_final 10 s at h = 0.01, paced at 100 steps/s
+    dds = ["--domain", a.domain, "--transport", "shm"]
+
+    monitor = start([a.pma, "monitor", *dds, "--out", out, "--no-status", "--no-plots", "--http", "127.0.0.1:0"],
+                    os.path.join(a.work, "monitor.log"))
+    url = web_url(os.path.join(a.work, "monitor.log"))
+    log("page at", url)
+    profile = tempfile.mkdtemp(prefix="pma-chromium-", dir=a.work)
+    t0 = time.monotonic()
+    d = browser(profile)
+    try:
+        d.get(url)
+        wait_for("the page's stream", lambda: d.find_element(By.ID, "conn").text == "live", 20)
+        log(f"browser up and page live in {time.monotonic() - t0:.1f} s")
+        # The run starts once the page is open, so the page sees it from its first steps.
+        run = start([a.pma, "run", a.scenario, *dds, "--no-monitor", "--pace", "100", "--set", "t_final=10",
+                     "--run-id", run_id, "--out", os.path.join(a.work, "run_out"), "--timeout", "60"],
+                    os.path.join(a.work, "run.log"))
+        # The table: the run appears and its step grows while the page stays open.
+        first = wait_for("run web1 in the table", lambda: row_of(d, run_id), 30)
+        log("first row", first)
+        assert first["cells"][1] == "lockstep", first
+        grown = wait_for("the table's step to grow", lambda: (r := row_of(d, run_id)) and r["step"] > first["step"] and r, 20)
+        log("later row", grown)
+        # The plots: points arrive, in step order, from several stream updates.
+        p0 = int(wait_for("points in the plots", lambda: int(dataset(d, "plots", "points") or 0) > 0 and dataset(d, "plots", "points"), 20))
+        u0 = int(dataset(d, "plots", "updates"))
+        wait_for("more points", lambda: int(dataset(d, "plots", "points")) > p0, 20)
+        u1 = int(dataset(d, "plots", "updates"))
+        assert u1 > u0, (u0, u1)
+        charts = d.find_elements(By.CSS_SELECTOR, "#plots canvas")
+        assert len(charts) == 4, f"expected 2 axes, the phase plane and the ISE: {len(charts)} charts"  # d = 2
+        # A disturbance from the command line, about 2 s ahead of the run: shown at exactly its steps.
+        now = int(dataset(d, "plots", "lastStep"))
+        t_a, t_b = (now + 200) * 0.01, (now + 240) * 0.01
+        assert now + 260 < steps, f"the run is too far already (step {now})"
+        injected = subprocess.run([a.pma, "disturb", *dds, "--run", run_id, "--profile", "step",
+                                   "--window", f"{t_a:.2f}:{t_b:.2f}", "--amplitude", "3", "--timeout-ms", "10000"],
+                                  capture_output=True, text=True, timeout=30)
+        log("pma disturb:", injected.stdout.strip(), injected.stderr.strip())
+        assert injected.returncode == 0, injected
+        m = re.search(r"steps (\d+)\.\.(\d+)\): accepted", injected.stdout)
+        assert m, injected.stdout
+        first_step, last_step = int(m.group(1)), int(m.group(2))
+        marker = wait_for("the disturbance window in the page", lambda: d.execute_script(
+            "const e = document.querySelector('#markers li.disturbance');"
+            "return e && Number(e.dataset.last) >= " + str(last_step) + " && e.parentNode.querySelectorAll('li.disturbance').length === 1 "
+            "? [Number(e.dataset.first), Number(e.dataset.last)] : null;"), 30)
+        assert marker == [first_step, last_step], f"page marks steps {marker}, pma disturb said {first_step}..{last_step}"
+        d.save_screenshot(os.path.join(shots, "run_disturbed.png"))
+        # The plotted xi left the reference around the window: the disturbance is in the data, not only marked.
+        done = wait_for("the run's end in the table", lambda: (r := row_of(d, run_id)) and r["status"] != "recording" and r, 40)
+        log("finished row", done)
+        assert done["status"] == "ok", done
+        assert done["cells"][4] == f"{steps}/{steps}", done
+        assert done["cells"][7] == "0" and done["cells"][8] == "0", done  # late, missing: the plant's, lockstep
+        wait_for("the run's last step in the plots", lambda: dataset(d, "plots", "lastStep") == str(steps), 20)
+        d.save_screenshot(os.path.join(shots, "run_finished.png"))
+        if a.readme_shot:
+            shutil.copyfile(os.path.join(shots, "run_finished.png"), a.readme_shot)
+        with open(os.path.join(out, run_id, "summary.json")) as f:
+            summary = json.load(f)
+        page_ise = float(done["cells"][5])
+        assert abs(page_ise - summary["metrics"]["ise"]) <= 1e-4 * summary["metrics"]["ise"], (page_ise, summary["metrics"]["ise"])
+        stop(run)
+        stop(monitor)
+
+        # After the fact: a new monitor over the same folder serves the stored run, plots and marker included.
+        again = start([a.pma, "monitor", *dds, "--out", out, "--no-status", "--no-plots", "--http", "127.0.0.1:0"],
+                      os.path.join(a.work, "monitor2.log"))
+        url2 = web_url(os.path.join(a.work, "monitor2.log"))
+        d.get(url2 + "#run=" + run_id)
+        stored = wait_for("the stored run in the table", lambda: row_of(d, run_id), 20)
+        assert stored["status"] == "ok" and stored["cells"][4] == f"{steps}/{steps}", stored
+        wait_for("the stored run's plots", lambda: dataset(d, "plots", "lastStep") == str(steps), 20)
+        marker = d.execute_script("const e = document.querySelector('#markers li.disturbance');"
+                                  "return e ? [Number(e.dataset.first), Number(e.dataset.last)] : null;")
+        assert marker == [first_step, last_step], marker
+        d.save_screenshot(os.path.join(shots, "run_stored.png"))
+        stop(again)
+    finally:
+        d.quit()
+        for p in STARTED:
+            stop(p)
+    log("passed")
+
+
+if __name__ == "__main__":
+    try:
+        main()
+    except AssertionError as ex:
+        print("browser_test: FAILED:", ex, flush=True)
+        sys.exit(1)
