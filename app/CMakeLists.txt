@@ -3,7 +3,7 @@
 pma_add_library(app
   SOURCES simulate_command.cpp run_files.cpp node_commands.cpp run_command.cpp disturb_command.cpp
           monitor_command.cpp optimize_command.cpp campaign_command.cpp optimize_campaign.cpp worker_command.cpp
-          params_command.cpp cli_checks.cpp web_options.cpp
+          params_command.cpp cli_checks.cpp web_options.cpp web_controls.cpp
   DEPS pma::scenario pma::episode pma::output pma::tuning pma::optimizer_output pma::plant_node pma::controller_node
        pma::disturb_node pma::monitor_node pma::optimizer_node pma::web pma::process CLI11::CLI11 fmt::fmt spdlog::spdlog)
 target_compile_definitions(pma_app PRIVATE PMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

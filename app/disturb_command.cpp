@@ -86,21 +86,11 @@ struct GainsOptions {
 };
 
 int run_gains(const GainsOptions& o) {
-  net::validate_run_id(o.run);
-  msg::GainsUpdate update;
-  update.run_id(o.run);
-  update.request_id(static_cast<std::uint32_t>(::getpid()));
-  update.apply_from_step(o.from_step);
-  auto add = [&](const std::vector<double>& g, const std::string& what) {
-    if (g.size() != 4) throw ConfigError(what + ": expected 4 numbers kp ki k_alpha k_beta");
-    msg::PmaGainSet set;
-    set.kp(g[0]);
-    set.ki(g[1]);
-    set.k_alpha(g[2]);
-    set.k_beta(g[3]);
-    update.gains().push_back(set);
-  };
-  if (!o.gains.empty()) add(o.gains, "--gains");
+  std::vector<std::vector<double>> sets;
+  if (!o.gains.empty()) {
+    if (o.gains.size() != 4) throw ConfigError("--gains: expected 4 numbers kp ki k_alpha k_beta");
+    sets.push_back(o.gains);
+  }
   for (const std::string& text : o.axis_gains) {
     std::vector<double> g;
     std::stringstream in(text);
@@ -111,44 +101,68 @@ int run_gains(const GainsOptions& o) {
         throw ConfigError("--axis-gains " + text + ": expected numbers, got '" + cell + "'");
       }
     }
-    add(g, "--axis-gains " + text);
+    if (g.size() != 4) throw ConfigError("--axis-gains " + text + ": expected 4 numbers kp ki k_alpha k_beta");
+    sets.push_back(std::move(g));
   }
-  if (update.gains().empty() || update.gains().size() > net::kMaxDim) {
+  if (sets.empty() || sets.size() > net::kMaxDim) {
     throw ConfigError("command line: expected --gains KP KI KA KB or 1 to 16 --axis-gains");
   }
+  const GainsAnswer answer = request_gains(o.dds, o.run, sets, o.from_step, std::chrono::milliseconds(o.timeout_ms),
+                                           static_cast<std::uint32_t>(::getpid()));
+  if (answer.accepted) {
+    std::cout << "gains request " << answer.request_id << " accepted: applied from step " << answer.applied_from_step
+              << '\n';
+    return 0;
+  }
+  std::cout << "gains request " << answer.request_id << " REFUSED: " << answer.reason << '\n';
+  return 1;
+}
 
-  net::DdsNode node(o.dds.domain, "pma-gains", o.dds.parsed_transport());
+}  // namespace
+
+GainsAnswer request_gains(const DdsCliOptions& dds, const std::string& run,
+                          const std::vector<std::vector<double>>& sets, long long from_step,
+                          std::chrono::milliseconds timeout, std::uint32_t request_id) {
+  net::validate_run_id(run);
+  if (sets.empty() || sets.size() > net::kMaxDim) throw ConfigError("gains: expected 1 to 16 sets of 4 numbers");
+  msg::GainsUpdate update;
+  update.run_id(run);
+  update.request_id(request_id);
+  update.apply_from_step(from_step);
+  for (const std::vector<double>& g : sets) {
+    if (g.size() != 4) throw ConfigError("gains: expected 4 numbers kp ki k_alpha k_beta per set");
+    msg::PmaGainSet set;
+    set.kp(g[0]);
+    set.ki(g[1]);
+    set.k_alpha(g[2]);
+    set.k_beta(g[3]);
+    update.gains().push_back(set);
+  }
+
+  // Declared before the node, so they outlive its callbacks.
   std::mutex mutex;
   std::condition_variable changed;
   std::optional<msg::GainsAck> ack;
+  net::DdsNode node(dds.domain, "pma-gains", dds.parsed_transport());
   auto& writer = node.make_writer(net::topics::kGains);
   node.make_reader(net::topics::kGainsAck, [&](const msg::GainsAck& a) {
-    if (a.run_id().to_string() != o.run || a.request_id() != update.request_id()) {
+    if (a.run_id().to_string() != run || a.request_id() != update.request_id()) {
       return;
     }
     std::lock_guard lock(mutex);
     ack = a;
     changed.notify_all();
   });
-  const auto timeout = std::chrono::milliseconds(o.timeout_ms);
   if (!writer.matches().wait_for(1, timeout))
-    throw std::runtime_error("no controller on domain " + std::to_string(o.dds.domain));
+    throw std::runtime_error("no controller on domain " + std::to_string(dds.domain));
   if (!writer.write(update)) throw std::runtime_error("the gains update could not be written");
   std::unique_lock lock(mutex);
   if (!changed.wait_for(lock, timeout, [&] { return ack.has_value(); })) {
-    throw std::runtime_error("no controller of run '" + o.run + "' acknowledged within " +
-                             std::to_string(o.timeout_ms) + " ms");
+    throw std::runtime_error("no controller of run '" + run + "' acknowledged within " +
+                             std::to_string(timeout.count()) + " ms");
   }
-  if (ack->accepted()) {
-    std::cout << "gains request " << update.request_id() << " accepted: applied from step " << ack->applied_from_step()
-              << '\n';
-    return 0;
-  }
-  std::cout << "gains request " << update.request_id() << " REFUSED: " << ack->reason().to_string() << '\n';
-  return 1;
+  return {update.request_id(), ack->accepted(), ack->applied_from_step(), ack->reason().to_string()};
 }
-
-}  // namespace
 
 void add_disturb_command(CLI::App& app) {
   auto o = std::make_shared<DisturbOptions>();

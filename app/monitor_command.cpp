@@ -11,6 +11,7 @@
 
 #include "app/cli_checks.hpp"
 #include "app/dds_options.hpp"
+#include "app/web_controls.hpp"
 #include "app/web_options.hpp"
 #include "monitor/node/monitor_node.hpp"
 
@@ -38,12 +39,16 @@ void run_monitor(const MonitorCommandOptions& o) {
   options.plots = o.plots;
   options.status_line = o.status_line;
   options.ready_after_plant = o.ready_after_plant;
-  if (o.web.enabled()) options.live = std::make_shared<web::LiveRuns>();
-  const std::shared_ptr<web::LiveRuns> live = options.live;
-  MonitorNode monitor(std::move(options));
-  // Declared after the monitor, so it stops first: no page reads a snapshot the monitor no longer feeds.
+  // The page is up before the monitor joins the domain (which may wait for a plant), so its address is printed at
+  // once; it shows the runs as the monitor starts recording them.
   std::unique_ptr<web::WebServer> web_view;
-  if (o.web.enabled()) web_view = start_web_view(o.web, o.out, {}, live, std::nullopt);
+  if (o.web.enabled()) {
+    options.live = std::make_shared<web::LiveRuns>();
+    std::optional<web::WebControls> controls;
+    if (o.web.controls) controls = make_web_controls(o.dds, options.live);
+    web_view = start_web_view(o.web, o.out, {}, options.live, std::move(controls));
+  }
+  MonitorNode monitor(std::move(options));
   spdlog::info("monitor: domain {}, transport {}, recording {} into {}", o.dds.domain, o.dds.transport,
                o.dds.runs.empty() ? std::string("every run") : fmt::format("runs {}", fmt::join(o.dds.runs, ", ")),
                o.out);

@@ -34,7 +34,7 @@ fieldset{display:inline-block;border:1px solid #ccc;margin:0 8px 8px 0}input{wid
 <fieldset><legend>disturbance</legend><select id="d-profile"><option>step</option><option>pulse</option><option>sinusoid</option><option>noise</option></select>
 window <input id="d-window" value="1.0:1.2" title="T_ALPHA:T_BETA s"> amplitude <input id="d-amplitude" value="5">
 <button id="d-send">inject</button></fieldset>
-<fieldset><legend>gains (all axes)</legend>kp <input id="g-kp" value="1"> ki <input id="g-ki" value="0"> k_alpha <input id="g-ka" value="1"> k_beta <input id="g-kb" value="1">
+<fieldset><legend>gains (all axes)</legend>kp <input id="g-kp" placeholder="kp"> ki <input id="g-ki" placeholder="ki"> k_alpha <input id="g-ka" placeholder="k_alpha"> k_beta <input id="g-kb" placeholder="k_beta">
 <button id="g-send">apply</button></fieldset>
 <fieldset><legend>run</legend><button id="s-send">stop</button></fieldset>
 <div id="ctlmsg" class="muted"></div></div>

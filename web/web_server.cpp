@@ -30,6 +30,8 @@ namespace fs = std::filesystem;
 
 /// HTTP worker threads: the streams hold one each for as long as a page is open, the rest serve requests.
 constexpr std::size_t kSpareThreads = 4;
+/// The output folder's finished runs are listed again at most this often.
+constexpr auto kArchiveRefresh = std::chrono::seconds(1);
 
 std::string dump(const nlohmann::json& j) { return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace); }
 
@@ -177,6 +179,10 @@ struct WebServer::Impl {
   bool stopping = false;
   std::atomic<std::size_t> streams{0};
 
+  mutable std::mutex archive_mutex;  // the cached rows of the output folder
+  mutable std::vector<RunRow> archive;
+  mutable std::optional<std::chrono::steady_clock::time_point> archive_read;
+
   Impl(WebOptions o, std::shared_ptr<const LiveRuns> l) : options(std::move(o)), live(std::move(l)) {
     if (options.controls && options.token.empty()) throw std::invalid_argument("web: controls need a token");
     chart_js = read_file(options.chart_js.empty() ? fs::path(PMA_CHARTJS_PATH) : options.chart_js);
@@ -229,12 +235,23 @@ struct WebServer::Impl {
     }
     nlohmann::json stored = nlohmann::json::array();
     if (!options.out.empty()) {
-      for (const RunRow& r : archived_runs(options.out)) {
+      for (const RunRow& r : archived_rows()) {
         if (shown.count(r.id) == 0) stored.push_back(row_json(r));
       }
     }
     stored.insert(stored.end(), rows.begin(), rows.end());
     return {{"runs", std::move(stored)}};
+  }
+
+  /// The output folder's runs, read again at most every kArchiveRefresh: streams ask for them at every update.
+  std::vector<RunRow> archived_rows() const {
+    std::lock_guard lock(archive_mutex);
+    const auto now = std::chrono::steady_clock::now();
+    if (!archive_read || now - *archive_read >= kArchiveRefresh) {
+      archive = archived_runs(options.out);
+      archive_read = now;
+    }
+    return archive;
   }
 
   std::optional<fs::path> find_campaign(const std::string& name) const {
