@@ -273,6 +273,23 @@ int run_campaign_command(const CampaignCliOptions& o) {
                            (r.dir / kCampaignDatabaseName).string(),
                            r.resumed ? fmt::format(" (resumed: {} evaluations stored)", stored) : "");
 
+  // The web view reads the campaign's database (its own connection) and the pool's workers.
+  std::unique_ptr<web::WebServer> web_view;
+  if (o.web.enabled()) {
+    web_view = start_web_view(o.web, o.out, {r.dir / kCampaignDatabaseName}, nullptr, std::nullopt, [&pool] {
+      nlohmann::json list = nlohmann::json::array();
+      for (const WorkerView& w : pool.workers()) {
+        list.push_back({{"name", w.name},
+                        {"host", w.host},
+                        {"pid", w.pid},
+                        {"state", w.state == WorkerState::ready ? "ready" : "leaving"},
+                        {"capacity", w.capacity},
+                        {"in_flight", w.in_flight},
+                        {"answered", w.answered}});
+      }
+      return list;
+    });
+  }
   std::vector<std::unique_ptr<ChildProcess>> local;
   const std::filesystem::path logs = r.dir / "workers";
   // One local worker per CPU: each is pinned to its own, so that its lockstep loop stays on one core (measured on

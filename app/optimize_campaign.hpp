@@ -7,6 +7,7 @@
 #include <string>
 
 #include "app/dds_options.hpp"
+#include "app/web_options.hpp"
 
 namespace pma {
 
@@ -19,6 +20,7 @@ struct CampaignCliOptions {
   bool plots = true;
   bool quiet = false;
   bool pin_workers = true;  ///< with one local worker per CPU: worker i pinned to the i-th
+  WebCliOptions web;        ///< the campaign's live web view, while it runs
 };
 
 /// Runs the campaign; returns the exit code (0 every study done, 1 a study failed, 130 interrupted). Throws

@@ -348,6 +348,7 @@ void add_optimize_command(CLI::App& app) {
                                 "worker i with its dds backend's plant and controller on the i-th CPU, so that each "
                                 "lockstep loop stays on one core)");
   add_dds_options(cmd, o->campaign.dds, false);
+  add_web_options(cmd, o->campaign.web, false);
   cmd->callback([o] {
     if (o->scenario.empty()) throw ConfigError("optimize: expected a scenario or campaign file (see --help)");
     cli::require_output_folder("--out", o->out);
@@ -357,6 +358,7 @@ void add_optimize_command(CLI::App& app) {
       for (const CLI::Option* opt : {o->workers_opt, o->no_pin_opt}) {
         if (opt->count() > 0) throw ConfigError(opt->get_name() + ": applies to a campaign file, not a scenario");
       }
+      if (o->campaign.web.enabled()) throw ConfigError("--http: applies to a campaign file, not a scenario");
       run_optimize(*o);
       return;
     }

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <csignal>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <iostream>
 #include <mutex>
@@ -20,6 +21,7 @@
 #include "app/cli_checks.hpp"
 #include "app/dds_options.hpp"
 #include "app/exit_codes.hpp"
+#include "app/web_options.hpp"
 #include "config/config_error.hpp"
 #include "monitor/node/run_files.hpp"
 #include "process/child_process.hpp"
@@ -60,7 +62,25 @@ struct RunOptions {
   bool plots = true;
   bool monitor = true;
   double timeout_s = 0.0;
+  WebCliOptions web;
 };
+
+/// The monitor child's "web: http://..." line (its address, with the port it picked), echoed for the user; waited
+/// for at most 3 s (the monitor starts its server before it joins the domain).
+void echo_web_address(const std::filesystem::path& monitor_log) {
+  const auto deadline = Clock::now() + 3s;
+  while (Clock::now() < deadline) {
+    std::ifstream in(monitor_log);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("web: ", 0) == 0) {
+        std::cerr << line << '\n';
+        return;
+      }
+    }
+    std::this_thread::sleep_for(50ms);
+  }
+  std::cerr << "web: the monitor printed no address within 3 s (see " << monitor_log.string() << ")\n";
+}
 
 /// The shipped PMA experiment when no scenario is given: from the working folder, else beside the executable's
 /// source tree; else the built-in defaults (the same sanity setup).
@@ -299,10 +319,15 @@ int run_episode_over_dds(const RunOptions& o) {
     if (o.monitor) {
       std::vector<std::string> extra{"--out", o.out, "--no-status", "--ready-after-plant"};
       if (!o.plots) extra.emplace_back("--no-plots");
+      if (o.web.enabled()) {
+        extra.insert(extra.end(), {"--http", o.web.http});
+        if (o.web.controls) extra.emplace_back("--http-controls");
+      }
       started.emplace_back("monitor", std::make_unique<ChildProcess>(self, with("monitor", extra),
                                                                      logs.dir() / "monitor.log", child_options));
     }
     children.start(std::move(started));
+    if (o.monitor && o.web.enabled()) echo_web_address(logs.dir() / "monitor.log");
     std::cerr << fmt::format("run {}: domain {}, transport {}, {} mode, {} steps; participants:", run_id, o.dds.domain,
                              o.dds.transport, o.mode, s.steps);
     const auto started_participants = children.participants();
@@ -442,8 +467,11 @@ void add_run_command(CLI::App& app) {
   cmd->add_flag("!--no-monitor", o->monitor, "Do not start a monitor (no files; the summary is still printed)");
   cmd->add_option("--timeout", o->timeout_s, "Seconds to wait for the run (default: 60 + twice its duration)")
       ->check(cli::number_in(schema::Range::above(0)));
+  add_web_options(cmd, o->web, true);
   cmd->footer(std::string(exit_code::kTable));
   cmd->callback([o] {
+    if (o->web.enabled() && !o->monitor)
+      throw CLI::ValidationError("--http", "the web view is the monitor's: drop --no-monitor");
     if (o->monitor) cli::require_output_folder("--out", o->out);
     const int code = run_episode_over_dds(*o);
     if (code != 0) throw CLI::RuntimeError(code);

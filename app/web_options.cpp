@@ -29,11 +29,13 @@ void add_web_options(CLI::App* cmd, WebCliOptions& o, bool with_controls) {
 std::unique_ptr<web::WebServer> start_web_view(const WebCliOptions& o, const std::filesystem::path& out,
                                                std::vector<std::filesystem::path> campaigns,
                                                std::shared_ptr<const web::LiveRuns> live,
-                                               std::optional<web::WebControls> controls) {
+                                               std::optional<web::WebControls> controls,
+                                               std::function<nlohmann::json()> pool) {
   web::WebOptions options;
   options.bind = web::parse_http_address(o.http);
   options.out = out;
   options.campaigns = std::move(campaigns);
+  options.pool = std::move(pool);
   if (controls) {
     options.controls = std::move(controls);
     options.token = web::make_token();

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -28,6 +29,7 @@ void add_web_options(CLI::App* cmd, WebCliOptions& o, bool with_controls);
 std::unique_ptr<web::WebServer> start_web_view(const WebCliOptions& o, const std::filesystem::path& out,
                                                std::vector<std::filesystem::path> campaigns,
                                                std::shared_ptr<const web::LiveRuns> live,
-                                               std::optional<web::WebControls> controls);
+                                               std::optional<web::WebControls> controls,
+                                               std::function<nlohmann::json()> pool = {});
 
 }  // namespace pma

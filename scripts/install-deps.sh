@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libsqlite3-dev libmatio-dev
   gnuplot-nox iproute2 procps clang-format
+  libcpp-httplib-dev libjs-chart.js chromium chromium-driver python3-selenium
 )
 
 missing=()

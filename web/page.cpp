@@ -236,16 +236,24 @@ async function loadCampaigns() {
     const tr = st.insertRow(); tr.dataset.study = s.id; tr.dataset.evaluations = s.evaluations;
     for (const v of [s.id, s.algorithm, fmt(s.seed), s.scenario, s.backend, s.status, `${s.evaluations}/${fmt(s.budget)}`, s.failures, fmt(s.best_f, 6)]) tr.insertCell().textContent = v;
   }
+  // The running campaign's pool when it serves the page (state, requests held); else what the database shows.
   const wt = $('workers').tBodies[0]; wt.replaceChildren();
-  for (const w of c.workers) {
-    const tr = wt.insertRow(); tr.dataset.worker = w.name;
+  const stored = Object.fromEntries(c.workers.map(w => [w.name, w]));
+  const rows = c.pool ? c.pool.map(p => ({name: p.name, state: p.state === 'ready' ? (p.in_flight ? `busy (${p.in_flight}/${p.capacity})` : 'idle') : p.state,
+    evaluations: (stored[p.name] || {}).evaluations || 0, failures: (stored[p.name] || {}).failures || 0, per_minute: (stored[p.name] || {}).per_minute || 0}))
+    : c.workers;
+  for (const w of rows) {
+    const tr = wt.insertRow(); tr.dataset.worker = w.name; tr.dataset.state = w.state;
     for (const v of [w.name, w.state, w.evaluations, w.failures, w.per_minute.toFixed(1)]) tr.insertCell().textContent = v;
   }
   if (!hasChart) return;
   const datasets = c.studies.map((s, i) => ({label: `${s.id} (${s.algorithm})`, data: s.best.map(([x, y]) => ({x, y})),
     borderColor: COLORS[i % COLORS.length], stepped: true}));
   if (!S.cchart) S.cchart = lineChart($('c-best'), 'evaluations', 'best f', datasets, false);
-  else { S.cchart.data.datasets = datasets; S.cchart.update('none'); }
+  S.cchart.data.datasets = datasets;
+  // Values spanning decades (an ISE) read on a log axis, which needs them all positive.
+  S.cchart.options.scales.y.type = datasets.every(ds => ds.data.every(p => p.y > 0)) ? 'logarithmic' : 'linear';
+  S.cchart.update('none');
   $('c-best').dataset.series = datasets.length;
 }
 $('campaign').onchange = () => { S.campaign = $('campaign').value; loadCampaigns(); };

@@ -348,7 +348,9 @@ struct WebServer::Impl {
       const auto db = find_campaign(name);
       if (!db) return send_error(res, 404, "no campaign '" + name + "'");
       try {
-        send_json(res, campaign_detail(*db));
+        nlohmann::json detail = campaign_detail(*db);
+        if (options.pool) detail["pool"] = options.pool();
+        send_json(res, detail);
       } catch (const std::exception& ex) {
         send_error(res, 500, ex.what());
       }

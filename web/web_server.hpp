@@ -54,6 +54,8 @@ struct WebOptions {
   std::optional<WebControls> controls;           ///< nullopt: read-only
   std::string token;                             ///< required by every control request
   std::filesystem::path chart_js;                ///< Chart.js; empty: the Debian package's
+  /// The live workers of a running campaign's pool, added to every campaign's JSON as "pool"; empty: none.
+  std::function<nlohmann::json()> pool;
   std::size_t max_streams = 8;                   ///< concurrent event streams; more get 503
   std::chrono::milliseconds stream_period{150};  ///< an event stream sends at most this often
   std::size_t max_body = 64 * 1024;              ///< bigger request bodies get 413

@@ -10,3 +10,10 @@ add_test(NAME web_browser
           --scenario ${PROJECT_SOURCE_DIR}/scenarios/03_pma_reference_1.yaml
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(web_browser PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+# The campaign view: `pma optimize CAMPAIGN --http`, then the stored campaign through `pma monitor --http`: domain 206.
+add_test(NAME web_browser_campaign
+  COMMAND ${PMA_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/browser_test.py --part campaign --pma $<TARGET_FILE:pma>
+          --work ${PROJECT_BINARY_DIR}/test_artifacts/web_browser_campaign --domain 206
+          --scenario ${PROJECT_SOURCE_DIR}/scenarios/03_pma_reference_1.yaml
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(web_browser_campaign PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

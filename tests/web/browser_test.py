@@ -11,6 +11,7 @@ import os
 import re
 import shutil
 import signal
+import sqlite3
 import subprocess
 import sys
 import tempfile
@@ -100,7 +101,10 @@ def main():
     ap.add_argument("--domain", required=True)
     ap.add_argument("--scenario", required=True)
     ap.add_argument("--readme-shot", help="also write the run's screenshot here (for the README)")
+    ap.add_argument("--part", choices=["run", "campaign"], default="run")
     a = ap.parse_args()
+    if a.part == "campaign":
+        return campaign_part(a)
 
     shutil.rmtree(a.work, ignore_errors=True)
     shots = os.path.join(a.work, "screenshots")
@@ -187,6 +191,80 @@ def main():
         assert marker == [first_step, last_step], marker
         d.save_screenshot(os.path.join(shots, "run_stored.png"))
         stop(again)
+    finally:
+        d.quit()
+        for p in STARTED:
+            stop(p)
+    log("passed")
+
+
+CAMPAIGN = """campaign: {{name: webc, workers: 1, worker_timeout: 1.0, request_timeout: 20, capacity: 2}}
+defaults:
+  scenario: {scenario}
+  backend: inproc
+  set: ["h=0.00005"]
+  optimizer: {{max_evaluations: {budget}, max_time: 12}}
+studies:
+  - name: ms
+    algorithm: multistart_bfo
+    seed: 1
+  - name: sbplx
+    algorithm: LN_SBPLX
+"""
+
+
+def studies_of(driver):
+    return driver.execute_script(
+        "return [...document.querySelectorAll('#studies tbody tr')].map(r => ({id: r.dataset.study,"
+        " evaluations: Number(r.dataset.evaluations), cells: [...r.cells].map(c => c.textContent)}));")
+
+
+def campaign_part(a):
+    """`pma optimize CAMPAIGN --http`: the page shows both studies' evaluations growing, their best-so-far curves and
+    the pool's worker; once the campaign is over, `pma monitor --http` over the same folder shows it stored."""
+    shutil.rmtree(a.work, ignore_errors=True)
+    shots = os.path.join(a.work, "screenshots")
+    os.makedirs(shots)
+    out = os.path.join(a.work, "out")
+    budget = 100000  # the studies stop at 12 s (max_time) or when they converge
+    yaml_file = os.path.join(a.work, "webc.yaml")
+    with open(yaml_file, "w") as f:
+        f.write(CAMPAIGN.format(scenario=os.path.abspath(a.scenario), budget=budget))
+    dds = ["--domain", a.domain, "--transport", "shm"]
+    profile = tempfile.mkdtemp(prefix="pma-chromium-", dir=a.work)
+    d = browser(profile)
+    try:
+        opt = start([a.pma, "optimize", yaml_file, *dds, "--out", out, "--no-plots", "--quiet", "--http", "127.0.0.1:0"],
+                    os.path.join(a.work, "optimize.log"))
+        url = web_url(os.path.join(a.work, "optimize.log"))
+        d.get(url + "#campaigns")
+        first = wait_for("both studies with evaluations", lambda: (s := studies_of(d)) and len(s) == 2 and
+                         all(x["evaluations"] > 0 for x in s) and s, 30)
+        log("studies", first)
+        assert [x["cells"][1] for x in first] == ["multistart_bfo", "LN_SBPLX"], first
+        wait_for("the evaluations to grow", lambda: (s := studies_of(d)) and len(s) == 2 and
+                 sum(x["evaluations"] for x in s) > sum(x["evaluations"] for x in first), 30)
+        workers = wait_for("the pool's worker", lambda: d.execute_script(
+            "return [...document.querySelectorAll('#workers tbody tr')].map(r => [r.dataset.worker, r.dataset.state]);"), 10)
+        log("workers", workers)
+        assert len(workers) == 1 and workers[0][0].startswith("webc-"), workers
+        assert dataset(d, "c-best", "series") == "2", dataset(d, "c-best", "series")
+        d.save_screenshot(os.path.join(shots, "campaign_live.png"))
+        assert opt.wait(timeout=120) == 0, "pma optimize failed"
+        # After the fact: the stored campaign from the output folder.
+        mon = start([a.pma, "monitor", *dds, "--out", out, "--no-status", "--no-plots", "--http", "127.0.0.1:0"],
+                    os.path.join(a.work, "monitor.log"))
+        d.get(web_url(os.path.join(a.work, "monitor.log")) + "#campaigns")
+        done = wait_for("the stored campaign", lambda: (s := studies_of(d)) and len(s) == 2 and
+                        all(x["cells"][5] == "done" for x in s) and s, 20)
+        log("stored studies", done)
+        db = sqlite3.connect(os.path.join(out, "webc_campaign", "campaign.sqlite"))
+        for x in done:
+            stored = db.execute("SELECT COUNT(*) FROM evaluations WHERE study = ?", (x["id"],)).fetchone()[0]
+            assert 0 < x["evaluations"] == stored <= budget, (x, stored)
+        db.close()
+        d.save_screenshot(os.path.join(shots, "campaign_stored.png"))
+        stop(mon)
     finally:
         d.quit()
         for p in STARTED:
