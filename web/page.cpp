@@ -54,7 +54,7 @@ window <input id="d-window" value="1.0:1.2" title="T_ALPHA:T_BETA s"> amplitude 
 <script src="/chart.js"></script>
 <script>
 'use strict';
-const MAX_POINTS = 4000;  // per series in the page: every other point goes beyond it
+const MAX_POINTS = 1500;  // per series in the page: every other point goes beyond it (drawing cost)
 const COLORS = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf'];
 const S = {cfg: null, run: null, es: null, data: null, charts: [], updates: 0, campaign: null, cchart: null};
 const $ = id => document.getElementById(id);
@@ -83,7 +83,7 @@ if (hasChart) Chart.register(markerPlugin); else $('nochart').classList.remove('
 function lineChart(canvas, xTitle, yTitle, datasets, markers) {
   return new Chart(canvas, {type: 'line', data: {datasets},
     options: {animation: false, parsing: false, normalized: true, responsive: true, maintainAspectRatio: false,
-      elements: {point: {radius: 0}, line: {borderWidth: 1.5}}, interaction: {mode: 'nearest', intersect: false},
+      elements: {point: {radius: 0}, line: {borderWidth: 1.5}}, events: [],
       scales: {x: {type: 'linear', title: {display: true, text: xTitle}}, y: {title: {display: true, text: yTitle}}},
       plugins: {pmaMarkers: markers, legend: {labels: {boxWidth: 10}}, decimation: {enabled: false}}}});
 }
@@ -132,10 +132,11 @@ function resetPlots() {
 
 // Every other point goes (the first and last stay) once a series is longer than MAX_POINTS.
 function thin(d) {
-  if (d.k.length <= MAX_POINTS) return;
+  if (d.k.length <= MAX_POINTS) return false;
   const keep = (_, i) => i % 2 === 0 || i === d.k.length - 1;
   for (const key of ['k', 't', 'ise']) d[key] = d[key].filter(keep);
   d.xi = d.xi.map(a => a.filter(keep)); d.ref = d.ref.map(a => a.filter(keep));
+  return true;
 }
 
 function onRun(v) {
@@ -145,13 +146,13 @@ function onRun(v) {
               disturbances: [], gains: []};
     if (hasChart) buildCharts(v.dim);
   }
-  const d = S.data;
+  const d = S.data, before = d.k.length;
   for (let i = 0; i < v.k.length; ++i) {
     if (d.k.length && v.k[i] <= d.k[d.k.length - 1]) continue;
     d.k.push(v.k[i]); d.t.push(v.t[i]); d.ise.push(v.ise[i]);
     for (let j = 0; j < v.dim; ++j) { d.xi[j].push(v.xi[j][i]); d.ref[j].push(v.ref[j][i]); }
   }
-  thin(d);
+  const thinned = thin(d);
   d.disturbances = v.disturbances; d.gains = v.gains;
   const ul = $('markers'); ul.replaceChildren();
   for (const [f, l] of d.disturbances) {
@@ -162,10 +163,10 @@ function onRun(v) {
     const li = document.createElement('li'); li.className = 'gains'; li.dataset.step = g;
     li.textContent = `gains from step ${g}`; ul.appendChild(li);
   }
-  if (hasChart) updateCharts();
+  if (hasChart) updateCharts(thinned ? 0 : before);
   const p = $('plots');
   p.dataset.points = d.k.length; p.dataset.lastStep = d.k.length ? d.k[d.k.length - 1] : -1;
-  p.dataset.updates = ++S.updates; p.dataset.live = v.run.live;
+  p.dataset.updates = ++S.updates; p.dataset.live = v.run.live; d.finished = !v.run.live;
 }
 
 function buildCharts(dim) {
@@ -181,16 +182,18 @@ function buildCharts(dim) {
   S.charts.forEach((c, i) => { c.canvas.id = 'chart-' + i; });
 }
 
-function updateCharts() {
-  const d = S.data, xy = (xs, ys) => xs.map((x, i) => ({x, y: ys[i]}));
+// Appends the points from index `from` on; everything again after a thinning (from = 0).
+function updateCharts(from) {
+  const d = S.data, xy = (xs, ys) => xs.slice(from).map((x, i) => ({x, y: ys[from + i]}));
+  const put = (ds, points) => { if (from === 0) ds.data = points; else ds.data.push(...points); };
   let c = 0;
   for (let j = 0; j < d.dim; ++j, ++c) {
-    S.charts[c].data.datasets[0].data = xy(d.t, d.xi[j]); S.charts[c].data.datasets[1].data = xy(d.t, d.ref[j]);
+    put(S.charts[c].data.datasets[0], xy(d.t, d.xi[j])); put(S.charts[c].data.datasets[1], xy(d.t, d.ref[j]));
   }
   if (d.dim >= 2) {
-    S.charts[c].data.datasets[0].data = xy(d.xi[0], d.xi[1]); S.charts[c].data.datasets[1].data = xy(d.ref[0], d.ref[1]); ++c;
+    put(S.charts[c].data.datasets[0], xy(d.xi[0], d.xi[1])); put(S.charts[c].data.datasets[1], xy(d.ref[0], d.ref[1])); ++c;
   }
-  S.charts[c].data.datasets[0].data = xy(d.t, d.ise);
+  put(S.charts[c].data.datasets[0], xy(d.t, d.ise));
   for (const chart of S.charts) { chart.update('none'); chart.canvas.dataset.points = chart.data.datasets[0].data.length; }
 }
 
@@ -200,7 +203,12 @@ function openStream() {
   S.es.addEventListener('table', e => renderTable(JSON.parse(e.data)));
   S.es.addEventListener('run', e => onRun(JSON.parse(e.data)));
   S.es.onopen = () => { $('conn').textContent = 'live'; };
-  S.es.onerror = () => { $('conn').textContent = 'disconnected (retrying)'; if (S.run) resetPlots(); };
+  // A finished run's plots stay when the server goes (a `pma run`'s monitor stops with its run); a live run's are
+  // fetched again from the start once the stream is back.
+  S.es.onerror = () => {
+    $('conn').textContent = 'disconnected (retrying)';
+    if (S.run && !(S.data && S.data.finished)) resetPlots();
+  };
 }
 
 // ---- controls (only when the monitor enabled them) ----

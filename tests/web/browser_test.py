@@ -202,8 +202,8 @@ CAMPAIGN = """campaign: {{name: webc, workers: 1, worker_timeout: 1.0, request_t
 defaults:
   scenario: {scenario}
   backend: inproc
-  set: ["h=0.00005"]
-  optimizer: {{max_evaluations: {budget}, max_time: 12}}
+  set: ["h=0.00001"]
+  optimizer: {{max_evaluations: {budget}, max_time: 10}}
 studies:
   - name: ms
     algorithm: multistart_bfo
@@ -226,7 +226,9 @@ def campaign_part(a):
     shots = os.path.join(a.work, "screenshots")
     os.makedirs(shots)
     out = os.path.join(a.work, "out")
-    budget = 100000  # the studies stop at 12 s (max_time) or when they converge
+    # Each study stops at 10 s (max_time) or when it converges: at h = 1e-5 (300 000 steps an episode, some 20
+    # evaluations a second) the page reads it several times before.
+    budget = 100000
     yaml_file = os.path.join(a.work, "webc.yaml")
     with open(yaml_file, "w") as f:
         f.write(CAMPAIGN.format(scenario=os.path.abspath(a.scenario), budget=budget))
