@@ -8,6 +8,7 @@ Domain 207, shared memory only, loopback HTTP; every process started here is sto
 import argparse
 import json
 import os
+import resource
 import re
 import shutil
 import signal
@@ -85,6 +86,41 @@ def free_port():
         return s.getsockname()[1]
 
 
+class MonitorCpu:
+    """The CPU time of `pma run`'s monitor child (its pid from the participants line on stderr), read from
+    /proc/PID/stat every 20 ms while it lives: the last reading is its total, within one reading period."""
+
+    def __init__(self, proc):
+        self.proc, self.pid, self.seconds, self.stderr = proc, None, 0.0, []
+        self.reader = threading.Thread(target=self.read, daemon=True)
+        self.poller = threading.Thread(target=self.poll, daemon=True)
+        self.reader.start()
+        self.poller.start()
+
+    def read(self):
+        for line in self.proc.stderr:
+            self.stderr.append(line)
+            m = re.search(r"monitor=(\d+)", line)
+            if m:
+                self.pid = int(m.group(1))
+
+    def poll(self):
+        tick = os.sysconf("SC_CLK_TCK")
+        while self.proc.poll() is None:
+            if self.pid:
+                try:
+                    with open(f"/proc/{self.pid}/stat") as f:
+                        fields = f.read().rsplit(")", 1)[1].split()
+                    self.seconds = (int(fields[11]) + int(fields[12])) / tick  # utime, stime
+                except (FileNotFoundError, ProcessLookupError, IndexError):
+                    pass
+            time.sleep(0.02)
+
+    def join(self):
+        self.reader.join(timeout=10)
+        self.poller.join(timeout=10)
+
+
 def one_run(a, work, rep, browsers):
     """One `pma run` (with its monitor); with browsers > 0 the monitor serves --http and the clients watch it."""
     tag = f"{'web' if browsers else 'plain'}{rep}"
@@ -108,7 +144,19 @@ def one_run(a, work, rep, browsers):
                 d = browser(tempfile.mkdtemp(prefix="pma-chromium-", dir=work))
                 drivers.append(d)
                 d.get("file://" + os.path.abspath(waiting))
-        run = subprocess.run(args, capture_output=True, text=True, timeout=180)
+        # CPU time of `pma run` and the children it reaps (plant, controller, monitor): unlike the wall time of a
+        # step, it does not depend on what else the machine runs. The clients' own CPU is not in it.
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        with open(os.path.join(work, tag + "-run.txt"), "w+") as out_file:
+            proc = subprocess.Popen(args, stdout=out_file, stderr=subprocess.PIPE, text=True)
+            monitor_cpu = MonitorCpu(proc)
+            proc.wait(timeout=180)
+            monitor_cpu.join()
+            out_file.seek(0)
+            stdout = out_file.read()
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu_s = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+        run = subprocess.CompletedProcess(args, proc.returncode, stdout, "".join(monitor_cpu.stderr))
         if run.returncode != 0:
             sys.exit(f"web_cost: pma run failed: {run.stdout}{run.stderr}")
         steps = int(round(a.t_final * 100))
@@ -120,7 +168,8 @@ def one_run(a, work, rep, browsers):
             sys.exit(f"web_cost: a stream got no run event: {counts}")
         with open(os.path.join(out, "bench", "summary.json")) as f:
             loop = json.load(f)["plant_summary"]["loop"]
-        return loop["period_mean_us"], loop["period_p50_us"], loop["period_p99_us"]
+        return (loop["period_mean_us"], loop["period_p50_us"], loop["period_p99_us"], cpu_s / steps * 1e6,
+                monitor_cpu.seconds / steps * 1e6)
     finally:
         stop_flag.set()
         for d in drivers:
@@ -144,14 +193,23 @@ def main():
     rows = {"plain": [], "web": []}
     for rep in range(a.reps):
         for kind, n in (("plain", 0), ("web", a.browsers)):
-            mean, p50, p99 = one_run(a, a.work, rep, n)
-            rows[kind].append((mean, p50, p99))
-            print(f"rep {rep} {kind:5s}: step mean {mean:8.1f} us  p50 {p50:8.1f}  p99 {p99:8.1f}", flush=True)
-    med = {k: [statistics.median(x[i] for x in v) for i in range(3)] for k, v in rows.items()}
-    print(f"\n| monitor | lockstep step mean [us] | p50 [us] | p99 [us] |\n|---|---|---|---|")
-    print(f"| no web view | {med['plain'][0]:.1f} | {med['plain'][1]:.1f} | {med['plain'][2]:.1f} |")
-    print(f"| --http, {a.browsers} {'browsers' if a.clients == 'browser' else 'event streams'} | {med['web'][0]:.1f} | {med['web'][1]:.1f} | {med['web'][2]:.1f} |")
-    print(f"\nratio (median step mean, with / without): {med['web'][0] / med['plain'][0]:.3f}")
+            mean, p50, p99, cpu, mon = one_run(a, a.work, rep, n)
+            rows[kind].append((mean, p50, p99, cpu, mon))
+            print(f"rep {rep} {kind:5s}: step mean {mean:8.1f} us  p50 {p50:8.1f}  p99 {p99:8.1f}  "
+                  f"CPU {cpu:7.1f} us/step, of it the monitor {mon:6.1f}", flush=True)
+    med = {k: [statistics.median(x[i] for x in v) for i in range(5)] for k, v in rows.items()}
+    clients = f"{a.browsers} {'browsers' if a.clients == 'browser' else 'event streams'}"
+    print("\n| monitor | lockstep step mean [us] | p50 [us] | p99 [us] | CPU, run's processes [us/step] | "
+          "CPU, monitor [us/step] |")
+    print("|---|---|---|---|---|---|")
+    for kind, label in (("plain", "no web view"), ("web", f"--http, {clients}")):
+        m = med[kind]
+        print(f"| {label} | {m[0]:.1f} | {m[1]:.1f} | {m[2]:.1f} | {m[3]:.1f} | {m[4]:.2f} |")
+    added = med["web"][4] - med["plain"][4]
+    print(f"\nthe monitor's added CPU: {added:.2f} us/step = {100 * added / med['plain'][0]:.2f} % of the step mean "
+          f"without the web view")
+    print(f"\nratios with / without (medians of {a.reps}): step mean {med['web'][0] / med['plain'][0]:.3f}, "
+          f"p50 {med['web'][1] / med['plain'][1]:.3f}, CPU per step {med['web'][3] / med['plain'][3]:.3f}")
 
 
 if __name__ == "__main__":

@@ -8,7 +8,8 @@
 #                          the laws, the plant, the metrics, the in-process episode, the run cores the participants
 #                          wire to DDS (runtime/): standard library, Eigen and NLopt only
 #   layer 2  composition   scenario/ optimizer/tuning/                   scenario files into cores, tuning objective
-#   layer 3  adapters      idl/ transport/ output/ optimizer/output/     DDS, run files and plots, campaign store
+#   layer 3  adapters      idl/ transport/ output/ optimizer/output/ web/
+#                          DDS, run files and plots, campaign store, the monitor's web view
 #   layer 4  participants  plant/node/ controller/node/ disturb/node/ monitor/node/ optimizer/node/
 #   layer 5  program       app/                                          the pma command line
 

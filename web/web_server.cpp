@@ -87,7 +87,7 @@ nlohmann::json view_json(const RunView& v) {
 
 /// Run ids name folders: the characters net::validate_run_id allows, no leading '.'.
 bool valid_run_id(const std::string& id) {
-  static const std::regex pattern("[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}");
+  static const std::regex pattern("[A-Za-z0-9_-][A-Za-z0-9_.-]{0,63}");
   return std::regex_match(id, pattern);
 }
 
