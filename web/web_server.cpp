@@ -189,8 +189,10 @@ struct WebServer::Impl {
     const std::size_t threads = options.max_streams + kSpareThreads;
     server.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
     server.set_payload_max_length(options.max_body);
-    server.set_read_timeout(5, 0);
-    server.set_write_timeout(5, 0);
+    // A request that is not read or written within a second is dropped: the monitor stops within 2 s of SIGTERM,
+    // and a thread stuck on a slow client would hold that up.
+    server.set_read_timeout(1, 0);
+    server.set_write_timeout(1, 0);
     server.set_keep_alive_timeout(2);
     routes();
     if (options.bind.port == 0) {

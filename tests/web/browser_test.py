@@ -84,7 +84,8 @@ def browser(profile_dir):
 
 
 def dataset(driver, element_id, key):
-    return driver.execute_script(f"const e = document.getElementById('{element_id}'); return e ? e.dataset.{key} : null;")
+    return driver.execute_script(
+        f"const e = document.getElementById('{element_id}'); return e ? e.dataset.{key} : null;")
 
 
 def row_of(driver, run_id):
@@ -133,14 +134,19 @@ def main():
         first = wait_for("run web1 in the table", lambda: row_of(d, run_id), 30)
         log("first row", first)
         assert first["cells"][1] == "lockstep", first
-        grown = wait_for("the table's step to grow", lambda: (r := row_of(d, run_id)) and r["step"] > first["step"] and r, 20)
+        grown = wait_for("the table's step to grow",
+                         lambda: (r := row_of(d, run_id)) and r["step"] > first["step"] and r, 20)
         log("later row", grown)
         # The plots: points arrive, in step order, from several stream updates.
-        p0 = int(wait_for("points in the plots", lambda: int(dataset(d, "plots", "points") or 0) > 0 and dataset(d, "plots", "points"), 20))
+        p0 = int(wait_for("points in the plots",
+                          lambda: int(dataset(d, "plots", "points") or 0) > 0 and dataset(d, "plots", "points"), 20))
         u0 = int(dataset(d, "plots", "updates"))
+        t0 = time.monotonic()
         wait_for("more points", lambda: int(dataset(d, "plots", "points")) > p0, 20)
+        time.sleep(1.0)
         u1 = int(dataset(d, "plots", "updates"))
         assert u1 > u0, (u0, u1)
+        log(f"plot updates: {(u1 - u0) / (time.monotonic() - t0):.1f} a second")  # informative: not asserted
         charts = d.find_elements(By.CSS_SELECTOR, "#plots canvas")
         assert len(charts) == 4, f"expected 2 axes, the phase plane and the ISE: {len(charts)} charts"  # d = 2
         # A disturbance from the command line, about 2 s ahead of the run: shown at exactly its steps.
@@ -159,10 +165,25 @@ def main():
             "const e = document.querySelector('#markers li.disturbance');"
             "return e && Number(e.dataset.last) >= " + str(last_step) + " && e.parentNode.querySelectorAll('li.disturbance').length === 1 "
             "? [Number(e.dataset.first), Number(e.dataset.last)] : null;"), 30)
-        assert marker == [first_step, last_step], f"page marks steps {marker}, pma disturb said {first_step}..{last_step}"
+        assert marker == [first_step, last_step], \
+            f"page marks steps {marker}, pma disturb said {first_step}..{last_step}"
         d.save_screenshot(os.path.join(shots, "run_disturbed.png"))
-        # The plotted xi left the reference around the window: the disturbance is in the data, not only marked.
-        done = wait_for("the run's end in the table", lambda: (r := row_of(d, run_id)) and r["status"] != "recording" and r, 40)
+        # A gains change from the command line (k_beta 0.1 -> 0.2), marked at the step it applies from.
+        now = int(dataset(d, "plots", "lastStep"))
+        assert now + 150 < steps, f"the run is too far already (step {now})"
+        gains = subprocess.run([a.pma, "gains", *dds, "--run", run_id, "--gains", "1", "20", "100", "0.2",
+                                "--from-step", str(now + 100), "--timeout-ms", "10000"],
+                               capture_output=True, text=True, timeout=30)
+        log("pma gains:", gains.stdout.strip(), gains.stderr.strip())
+        m = re.search(r"accepted: applied from step (\d+)", gains.stdout)
+        assert gains.returncode == 0 and m, gains
+        applied = int(m.group(1))
+        assert applied == now + 100, (applied, now)
+        marked = wait_for("the gains change in the page", lambda: d.execute_script(
+            "return [...document.querySelectorAll('#markers li.gains')].map(e => Number(e.dataset.step));"), 20)
+        assert marked == [applied], (marked, applied)
+        done = wait_for("the run's end in the table",
+                        lambda: (r := row_of(d, run_id)) and r["status"] != "recording" and r, 40)
         log("finished row", done)
         assert done["status"] == "ok", done
         assert done["cells"][4] == f"{steps}/{steps}", done
@@ -173,8 +194,21 @@ def main():
             shutil.copyfile(os.path.join(shots, "run_finished.png"), a.readme_shot)
         with open(os.path.join(out, run_id, "summary.json")) as f:
             summary = json.load(f)
-        page_ise = float(done["cells"][5])
-        assert abs(page_ise - summary["metrics"]["ise"]) <= 1e-4 * summary["metrics"]["ise"], (page_ise, summary["metrics"]["ise"])
+        ise = summary["metrics"]["ise"]
+        page_ise = float(done["cells"][5])  # 5 significant digits
+        assert abs(page_ise - ise) <= 1e-4 * ise, (page_ise, ise)
+        # The series' ISE at the last step is the snapshot's own accumulation over the rows: bit for bit the
+        # recorder's.
+        with urllib.request.urlopen(url + "api/runs/" + run_id, timeout=10) as r:
+            api = json.load(r)
+        assert api["k"][-1] == steps and api["ise"][-1] == ise, (api["k"][-1], api["ise"][-1], ise)
+        # The plotted xi leaves the reference in the window: the disturbance is in the data, not only marked.
+        def error_in(lo, hi):
+            return max(max(abs(x[i] - r[i]) for x, r in zip(api["xi"], api["ref"]))
+                       for i, k in enumerate(api["k"]) if lo <= k <= hi)
+        before, during = error_in(first_step - 100, first_step - 1), error_in(first_step, last_step + 1)
+        log(f"max |xi - xi*| before the window {before:.3g}, in it {during:.3g}")
+        assert during > 2 * before, (before, during)
         stop(run)
         stop(monitor)
 
