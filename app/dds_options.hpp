@@ -7,10 +7,16 @@
 #include <vector>
 
 #include "app/cli_checks.hpp"
+#include "process/loop_scheduling.hpp"
 #include "transport/messages.hpp"
 #include "transport/transport_options.hpp"
 
 namespace pma {
+
+/// The highest CPU number --cpu takes (a cpu_set_t holds 1024).
+inline constexpr int kMaxCpu = 1023;
+/// The longest --spin-us: a spin is a short wait before a tick, never the tick itself.
+inline constexpr int kMaxSpinUs = 1000;
 
 /// The options every DDS subcommand shares.
 struct DdsCliOptions {
@@ -31,6 +37,19 @@ inline std::string check_run_id(const std::string& id) {
   } catch (const std::invalid_argument& e) {
     return std::string(e.what());
   }
+}
+
+/// --rt-priority and --cpu of a participant with a loop (the plant, the controller): into `o`.
+inline void add_loop_scheduling_options(CLI::App* cmd, LoopScheduling& o) {
+  cmd->add_option("--rt-priority", o.rt_priority,
+                  "Run the loop threads under SCHED_FIFO at this priority (1..99) with locked memory; when the "
+                  "system refuses, a warning and normal scheduling (the run's summary says which)")
+      ->type_name("N")
+      ->check(cli::integer_in(schema::Range::closed(1, 99)));
+  cmd->add_option("--cpu", o.cpu,
+                  "Pin the participant's threads to this CPU; when the system refuses, a warning and any CPU")
+      ->type_name("CPU")
+      ->check(cli::integer_in(schema::Range::closed(0, kMaxCpu)));
 }
 
 /// with_runs: --run (the runs to serve); with_run_prefixes: also --run-prefix, for the participants that serve the

@@ -12,6 +12,8 @@ namespace pma {
 void add_node_commands(CLI::App& app) {
   auto plant = std::make_shared<DdsCliOptions>();
   auto command_timeout_ms = std::make_shared<int>(5000);
+  auto plant_scheduling = std::make_shared<LoopScheduling>();
+  auto spin_us = std::make_shared<int>(0);
   CLI::App* p = app.add_subcommand("plant",
                                    "Run the plant participant: simulates the DS robot for every run "
                                    "started on the domain (lockstep or real time), until SIGTERM.");
@@ -19,7 +21,13 @@ void add_node_commands(CLI::App& app) {
   p->add_option("--command-timeout-ms", *command_timeout_ms, "Lockstep: longest wait for one command")
       ->check(cli::integer_in(schema::Range::at_least(1)))
       ->capture_default_str();
-  p->callback([plant, command_timeout_ms] {
+  add_loop_scheduling_options(p, *plant_scheduling);
+  p->add_option("--spin-us", *spin_us,
+                "Real time: wake this many microseconds before each tick and wait for it busy (0: sleep to it)")
+      ->type_name("US")
+      ->check(cli::integer_in(schema::Range::closed(0, kMaxSpinUs)))
+      ->capture_default_str();
+  p->callback([plant, command_timeout_ms, plant_scheduling, spin_us] {
     PlantNodeOptions o;
     o.domain = plant->domain;
     o.transport = plant->parsed_transport();
@@ -27,11 +35,14 @@ void add_node_commands(CLI::App& app) {
     o.run_prefixes = plant->run_prefixes;
     o.partition = plant->partition;
     o.command_timeout = std::chrono::milliseconds(*command_timeout_ms);
+    o.scheduling = *plant_scheduling;
+    o.spin = std::chrono::microseconds(*spin_us);
     PlantNode(o).serve();
   });
 
   auto controller = std::make_shared<DdsCliOptions>();
   auto take_over = std::make_shared<std::string>();
+  auto controller_scheduling = std::make_shared<LoopScheduling>();
   CLI::App* c = app.add_subcommand("controller",
                                    "Run the controller participant (the scenario's PMA or "
                                    "baseline law) for every run started on the domain, until SIGTERM.");
@@ -41,7 +52,8 @@ void add_node_commands(CLI::App& app) {
                 "hands over (the law starts fresh there), and exit when it ends; exit 1 when refused")
       ->type_name("RUN")
       ->check(check_run_id, "RUN_ID");
-  c->callback([controller, take_over] {
+  add_loop_scheduling_options(c, *controller_scheduling);
+  c->callback([controller, take_over, controller_scheduling] {
     ControllerNodeOptions o;
     o.domain = controller->domain;
     o.transport = controller->parsed_transport();
@@ -50,6 +62,7 @@ void add_node_commands(CLI::App& app) {
     if (!take_over->empty()) o.runs = {*take_over};
     o.run_prefixes = controller->run_prefixes;
     o.partition = controller->partition;
+    o.scheduling = *controller_scheduling;
     ControllerNode(o).serve();
   });
 }

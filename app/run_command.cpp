@@ -60,7 +60,19 @@ struct RunOptions {
   bool plots = true;
   bool monitor = true;
   double timeout_s = 0.0;
+  int rt_priority = 0;  // 0: not asked for
+  int plant_cpu = -1;
+  int controller_cpu = -1;
+  int spin_us = 0;
 };
+
+/// The plant's and the controller's scheduling options, passed on as given.
+std::vector<std::string> scheduling_args(int rt_priority, int cpu) {
+  std::vector<std::string> args;
+  if (rt_priority > 0) args.insert(args.end(), {"--rt-priority", std::to_string(rt_priority)});
+  if (cpu >= 0) args.insert(args.end(), {"--cpu", std::to_string(cpu)});
+  return args;
+}
 
 /// The shipped PMA experiment when no scenario is given: from the working folder, else beside the executable's
 /// source tree; else the built-in defaults (the same sanity setup).
@@ -292,10 +304,13 @@ int run_episode_over_dds(const RunOptions& o) {
   net::RunParticipants participants;
   participants.start = [&] {
     std::vector<std::pair<std::string, std::unique_ptr<ChildProcess>>> started;
-    started.emplace_back(
-        "plant", std::make_unique<ChildProcess>(self, with("plant", {}), logs.dir() / "plant.log", child_options));
-    started.emplace_back("controller", std::make_unique<ChildProcess>(self, with("controller", {}),
-                                                                      logs.dir() / "controller.log", child_options));
+    std::vector<std::string> plant_extra = scheduling_args(o.rt_priority, o.plant_cpu);
+    if (o.spin_us > 0) plant_extra.insert(plant_extra.end(), {"--spin-us", std::to_string(o.spin_us)});
+    started.emplace_back("plant", std::make_unique<ChildProcess>(self, with("plant", plant_extra),
+                                                                 logs.dir() / "plant.log", child_options));
+    started.emplace_back("controller", std::make_unique<ChildProcess>(
+                                           self, with("controller", scheduling_args(o.rt_priority, o.controller_cpu)),
+                                           logs.dir() / "controller.log", child_options));
     if (o.monitor) {
       std::vector<std::string> extra{"--out", o.out, "--no-status", "--ready-after-plant"};
       if (!o.plots) extra.emplace_back("--no-plots");
@@ -398,6 +413,10 @@ int run_episode_over_dds(const RunOptions& o) {
         "controller exec mean {:.1f} us p99 {:.1f}; late {} missing {}\n",
         r.period.mean, r.period.p99, r.period.max, r.jitter.mean, r.jitter.p99, r.jitter.max, r.exec.mean, r.exec.p99,
         r.late_commands, r.missing_commands);
+    std::cout << fmt::format("steps by policy: {} commanded, {} held, {} safe\n", r.commanded_steps, r.held_steps,
+                             r.safe_steps);
+    std::cout << fmt::format("scheduling: plant {}; controller {}\n", r.plant_scheduling,
+                             r.controller_scheduling.empty() ? "not stated" : r.controller_scheduling);
   }
   if (r.rejected_samples > 0 || r.degraded_steps > 0 || r.clipped_commands > 0 || r.handovers > 0) {
     const runtime::RejectedCommands& x = r.rejected;
@@ -436,6 +455,21 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--pace", o->pace, "Lockstep: at most this many steps per second (0: as fast as possible)")
       ->check(cli::number_in(schema::Range::at_least(0)))
       ->capture_default_str();
+  cmd->add_option("--rt-priority", o->rt_priority,
+                  "Real time: the plant's and the controller's loop threads under SCHED_FIFO at this priority "
+                  "(1..99) with locked memory (a warning and normal scheduling when the system refuses)")
+      ->type_name("N")
+      ->check(cli::integer_in(schema::Range::closed(1, 99)));
+  cmd->add_option("--plant-cpu", o->plant_cpu, "Pin the plant's threads to this CPU")
+      ->type_name("CPU")
+      ->check(cli::integer_in(schema::Range::closed(0, kMaxCpu)));
+  cmd->add_option("--controller-cpu", o->controller_cpu, "Pin the controller's threads to this CPU")
+      ->type_name("CPU")
+      ->check(cli::integer_in(schema::Range::closed(0, kMaxCpu)));
+  cmd->add_option("--spin-us", o->spin_us,
+                  "Real time: the plant waits busy for this many microseconds before each tick")
+      ->type_name("US")
+      ->check(cli::integer_in(schema::Range::closed(0, kMaxSpinUs)));
   cmd->add_option("--run-id", o->run_id, "Run id (default: the scenario's name); names the output folder");
   cmd->add_option("--out,-o", o->out, "Output folder (the monitor writes OUT/<run id>/)")->capture_default_str();
   cmd->add_flag("!--no-plots", o->plots, "Skip the PNG plots");

@@ -97,6 +97,13 @@ PlantLoop::PlantLoop(PlantLoopParts parts, PlantLoopConfig config, PlantLoopOutp
   }
   u_.assign(dim_, 0.0);
   d_.assign(dim_, 0.0);
+  u_applied_.reserve(dim_);
+  d_applied_.reserve(dim_);
+  // Every step's statistics have their room from the start: a tick never allocates.
+  const auto samples = static_cast<std::size_t>(config_.steps) + 1;
+  period_.reserve(samples);
+  jitter_.reserve(samples);
+  exec_.reserve(samples);
   created_ = now_();
 }
 
@@ -135,7 +142,7 @@ ClaimUse PlantLoop::on_claim(const PlantClaim& c) {
       return refuse(c, run + " is served by the controller " + controller_->participant +
                            "; another controller must ask to take it over");
     }
-    controller_ = Claimant{c.source, c.participant, c.token, now_()};
+    controller_ = Claimant{c.source, c.participant, c.token, now_(), c.scheduling};
     output_.note(LoopNote{published_, false, "claimed by the controller " + c.participant});
     output_.publish_claim_ack(ClaimAck{c.participant, c.token, true, 0, {}});
     return ClaimUse::taken;
@@ -144,7 +151,7 @@ ClaimUse PlantLoop::on_claim(const PlantClaim& c) {
   if (!begun_) return refuse(c, run + " has not begun: there is nothing to take over");
   if (taking_over_) return refuse(c, "a take-over of " + run + " by " + taking_over_->participant + " is pending");
   if (controller_->source == c.source) return refuse(c, c.participant + " already serves " + run);
-  taking_over_ = Claimant{c.source, c.participant, c.token, now_()};
+  taking_over_ = Claimant{c.source, c.participant, c.token, now_(), c.scheduling};
   output_.note(LoopNote{published_, false,
                         "take-over requested by the controller " + c.participant + ": it replaces " +
                             controller_->participant + " at the next tick"});
@@ -445,6 +452,7 @@ void PlantLoop::step_lockstep(std::span<const double> u, double exec_time_us, bo
   try {
     take_command(u, exec_time_us, held_non_finite);  // before the queue is released: u may be the queued command
     has_queued_ = false;
+    ++commanded_steps_;
     if (!advance()) return;
     const TimePoint now = now_();
     period_.add(micros(now - last_tick_));
@@ -471,6 +479,7 @@ void PlantLoop::tick(TimePoint now) {
     has_queued_ = false;
     missing_in_row_ = 0;
     commanded_ = true;
+    ++commanded_steps_;
     if (safe_engaged_) {
       safe_engaged_ = false;
       output_.note(LoopNote{k_, false,
@@ -482,6 +491,7 @@ void PlantLoop::tick(TimePoint now) {
     // first states reach it on different topics), the plant applies the safe command; the watchdog arms with that
     // first command, and a controller that sends none within the claim timeout ends the run.
     ++missing_;
+    ++safe_steps_;
     if (safety.safe_command == runtime::SafeCommandKind::value) std::copy(safe_.begin(), safe_.end(), u_.begin());
     if (now - t0_ >= config_.claim_timeout) no_first_command = true;
   } else {
@@ -505,6 +515,9 @@ void PlantLoop::tick(TimePoint now) {
         }
       }
       if (!aborting) ++degraded_;
+      ++safe_steps_;
+    } else {
+      ++held_steps_;  // before the watchdog's timeout, a missing command's step runs on the last one
     }
   }
   if (!advance()) return;
@@ -554,8 +567,9 @@ void PlantLoop::end(RunStatus status, std::string message) {
 
 void PlantLoop::publish_summary() {
   if (taking_over_) {  // the run ended before the tick that would have switched to it
-    const PlantClaim pending{ClaimRole::controller, taking_over_->source, taking_over_->participant,
-                             taking_over_->token, true};
+    const PlantClaim pending{
+        ClaimRole::controller,   taking_over_->source, taking_over_->participant, taking_over_->token, true,
+        taking_over_->scheduling};
     taking_over_.reset();
     refuse(pending,
            "run '" + config_.run_id + "' ended " + std::string(runtime::to_string(status_)) + " before the take-over");
@@ -585,6 +599,11 @@ void PlantLoop::publish_summary() {
   s.degraded_steps = degraded_;
   s.clipped_commands = clipped_count_;
   s.handovers = handovers_;
+  s.commanded_steps = commanded_steps_;
+  s.held_steps = held_steps_;
+  s.safe_steps = safe_steps_;
+  s.plant_scheduling = config_.scheduling;
+  s.controller_scheduling = controller_ ? controller_->scheduling : std::string();
   finished_ = true;
   output_.publish_summary(s);
 }

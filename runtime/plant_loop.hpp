@@ -30,12 +30,16 @@
 /// apply d_k, step. The arithmetic is the in-process episode's (DsPlant::step, within_bound,
 /// MetricsAccumulator::add, the schedule's d_k), so a lockstep run is bit-identical to run_episode. Unpaced,
 /// on_command takes the step itself when the caller allows it; paced, the step waits in poll until t0 + k / pace.
-/// Real time: a tick every h * time_scale, the last command zero-order held; a command that arrives later than
-/// deadline_fraction of the tick after its state is late, one absent at the tick is missing. After
-/// command_timeout_periods missing ticks in a row (each at least half a tick after its state: the plant's own
-/// catching up after a stall does not count) the safe command is applied from that tick on: the run ends
-/// aborted there (abort), or goes on under it until a command returns (degrade). A take-over claim switches the
-/// authorised source at the next tick. A metric that stops being finite ends the run diverged.
+/// Real time: a tick every h * time_scale, due at the absolute time t0 + k tick (a late tick does not shift the
+/// next one). A command that arrives later than deadline_fraction of the tick after its state is late, but still
+/// applied at the tick; one absent at the tick is missing, and its step is covered by policy: the last command held
+/// until command_timeout_periods missing ticks in a row (each at least half a tick after its state: the plant's own
+/// catching up after a stall does not count), then the safe command from that tick on: the run ends aborted there
+/// (abort), or goes on under it until a command returns (degrade). Before the controller's first command the safe
+/// command holds. The summary counts the steps of each policy (commanded, held, safe). A take-over claim switches
+/// the authorised source at the next tick. A metric that stops being finite ends the run diverged. A tick in a run
+/// that goes as planned (its commands on time, late or missing, no policy switched) neither allocates, locks nor
+/// notes: the series have their room from construction (tested with counting allocation and lock functions).
 ///
 /// Not thread-safe: the caller serialises every call (a participant: under the run's lock).
 
@@ -84,6 +88,7 @@ struct PlantLoopConfig {
   std::chrono::milliseconds claim_timeout{15000};  ///< from construction: the longest wait to be served
   bool require_monitor = false;                    ///< step 0 also waits for a monitor's claim
   runtime::PlantSafety safety;
+  std::string scheduling;  ///< what the caller's loop threads run under, for the summary ("normal", "SCHED_FIFO 80")
 };
 
 /// What the plant of one run is made of, built by the caller (from a scenario).
@@ -119,6 +124,7 @@ struct PlantClaim {
   std::string participant;  ///< names the source in the record
   std::uint64_t token = 0;
   bool take_over = false;
+  std::string scheduling{};  ///< a controller: what its loop threads run under, for the summary; empty: not said
 };
 
 /// The answer to a controller's claim: taken (its commands count from from_step), refused, or revoked when a
@@ -268,6 +274,7 @@ class PlantLoop {
     std::string participant;
     std::uint64_t token = 0;
     TimePoint heard{};  // its last claim or command (with its source and token)
+    std::string scheduling;
   };
   struct QueuedCommand {
     std::vector<double> u;
@@ -346,6 +353,7 @@ class PlantLoop {
   DurationSeries period_, jitter_, exec_;
   std::uint64_t late_ = 0, missing_ = 0, rejected_injections_ = 0, faults_ = 0;
   std::uint64_t degraded_ = 0, clipped_count_ = 0, handovers_ = 0;
+  std::uint64_t commanded_steps_ = 0, held_steps_ = 0, safe_steps_ = 0;
   RejectedCommands rejected_;
   std::uint8_t noted_kinds_ = 0;  // one bit per Rejection already noted
   RunStatus status_ = RunStatus::ok;

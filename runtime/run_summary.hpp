@@ -52,6 +52,15 @@ struct RunSummary {
   std::uint64_t degraded_steps = 0;     ///< real-time steps taken under the safe command (on_command_loss degrade)
   std::uint64_t clipped_commands = 0;   ///< commands clipped to u_max (u_limit clip)
   std::uint64_t handovers = 0;          ///< take-overs of the run by another controller
+  /// The steps by the command policy that covered them (real time; docs/dds.md, "Watchdog"): a step's own command
+  /// (on time or late, if it came before the tick), the last command held (a missing command, before the watchdog's
+  /// timeout), the safe command (before the first command, and from the timeout on). They add up to steps; lockstep:
+  /// every step is commanded.
+  std::uint64_t commanded_steps = 0;
+  std::uint64_t held_steps = 0;
+  std::uint64_t safe_steps = 0;
+  std::string plant_scheduling;       ///< what the plant's loop threads ran under ("normal", "SCHED_FIFO 80, CPU 1")
+  std::string controller_scheduling;  ///< the same for the run's controller, as its claim stated it; empty: unknown
   RejectedCommands rejected;
 
   /// A run that failed before its loop began (its START refused, no controller).

@@ -44,7 +44,7 @@ msg::EpisodeControl episode_start(const std::string& run_id, const std::string& 
 }
 
 msg::RunClaim run_claim(const std::string& run_id, msg::ParticipantRole role, const std::string& participant, long pid,
-                        std::uint64_t token, bool take_over) {
+                        std::uint64_t token, bool take_over, std::string_view scheduling) {
   msg::RunClaim claim;
   claim.run_id(run_id);
   claim.participant(bounded(participant, 32));
@@ -52,6 +52,7 @@ msg::RunClaim run_claim(const std::string& run_id, msg::ParticipantRole role, co
   claim.pid(static_cast<int32_t>(pid));
   claim.token(token);
   claim.take_over(take_over);
+  claim.scheduling(bounded(scheduling, 128));
   return claim;
 }
 
@@ -89,6 +90,11 @@ msg::EpisodeSummary to_msg(const runtime::RunSummary& s) {
   m.degraded_steps(s.degraded_steps);
   m.clipped_commands(s.clipped_commands);
   m.handovers(s.handovers);
+  m.commanded_steps(s.commanded_steps);
+  m.held_steps(s.held_steps);
+  m.safe_steps(s.safe_steps);
+  m.plant_scheduling(bounded(s.plant_scheduling, 128));
+  m.controller_scheduling(bounded(s.controller_scheduling, 128));
   msg::RejectedCommands& r = m.rejected();
   r.unauthorised(s.rejected.unauthorised);
   r.not_finite(s.rejected.not_finite);
@@ -128,6 +134,11 @@ runtime::RunSummary from_msg(const msg::EpisodeSummary& m) {
   s.degraded_steps = m.degraded_steps();
   s.clipped_commands = m.clipped_commands();
   s.handovers = m.handovers();
+  s.commanded_steps = m.commanded_steps();
+  s.held_steps = m.held_steps();
+  s.safe_steps = m.safe_steps();
+  s.plant_scheduling = m.plant_scheduling().to_string();
+  s.controller_scheduling = m.controller_scheduling().to_string();
   const msg::RejectedCommands& r = m.rejected();
   s.rejected = {r.unauthorised(), r.not_finite(), r.wrong_dimension(), r.beyond_u_max(),
                 r.duplicate(),    r.old_step(),   r.future_step(),     r.unknown_run()};

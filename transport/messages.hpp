@@ -32,9 +32,10 @@ msg::EpisodeControl episode_start(const std::string& run_id, const std::string& 
                                   double time_scale = 1.0, double deadline_fraction = 1.0, double pace = 0.0,
                                   bool require_monitor = false);
 
-/// A claim of run_id by this participant (`participant`: its GUID prefix, DdsNode::guid).
+/// A claim of run_id by this participant (`participant`: its GUID prefix, DdsNode::guid); a controller states what
+/// its loop threads run under (`scheduling`, cut to 128 characters).
 msg::RunClaim run_claim(const std::string& run_id, msg::ParticipantRole role, const std::string& participant, long pid,
-                        std::uint64_t token = 0, bool take_over = false);
+                        std::uint64_t token = 0, bool take_over = false, std::string_view scheduling = {});
 
 /// The one conversion of a run's summary to and from pma/summary (the message's string fields cut to their bounds;
 /// the metrics' sample count and the series' counts are not carried).

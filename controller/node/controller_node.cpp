@@ -63,10 +63,22 @@ struct EarlySample {
   SourceId from;  // a state's writer
 };
 
+/// Asks for the participant's scheduling before it starts any thread, and says what it got.
+LoopSchedulingOutcome schedule_participant(const LoopScheduling& wanted) {
+  LoopSchedulingOutcome got = apply_loop_scheduling(wanted);
+  if (const std::string warning = got.warning(); !warning.empty()) {
+    spdlog::warn("controller: {}", warning);
+  } else if (wanted.rt_priority > 0 || wanted.cpu >= 0) {
+    spdlog::info("controller: loop threads under {}", got.describe());
+  }
+  return got;
+}
+
 }  // namespace
 
 struct ControllerNode::Impl {
   ControllerNodeOptions options;
+  const std::string scheduling;  // what this participant's threads run under; asked for before the DDS node's
   net::DdsNode node;
   net::Writer<msg::Command>& command_writer;
   net::Writer<msg::GainsAck>& ack_writer;
@@ -104,6 +116,7 @@ struct ControllerNode::Impl {
 
   explicit Impl(ControllerNodeOptions o)
       : options(std::move(o)),
+        scheduling(schedule_participant(options.scheduling).describe()),
         node(options.domain, "pma-controller", options.transport, options.partition),
         command_writer(node.make_writer(net::topics::kCommand)),
         ack_writer(node.make_writer(net::topics::kGainsAck)),
@@ -242,8 +255,8 @@ struct ControllerNode::Impl {
       run.command.claim_token(run.token);
       spdlog::info("run {}: {} controller, d = {}", id, run.controller->name(), run.scenario.dim());
       // The plant takes commands only from the claim it took: the claim goes out once the law exists.
-      if (!claim_writer.write(
-              net::run_claim(id, msg::ROLE_CONTROLLER, participant, ::getpid(), run.token, taking_over(id)))) {
+      if (!claim_writer.write(net::run_claim(id, msg::ROLE_CONTROLLER, participant, ::getpid(), run.token,
+                                             taking_over(id), scheduling))) {
         spdlog::error("run {}: claim not written", id);
       }
       if (taking_over(id)) {

@@ -27,6 +27,11 @@
 /// there, and leaves when the run ends; a lockstep run, a run that has ended, none within take_over_timeout, or a
 /// refusal by the plant make serve() throw with the reason.
 ///
+/// Scheduling (--rt-priority, --cpu): the law runs on the DDS receive thread that delivers the states, so the
+/// participant asks for SCHED_FIFO, locked memory and its CPU before it starts any thread: every thread inherits
+/// them. What the system refused is one warning line; each claim states what the controller runs under, and the
+/// plant's summary carries it (controller_scheduling).
+///
 /// Lifecycle: a run ends here when its last state (step N) is answered, when the plant's summary of it arrives
 /// (a run the plant ended early: failed, stopped, diverged) or on STOP, whichever comes first. Its command and
 /// gains-ack instances are then unregistered (after the last command: the plant gets all of them; the writers then
@@ -42,6 +47,7 @@
 #include <string>
 #include <vector>
 
+#include "process/loop_scheduling.hpp"
 #include "transport/transport_options.hpp"
 
 namespace pma {
@@ -54,6 +60,7 @@ struct ControllerNodeOptions {
   std::vector<std::string> run_prefixes;               ///< also serve every run whose id starts with one of these
   std::string take_over;                               ///< a live real-time run to take over (then the only run served)
   std::chrono::milliseconds take_over_timeout{15000};  ///< the longest wait for its START, then for the plant's ack
+  LoopScheduling scheduling;  ///< of every thread of the participant, asked for at construction
 };
 
 class ControllerNode {

@@ -1,3 +1,3 @@
 # Participant: the plant over DDS.
 pma_add_library(plant_node SOURCES plant_node.cpp
-  DEPS pma::transport pma::scenario pma::runtime spdlog::spdlog)
+  DEPS pma::transport pma::scenario pma::runtime pma::process spdlog::spdlog)

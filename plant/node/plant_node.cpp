@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "idl/pmaPubSubTypes.h"
+#include "process/pi_mutex.hpp"
 #include "runtime/peer_gone.hpp"
 #include "runtime/plant_loop.hpp"
 #include "runtime/run_table.hpp"
@@ -23,6 +24,20 @@ namespace pma {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+/// The longest a real-time run's thread sleeps without looking at its loop: a stop reaches it within this.
+constexpr auto kLongestTickWait = std::chrono::milliseconds(50);
+
+/// Asks for the participant's scheduling before it starts any thread, and says what it got.
+LoopSchedulingOutcome schedule_participant(const LoopScheduling& wanted) {
+  LoopSchedulingOutcome got = apply_loop_scheduling(wanted);
+  if (const std::string warning = got.warning(); !warning.empty()) {
+    spdlog::warn("plant: {}", warning);
+  } else if (wanted.rt_priority > 0 || wanted.cpu >= 0) {
+    spdlog::info("plant: loop threads under {}", got.describe());
+  }
+  return got;
+}
 
 /// A claim of a served run whose START has not been processed yet (readers run on separate threads).
 struct EarlyClaim {
@@ -43,6 +58,7 @@ struct PlantNode::Impl {
   };
 
   PlantNodeOptions options;
+  LoopSchedulingOutcome scheduling;  // before the DDS node: its threads inherit it
   net::DdsNode node;
   net::Writer<msg::ReferenceSample>& reference_writer;
   net::Writer<msg::PlantState>& state_writer;
@@ -128,8 +144,8 @@ class PlantNode::Impl::Session final : public PlantLoopOutput {
   Impl& node_;
   const std::string id_;
   std::string refused_;  // START refused: the thread only reports it
-  std::mutex mutex_;
-  std::condition_variable wake_;
+  PiMutex mutex_;        // the run's thread ticks under it, at its priority
+  std::condition_variable_any wake_;
   std::unique_ptr<PlantLoop> loop_;   // under mutex_
   std::set<std::uint32_t> acked_;     // under mutex_: each ack is an instance of pma/disturbance_ack
   std::set<std::string> claim_acks_;  // under mutex_: the participants acked on pma/claim_ack
@@ -166,6 +182,7 @@ PlantNode::Impl::Session::Session(Impl& node, std::string id, const msg::Episode
     c.peer_lease = node_.claimant_lease;
     c.require_monitor = start.require_monitor();
     c.safety = s.plant.safety;
+    c.scheduling = node_.scheduling.describe();
     PlantLoopParts parts{make_plant(s), std::move(s.reference_samples), s.schedule, s.target};
     loop_ = std::make_unique<PlantLoop>(std::move(parts), std::move(c), *this, [] { return Clock::now(); });
   } catch (const std::exception& ex) {
@@ -200,9 +217,21 @@ RunSummary PlantNode::Impl::Session::run() {
   node_.health.report(runtime::ParticipantState::running, id_);
   spdlog::info("run {}: {} episode of {} steps (h = {}); waiting for its controller's claim{}", id_,
                lockstep ? "lockstep" : "real-time", c.steps, c.h, c.require_monitor ? " and a monitor's" : "");
+  const auto spin = node_.options.spin;
   std::unique_lock lock(mutex_);
   while (!loop_->finished()) {
-    if (const auto due = loop_->wake_at(); due > Clock::now()) wake_.wait_until(lock, due);
+    if (const auto due = loop_->wake_at(); due > Clock::now()) {
+      if (lockstep || !loop_->begun() || loop_->over()) {
+        wake_.wait_until(lock, due);
+      } else {
+        // A tick: its absolute deadline, slept for without the lock, so that commands keep coming in meanwhile.
+        const auto until = std::min(due, Clock::now() + kLongestTickWait);
+        lock.unlock();
+        sleep_until_deadline(until, until == due ? std::chrono::nanoseconds(spin) : std::chrono::nanoseconds::zero());
+        lock.lock();
+        if (until != due) continue;
+      }
+    }
     // While another run's end holds the state writer (Impl::finish), a write would wait under this lock, and a
     // callback waiting for the lock would block the thread that receives the acknowledgments the hold waits for.
     if (node_.state_writer.writes_held()) {
@@ -246,7 +275,7 @@ void PlantNode::Impl::Session::on_claim(const msg::RunClaim& c, const net::Sampl
   }
   const auto due = loop_->wake_at();
   loop_->on_claim(PlantClaim{c.role() == msg::ROLE_MONITOR ? ClaimRole::monitor : ClaimRole::controller,
-                             origin.source(), participant, c.token(), c.take_over()});
+                             origin.source(), participant, c.token(), c.take_over(), c.scheduling().to_string()});
   if (loop_->wake_at() < due) wake_.notify_all();
 }
 
@@ -366,6 +395,7 @@ void PlantNode::Impl::Session::note(const LoopNote& n) {
 
 PlantNode::Impl::Impl(PlantNodeOptions o)
     : options(std::move(o)),
+      scheduling(schedule_participant(options.scheduling)),
       node(options.domain, "pma-plant", options.transport, options.partition),
       reference_writer(node.make_writer(net::topics::kReference)),
       state_writer(node.make_writer(net::topics::kState)),

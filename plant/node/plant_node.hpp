@@ -22,7 +22,12 @@
 /// command callback itself takes the step and publishes xi_{k+1} (the run's thread only waits for the end): a step
 /// costs one bare DDS round trip, no wake-up of another thread. Paced (`pace_steps_per_s`), the run's thread takes
 /// each command once its pace comes. Real time: step every h * time_scale seconds, zero-order-hold the last
-/// command, count late and missing commands against the deadline.
+/// command, count late and missing commands against the deadline. The run's thread waits for each tick's absolute
+/// deadline (clock_nanosleep on CLOCK_MONOTONIC, then `spin`; process/loop_scheduling.hpp) with the run's lock
+/// released, and the lock it takes to tick inherits its priority when a callback holds it (process/pi_mutex.hpp).
+/// With `scheduling` (--rt-priority, --cpu) every thread runs under SCHED_FIFO with locked memory on its CPU, the
+/// run's thread and the receive thread that delivers the commands alike; what the system refused is one warning
+/// line, and every run's summary says what the plant ran under (plant_scheduling).
 ///
 /// Lifecycle: every run is a session (its loop and what the callbacks share with it, under one lock) with a thread
 /// of its own; claims that arrive before the run's START are held for it. When a run ends (summary written, whatever
@@ -42,6 +47,7 @@
 #include <string>
 #include <vector>
 
+#include "process/loop_scheduling.hpp"
 #include "transport/transport_options.hpp"
 
 namespace pma {
@@ -54,6 +60,8 @@ struct PlantNodeOptions {
   std::vector<std::string> run_prefixes;            ///< also serve every run whose id starts with one of these
   std::chrono::milliseconds match_timeout{15000};   ///< the longest wait for a run's claims
   std::chrono::milliseconds command_timeout{5000};  ///< lockstep: longest wait for one command
+  LoopScheduling scheduling;                        ///< of every thread of the participant, asked for at construction
+  std::chrono::microseconds spin{0};                ///< real time: the busy wait before each tick
 };
 
 class PlantNode {
