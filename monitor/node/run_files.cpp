@@ -28,54 +28,59 @@ std::string csv_field(const std::string& text) {
   return quoted + '"';
 }
 
-nlohmann::json plant_summary_to_json(const msg::EpisodeSummary& p) {
+nlohmann::json plant_summary_fields(const msg::EpisodeSummary& p) {
   const msg::LoopStatistics& l = p.loop();
   const msg::RejectedCommands& r = p.rejected();
-  return {
-      {"status", std::string(net::to_string(p.status()))},
-      {"message", p.message().to_string()},
-      {"steps", p.steps()},
-      {"ise", p.ise()},
-      {"ise_axis", p.ise_axis()},
-      {"iae", p.iae()},
-      {"itae", p.itae()},
-      {"final_error", p.final_error()},
-      {"max_error", p.max_error()},
-      {"loop",
-       {{"period_mean_us", l.period_mean_us()},
-        {"period_p50_us", l.period_p50_us()},
-        {"period_p99_us", l.period_p99_us()},
-        {"period_max_us", l.period_max_us()},
-        {"jitter_mean_us", l.jitter_mean_us()},
-        {"jitter_p99_us", l.jitter_p99_us()},
-        {"jitter_max_us", l.jitter_max_us()},
-        {"exec_mean_us", l.exec_mean_us()},
-        {"exec_p99_us", l.exec_p99_us()},
-        {"exec_max_us", l.exec_max_us()},
-        {"late_commands", l.late_commands()},
-        {"missing_commands", l.missing_commands()},
-        {"steps_by_policy", {{"commanded", p.commanded_steps()}, {"held", p.held_steps()}, {"safe", p.safe_steps()}}},
-        {"scheduling",
-         {{"plant", p.plant_scheduling().to_string()}, {"controller", p.controller_scheduling().to_string()}}}}},
-      {"rejected_samples", p.rejected_samples()},
-      {"rejected_injections", p.rejected_injections()},
-      {"controller_faults", p.controller_faults()},
-      {"wall_time_s", p.wall_time_s()},
-      {"safety",
-       {{"abort_step", p.abort_step()},
-        {"abort_time_s", p.abort_time_s()},
-        {"degraded_steps", p.degraded_steps()},
-        {"clipped_commands", p.clipped_commands()},
-        {"handovers", p.handovers()},
-        {"rejected_commands",
-         {{"unauthorised", r.unauthorised()},
-          {"not_finite", r.not_finite()},
-          {"wrong_dimension", r.wrong_dimension()},
-          {"beyond_u_max", r.beyond_u_max()},
-          {"duplicate", r.duplicate()},
-          {"old_step", r.old_step()},
-          {"future_step", r.future_step()},
-          {"unknown_run", r.unknown_run()}}}}}};
+  return {{"status", std::string(net::to_string(p.status()))},
+          {"message", p.message().to_string()},
+          {"steps", p.steps()},
+          {"ise", p.ise()},
+          {"ise_axis", p.ise_axis()},
+          {"iae", p.iae()},
+          {"itae", p.itae()},
+          {"final_error", p.final_error()},
+          {"max_error", p.max_error()},
+          {"loop",
+           {{"period_mean_us", l.period_mean_us()},
+            {"period_p50_us", l.period_p50_us()},
+            {"period_p99_us", l.period_p99_us()},
+            {"period_max_us", l.period_max_us()},
+            {"jitter_mean_us", l.jitter_mean_us()},
+            {"jitter_p99_us", l.jitter_p99_us()},
+            {"jitter_max_us", l.jitter_max_us()},
+            {"exec_mean_us", l.exec_mean_us()},
+            {"exec_p99_us", l.exec_p99_us()},
+            {"exec_max_us", l.exec_max_us()},
+            {"late_commands", l.late_commands()},
+            {"missing_commands", l.missing_commands()}}},
+          {"rejected_samples", p.rejected_samples()},
+          {"rejected_injections", p.rejected_injections()},
+          {"controller_faults", p.controller_faults()},
+          {"wall_time_s", p.wall_time_s()},
+          {"safety",
+           {{"abort_step", p.abort_step()},
+            {"abort_time_s", p.abort_time_s()},
+            {"degraded_steps", p.degraded_steps()},
+            {"clipped_commands", p.clipped_commands()},
+            {"handovers", p.handovers()},
+            {"rejected_commands",
+             {{"unauthorised", r.unauthorised()},
+              {"not_finite", r.not_finite()},
+              {"wrong_dimension", r.wrong_dimension()},
+              {"beyond_u_max", r.beyond_u_max()},
+              {"duplicate", r.duplicate()},
+              {"old_step", r.old_step()},
+              {"future_step", r.future_step()},
+              {"unknown_run", r.unknown_run()}}}}}};
+}
+
+nlohmann::json plant_summary_to_json(const msg::EpisodeSummary& p) {
+  nlohmann::json summary = plant_summary_fields(p);
+  summary["loop"]["steps_by_policy"] = {
+      {"commanded", p.commanded_steps()}, {"held", p.held_steps()}, {"safe", p.safe_steps()}};
+  summary["scheduling"] = {{"plant", p.plant_scheduling().to_string()},
+                           {"controller", p.controller_scheduling().to_string()}};
+  return summary;
 }
 
 /// The files of a run's record; an earlier run's that the new record lacks (e.g. its plots) would describe another
