@@ -14,6 +14,7 @@ void add_node_commands(CLI::App& app) {
   auto command_timeout_ms = std::make_shared<int>(5000);
   auto plant_scheduling = std::make_shared<LoopScheduling>();
   auto spin_us = std::make_shared<int>(0);
+  auto jitter_log = std::make_shared<std::string>();
   CLI::App* p = app.add_subcommand("plant",
                                    "Run the plant participant: simulates the DS robot for every run "
                                    "started on the domain (lockstep or real time), until SIGTERM.");
@@ -27,7 +28,9 @@ void add_node_commands(CLI::App& app) {
       ->type_name("US")
       ->check(cli::integer_in(schema::Range::closed(0, kMaxSpinUs)))
       ->capture_default_str();
-  p->callback([plant, command_timeout_ms, plant_scheduling, spin_us] {
+  p->add_option("--jitter-log", *jitter_log,
+                "Real time: write each run's tick jitter (one tick a line, us) to this file when the run ends");
+  p->callback([plant, command_timeout_ms, plant_scheduling, spin_us, jitter_log] {
     PlantNodeOptions o;
     o.domain = plant->domain;
     o.transport = plant->parsed_transport();
@@ -37,6 +40,7 @@ void add_node_commands(CLI::App& app) {
     o.command_timeout = std::chrono::milliseconds(*command_timeout_ms);
     o.scheduling = *plant_scheduling;
     o.spin = std::chrono::microseconds(*spin_us);
+    o.jitter_log = *jitter_log;
     PlantNode(o).serve();
   });
 

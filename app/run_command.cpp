@@ -64,6 +64,7 @@ struct RunOptions {
   int plant_cpu = -1;
   int controller_cpu = -1;
   int spin_us = 0;
+  std::string jitter_log;
 };
 
 /// The plant's and the controller's scheduling options, passed on as given.
@@ -306,6 +307,7 @@ int run_episode_over_dds(const RunOptions& o) {
     std::vector<std::pair<std::string, std::unique_ptr<ChildProcess>>> started;
     std::vector<std::string> plant_extra = scheduling_args(o.rt_priority, o.plant_cpu);
     if (o.spin_us > 0) plant_extra.insert(plant_extra.end(), {"--spin-us", std::to_string(o.spin_us)});
+    if (!o.jitter_log.empty()) plant_extra.insert(plant_extra.end(), {"--jitter-log", o.jitter_log});
     started.emplace_back("plant", std::make_unique<ChildProcess>(self, with("plant", plant_extra),
                                                                  logs.dir() / "plant.log", child_options));
     started.emplace_back("controller", std::make_unique<ChildProcess>(
@@ -470,6 +472,8 @@ void add_run_command(CLI::App& app) {
                   "Real time: the plant waits busy for this many microseconds before each tick")
       ->type_name("US")
       ->check(cli::integer_in(schema::Range::closed(0, kMaxSpinUs)));
+  cmd->add_option("--jitter-log", o->jitter_log,
+                  "Real time: the plant writes the run's tick jitter (one tick a line, us) to this file");
   cmd->add_option("--run-id", o->run_id, "Run id (default: the scenario's name); names the output folder");
   cmd->add_option("--out,-o", o->out, "Output folder (the monitor writes OUT/<run id>/)")->capture_default_str();
   cmd->add_flag("!--no-plots", o->plots, "Skip the PNG plots");

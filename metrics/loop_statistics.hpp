@@ -21,6 +21,7 @@ class DurationSeries {
   void reserve(std::size_t n) { samples_.reserve(n); }
   void add(double value_us) { samples_.push_back(value_us); }
   [[nodiscard]] SeriesSummary summary() const;
+  [[nodiscard]] const std::vector<double>& samples() const { return samples_; }
 
  private:
   std::vector<double> samples_;

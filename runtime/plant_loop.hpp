@@ -267,6 +267,8 @@ class PlantLoop {
   [[nodiscard]] const PlantLoopConfig& config() const { return config_; }
   /// Complete once finished().
   [[nodiscard]] const RunSummary& summary() const { return summary_; }
+  /// Real time: |tick k - its schedule| in us for every tick so far, k = 1, 2, ... (the summary's jitter).
+  [[nodiscard]] const std::vector<double>& jitter_samples() const { return jitter_.samples(); }
 
  private:
   struct Claimant {

@@ -9,7 +9,7 @@ packages=(
   libeigen3-dev libspdlog-dev libfmt-dev libnlopt-cxx-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libsqlite3-dev libmatio-dev
-  gnuplot-nox iproute2 procps clang-format
+  gnuplot-nox iproute2 procps clang-format rt-tests
 )
 
 missing=()

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <condition_variable>
+#include <fstream>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -140,6 +141,7 @@ class PlantNode::Impl::Session final : public PlantLoopOutput {
 
  private:
   RunSummary run();
+  void write_jitter_log(const std::vector<double>& jitter_us) const;
 
   Impl& node_;
   const std::string id_;
@@ -241,7 +243,22 @@ RunSummary PlantNode::Impl::Session::run() {
     }
     loop_->poll();
   }
-  return loop_->summary();
+  RunSummary summary = loop_->summary();
+  if (!lockstep && !node_.options.jitter_log.empty()) {
+    const std::vector<double> jitter = loop_->jitter_samples();
+    lock.unlock();
+    write_jitter_log(jitter);
+  }
+  return summary;
+}
+
+/// After the run, off its loop: one tick a line, for a histogram (scripts/bench_rt.sh).
+void PlantNode::Impl::Session::write_jitter_log(const std::vector<double>& jitter_us) const {
+  const std::string& path = node_.options.jitter_log;
+  std::ofstream out(path);
+  out << "# run " << id_ << ": tick, |tick - its schedule| [us]\n";
+  for (std::size_t k = 0; k < jitter_us.size(); ++k) out << k + 1 << ' ' << jitter_us[k] << '\n';
+  if (!out.flush()) spdlog::error("run {}: cannot write the jitter log {}", id_, path);
 }
 
 void PlantNode::Impl::Session::on_command(const msg::Command& c, const net::SampleOrigin& origin) {

@@ -62,6 +62,7 @@ struct PlantNodeOptions {
   std::chrono::milliseconds command_timeout{5000};  ///< lockstep: longest wait for one command
   LoopScheduling scheduling;                        ///< of every thread of the participant, asked for at construction
   std::chrono::microseconds spin{0};                ///< real time: the busy wait before each tick
+  std::string jitter_log;  ///< real time: each run's tick jitter goes to this file once it ended; empty: nowhere
 };
 
 class PlantNode {
