@@ -10,7 +10,8 @@
 # same policy.
 #
 # The scenario: scenarios/01_open_loop.yaml, t_final = 10 * BENCH_SECONDS (h = 0.01 s, time scale 0.1: a 1 ms
-# tick); its law (u = 0) cannot diverge, so every run lasts its 10 000 ticks whatever the commands do (the PMA
+# tick); its law (u = 0) cannot diverge, and with plant.safety.on_command_loss = degrade a run goes on under the
+# safe command when the watchdog fires, so every run lasts its 10 000 ticks whatever the commands do (the PMA
 # scenario diverges for long runs: scripts/bench_dds.sh).
 # DDS: shared memory only, domain ids 100..102. Environment: BENCH_BUILD (build), BENCH_OUT (BUILD/bench-rt-out),
 # BENCH_SECONDS (10), BENCH_PRIORITY (80), BENCH_SPIN_US (0: also a SCHED_FIFO loop row with that spin when > 0),
@@ -73,7 +74,8 @@ rows=()
 run_loop() {  # run_loop NAME DOMAIN [pma run options]: the loop's row values into loop_NAME.* files
   local name=$1 domain=$2
   shift 2
-  "$pma" run "$scenario" --mode realtime --time-scale 0.1 --set "t_final=$t_final" --domain "$domain" --no-monitor \
+  "$pma" run "$scenario" --mode realtime --time-scale 0.1 --set "t_final=$t_final" \
+    --set plant.safety.on_command_loss=degrade --domain "$domain" --no-monitor \
     --run-id "bench_rt_$name" --out "$out/runs" --jitter-log "$out/loop_$name.txt" "$@" \
     >"$out/run_$name.txt" 2>"$out/run_$name.log" || true
 }
