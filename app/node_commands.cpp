@@ -29,7 +29,8 @@ void add_node_commands(CLI::App& app) {
       ->check(cli::integer_in(schema::Range::closed(0, kMaxSpinUs)))
       ->capture_default_str();
   p->add_option("--jitter-log", *jitter_log,
-                "Real time: write each run's tick jitter (one tick a line, us) to this file when the run ends");
+                "Real time: write each run's tick jitter (one tick a line, us) to this file when the run ends")
+      ->type_name("FILE");
   p->callback([plant, command_timeout_ms, plant_scheduling, spin_us, jitter_log] {
     PlantNodeOptions o;
     o.domain = plant->domain;

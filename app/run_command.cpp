@@ -458,7 +458,7 @@ void add_run_command(CLI::App& app) {
       ->check(cli::number_in(schema::Range::at_least(0)))
       ->capture_default_str();
   cmd->add_option("--rt-priority", o->rt_priority,
-                  "Real time: the plant's and the controller's loop threads under SCHED_FIFO at this priority "
+                  "The plant's and the controller's threads under SCHED_FIFO at this priority "
                   "(1..99) with locked memory (a warning and normal scheduling when the system refuses)")
       ->type_name("N")
       ->check(cli::integer_in(schema::Range::closed(1, 99)));
@@ -473,7 +473,8 @@ void add_run_command(CLI::App& app) {
       ->type_name("US")
       ->check(cli::integer_in(schema::Range::closed(0, kMaxSpinUs)));
   cmd->add_option("--jitter-log", o->jitter_log,
-                  "Real time: the plant writes the run's tick jitter (one tick a line, us) to this file");
+                  "Real time: the plant writes the run's tick jitter (one tick a line, us) to this file")
+      ->type_name("FILE");
   cmd->add_option("--run-id", o->run_id, "Run id (default: the scenario's name); names the output folder");
   cmd->add_option("--out,-o", o->out, "Output folder (the monitor writes OUT/<run id>/)")->capture_default_str();
   cmd->add_flag("!--no-plots", o->plots, "Skip the PNG plots");
