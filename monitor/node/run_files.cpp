@@ -28,7 +28,7 @@ std::string csv_field(const std::string& text) {
   return quoted + '"';
 }
 
-nlohmann::json plant_summary_to_json(const msg::EpisodeSummary& p) {
+nlohmann::json plant_summary_fields(const msg::EpisodeSummary& p) {
   const msg::LoopStatistics& l = p.loop();
   const msg::RejectedCommands& r = p.rejected();
   return {{"status", std::string(net::to_string(p.status()))},
@@ -72,6 +72,15 @@ nlohmann::json plant_summary_to_json(const msg::EpisodeSummary& p) {
               {"old_step", r.old_step()},
               {"future_step", r.future_step()},
               {"unknown_run", r.unknown_run()}}}}}};
+}
+
+nlohmann::json plant_summary_to_json(const msg::EpisodeSummary& p) {
+  nlohmann::json summary = plant_summary_fields(p);
+  summary["loop"]["steps_by_policy"] = {
+      {"commanded", p.commanded_steps()}, {"held", p.held_steps()}, {"safe", p.safe_steps()}};
+  summary["scheduling"] = {{"plant", p.plant_scheduling().to_string()},
+                           {"controller", p.controller_scheduling().to_string()}};
+  return summary;
 }
 
 /// The files of a run's record; an earlier run's that the new record lacks (e.g. its plots) would describe another
