@@ -17,6 +17,8 @@ endif()
 option(PMA_WERROR "Treat warnings as errors (CI)" OFF)
 option(PMA_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PMA_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# The libFuzzer targets of tests/fuzz/ (clang with -fsanitize=fuzzer-no-link,...: scripts/fuzz.sh sets it up).
+option(PMA_FUZZ "Build the libFuzzer targets (scripts/fuzz.sh)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(spdlog REQUIRED)
@@ -121,6 +123,10 @@ add_subdirectory(disturb/node)
 add_subdirectory(monitor/node)
 add_subdirectory(optimizer/node)
 add_subdirectory(app)
+
+if(PMA_FUZZ AND NOT PMA_BUILD_TESTS)
+  add_subdirectory(tests/fuzz)
+endif()
 
 if(PMA_BUILD_TESTS)
   enable_testing()

@@ -19,6 +19,9 @@ template <class... F>
 struct Overloaded : F... {
   using F::operator()...;
 };
+// Clang 14 (the fuzz build) does not deduce an aggregate's template arguments without a guide.
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
 
 std::vector<Demonstration> read_demonstrations(ConfigMap& map, std::string_view key, const std::filesystem::path& path,
                                                std::size_t dim) {

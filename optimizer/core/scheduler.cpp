@@ -188,8 +188,9 @@ void Scheduler::assign(TimePoint now, TickActions& actions) {
     int best_free = 0;
     for (auto& [name, w] : workers_) {
       if (!usable(w, backend)) continue;
-      const bool fresh =
-          std::none_of(q.copies.begin(), q.copies.end(), [&](const Copy& c) { return c.worker == name; });
+      // An init-capture: clang 14 cannot capture a structured binding (the fuzz build, scripts/fuzz.sh).
+      const bool fresh = std::none_of(q.copies.begin(), q.copies.end(),
+                                      [&worker = name](const Copy& c) { return c.worker == worker; });
       const int free = places(w) - static_cast<int>(w.holding.size());
       if (best == nullptr || (fresh && !best_fresh) || (fresh == best_fresh && free > best_free)) {
         best = &w;
