@@ -1,6 +1,8 @@
 #include "config/config_reader.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -69,11 +71,154 @@ void check_unique_keys(const YAML::Node& node, const std::string& path, const Te
   }
 }
 
+/// The 1-based line of byte `at` of text.
+int line_of(const std::string& text, std::size_t at) {
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+}
+
+/// Refuses text that is not UTF-8 (YAML's encoding): the parser would take it apart in ways that cost unbounded
+/// time, or pass it on into strings that JSON cannot write.
+void check_utf8(const std::string& text, const TextOrigin& origin) {
+  const auto* b = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned char c = b[i];
+    std::size_t length = 0;
+    unsigned char lo = 0x80, hi = 0xBF;  // the range of the second byte (overlong forms and surrogates excluded)
+    if (c < 0x80) {
+      length = 1;
+    } else if (c >= 0xC2 && c <= 0xDF) {
+      length = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      length = 3;
+      if (c == 0xE0) lo = 0xA0;
+      if (c == 0xED) hi = 0x9F;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      length = 4;
+      if (c == 0xF0) lo = 0x90;
+      if (c == 0xF4) hi = 0x8F;
+    }
+    bool ok = length != 0 && i + length <= n;
+    for (std::size_t k = 1; ok && k < length; ++k) {
+      const unsigned char next = b[i + k];
+      ok = k == 1 ? next >= lo && next <= hi : next >= 0x80 && next <= 0xBF;
+    }
+    if (!ok) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02X", c);
+      throw ConfigError(origin.at(line_of(text, i)) + ": " + (origin.path.empty() ? "" : origin.path + ": ") +
+                        "expected UTF-8 text, got the byte " + hex + " (byte " + std::to_string(i) + ")");
+    }
+    i += length;
+  }
+}
+
+/// Counts the nodes of a YAML text as the parser reports them, before any is built, and refuses more than
+/// kMaxYamlNodes (an alias counting as the nodes it names) or an alias inside the node it names (a cycle, which
+/// every walk of the tree would follow forever), naming the key of the list or mapping being read.
+class NodeCounter final : public YAML::EventHandler {
+ public:
+  explicit NodeCounter(const TextOrigin& origin) : origin_(origin) {}
+
+  void OnDocumentStart(const YAML::Mark&) override { sizes_.clear(); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override { leaf(mark, anchor, {}); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor, const std::string& value) override {
+    leaf(mark, anchor, value);
+  }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    entry(mark, {});
+    const auto it = sizes_.find(anchor);
+    if (it == sizes_.end()) fail(mark, "an alias outside the node its anchor names, got one inside it (a cycle)");
+    add(mark, it->second);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value) override {
+    open(mark, anchor, false);
+  }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                  YAML::EmitterStyle::value) override {
+    open(mark, anchor, true);
+  }
+  void OnSequenceEnd() override { close(); }
+  void OnMapEnd() override { close(); }
+
+ private:
+  struct Frame {
+    bool map = false;
+    bool at_key = true;     // a mapping: the next node is a key
+    std::size_t index = 0;  // a list: the next entry's index
+    std::string key;        // a mapping: the key whose value is read
+    YAML::anchor_t anchor = 0;
+    std::size_t first = 0;  // count_ when it opened
+  };
+
+  [[noreturn]] void fail(const YAML::Mark& mark, const std::string& expected) const {
+    std::string path = origin_.path;
+    for (const Frame& f : frames_) {
+      const std::string part = f.map ? f.key : std::to_string(f.index == 0 ? 0 : f.index - 1);
+      if (!part.empty()) path += (path.empty() ? "" : ".") + part;
+    }
+    throw ConfigError(origin_.at(mark.line + 1) + ": " + (path.empty() ? "(top level)" : path) + ": expected " +
+                      expected);
+  }
+  void add(const YAML::Mark& mark, std::size_t nodes) {
+    count_ += nodes;
+    if (count_ > kMaxYamlNodes) {
+      fail(mark,
+           "at most " + std::to_string(kMaxYamlNodes) +
+               " YAML nodes in the file (values, lists and mappings; an alias counts as what it names), got more");
+    }
+  }
+  /// A node begins inside the innermost container: a key of a mapping names the path from then on.
+  void entry(const YAML::Mark&, const std::string& scalar) {
+    if (frames_.empty()) return;
+    Frame& f = frames_.back();
+    if (f.map) {
+      if (f.at_key) f.key = scalar;
+      f.at_key = !f.at_key;
+    } else {
+      ++f.index;
+    }
+  }
+  void leaf(const YAML::Mark& mark, YAML::anchor_t anchor, const std::string& value) {
+    entry(mark, value);
+    add(mark, 1);
+    if (anchor != 0) sizes_[anchor] = 1;
+  }
+  void open(const YAML::Mark& mark, YAML::anchor_t anchor, bool map) {
+    entry(mark, {});
+    add(mark, 1);
+    frames_.push_back(Frame{map, true, 0, {}, anchor, count_ - 1});
+  }
+  void close() {
+    const Frame f = frames_.back();
+    frames_.pop_back();
+    if (f.anchor != 0) sizes_[f.anchor] = count_ - f.first;
+  }
+
+  const TextOrigin& origin_;
+  std::vector<Frame> frames_;
+  std::map<YAML::anchor_t, std::size_t> sizes_;  // the nodes of each anchored node that has ended
+  std::size_t count_ = 0;
+};
+
 /// The only document of `text` (a null node when there is none), with unique keys; ConfigError naming the origin
-/// and the line otherwise. A second document would be ignored by every reader, so it is refused.
+/// and the line otherwise. A second document would be ignored by every reader, so it is refused. The text is
+/// bounded first (kMaxYamlBytes, UTF-8, kMaxYamlNodes), so that reading it takes bounded time and memory.
 YAML::Node parse_one_document(const std::string& text, const TextOrigin& origin) {
+  if (text.size() > kMaxYamlBytes) {
+    throw ConfigError(origin.at(0) + ": " + (origin.path.empty() ? "" : origin.path + ": ") + "expected at most " +
+                      std::to_string(kMaxYamlBytes) + " bytes of YAML, got " + std::to_string(text.size()));
+  }
+  check_utf8(text, origin);
   std::vector<YAML::Node> documents;
   try {
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    NodeCounter counter(origin);
+    while (parser.HandleNextDocument(counter)) {
+    }
     documents = YAML::LoadAll(text);
   } catch (const YAML::ParserException& e) {
     throw ConfigError(origin.at(e.mark.line + 1) + ": " + (origin.path.empty() ? "" : origin.path + ": ") +
@@ -107,6 +252,10 @@ YAML::Node load_yaml_file(const std::filesystem::path& file) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) {
     throw ConfigError(file.string() + ": expected a readable YAML file, but it does not exist or is not a file");
+  }
+  if (const std::uintmax_t size = std::filesystem::file_size(file, ec); !ec && size > kMaxYamlBytes) {
+    throw ConfigError(file.string() + ": expected at most " + std::to_string(kMaxYamlBytes) + " bytes of YAML, got " +
+                      std::to_string(size));
   }
   std::ifstream in(file, std::ios::binary);
   std::stringstream text;

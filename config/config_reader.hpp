@@ -3,9 +3,11 @@
 /// Strict, typed reading of YAML configuration: every key is looked up by name, every value is checked for type
 /// and range, and any key left unread is an error, so a typo never silently falls back to a default.
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -28,7 +30,15 @@ struct ConfigSource {
   [[nodiscard]] std::string locate(const std::string& key, const YAML::Node& node) const;
 };
 
-/// Loads a YAML file; throws ConfigError naming the file (missing, not a file, not valid YAML with its line).
+/// The most a YAML text may hold, so that a hostile or broken file fails fast with a clear error instead of taking
+/// unbounded time and memory: its bytes, and its nodes (every value, list and mapping; an alias counts as the nodes
+/// it names, so nested aliases cannot multiply the work of reading).
+inline constexpr std::size_t kMaxYamlBytes = std::size_t{1} << 20;
+inline constexpr std::size_t kMaxYamlNodes = 100000;
+
+/// Loads a YAML file; throws ConfigError naming the file (missing, not a file, larger than kMaxYamlBytes, not UTF-8
+/// text, not valid YAML with its line, more than kMaxYamlNodes nodes with the key of the list or mapping where the
+/// limit was passed, an alias inside the node it names).
 YAML::Node load_yaml_file(const std::filesystem::path& file);
 
 /// Loads a YAML file and applies `key=value` overrides (dotted keys, numeric segments index lists; the value is

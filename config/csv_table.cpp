@@ -38,7 +38,21 @@ std::size_t CsvTable::column(const std::string& name) const {
   return columns.size();
 }
 
+void check_data_file(const std::filesystem::path& file, const std::string& what) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    throw ConfigError(file.string() + ": expected " + what + ", but it does not exist or is not a regular file");
+  }
+  const std::uintmax_t size = std::filesystem::file_size(file, ec);
+  if (ec) throw ConfigError(file.string() + ": expected " + what + ", but its size cannot be read: " + ec.message());
+  if (size > kMaxDataFileBytes) {
+    throw ConfigError(file.string() + ": expected " + what + " of at most " + std::to_string(kMaxDataFileBytes) +
+                      " bytes, got " + std::to_string(size));
+  }
+}
+
 CsvTable read_csv_table(const std::filesystem::path& file) {
+  check_data_file(file, "a readable CSV file");
   std::ifstream in(file);
   if (!in) throw ConfigError(file.string() + ": expected a readable CSV file, but it cannot be opened");
   CsvTable table;

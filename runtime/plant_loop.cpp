@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <utility>
 
@@ -66,12 +67,22 @@ PlantLoop::PlantLoop(PlantLoopParts parts, PlantLoopConfig config, PlantLoopOutp
   require(config_.claim_timeout.count() > 0, "the claim timeout must be > 0");
   require(std::isfinite(config_.pace_steps_per_s) && config_.pace_steps_per_s >= 0.0,
           "the pace must be finite and >= 0");
+  // Every instant the run computes (t0 + k / pace, t0 + k tick) then stays far inside the clock's 64-bit range.
+  require(config_.pace_steps_per_s == 0.0 ||
+              static_cast<double>(config_.steps) / config_.pace_steps_per_s <= kMaxRunSeconds,
+          "the paced run must last at most " + number(kMaxRunSeconds) +
+              " s, N / pace = " + number(static_cast<double>(config_.steps) / config_.pace_steps_per_s) + " s");
   require(static_cast<bool>(now_), "no clock given");
   if (!lockstep()) {
     require(std::isfinite(config_.time_scale) && config_.time_scale > 0.0, "the time scale must be finite and > 0");
     require(std::isfinite(config_.deadline_fraction) && config_.deadline_fraction > 0.0,
             "the deadline fraction must be finite and > 0");
     const double tick_s = config_.h * config_.time_scale;
+    require(tick_s * static_cast<double>(config_.steps) <= kMaxRunSeconds &&
+                tick_s * config_.deadline_fraction <= kMaxRunSeconds,
+            "the real-time run must last at most " + number(kMaxRunSeconds) + " s, N h time_scale = " +
+                number(tick_s * static_cast<double>(config_.steps)) + " s, and so must a command's deadline, h " +
+                "time_scale deadline_fraction = " + number(tick_s * config_.deadline_fraction) + " s");
     tick_ = seconds(tick_s);
     deadline_ = seconds(tick_s * config_.deadline_fraction);
   }
@@ -281,13 +292,18 @@ InjectionAck PlantLoop::inject(const PlantInjection& in) {
   InjectionAck ack;
   ack.injection_id = in.injection_id;
   std::string& reason = ack.reason;
-  const std::int64_t steps = in.last_step - in.first_step + 1;
+  // The window's steps in unsigned arithmetic, as any two steps of a sample may be: last - first + 1 wraps to 0 only
+  // for the whole int64 range, and the count of values is compared by division, so neither can overflow.
+  const bool empty = in.last_step < in.first_step;
+  const std::uint64_t steps =
+      empty ? 0 : static_cast<std::uint64_t>(in.last_step) - static_cast<std::uint64_t>(in.first_step) + 1;
+  const bool too_long = !empty && (steps == 0 || steps > std::numeric_limits<std::uint64_t>::max() / dim_);
   if (over_) {
     reason = "run '" + config_.run_id + "' has ended";
   } else if (in.dim != dim_) {
     reason = "dimension " + std::to_string(in.dim) + ", the run has " + std::to_string(dim_);
-  } else if (steps < 1 || in.values.size() != static_cast<std::size_t>(steps) * dim_) {
-    reason = "expected " + std::to_string(std::max<std::int64_t>(steps, 0) * static_cast<std::int64_t>(dim_)) +
+  } else if (empty || too_long || in.values.size() % dim_ != 0 || in.values.size() / dim_ != steps) {
+    reason = "expected " + (too_long ? std::string("2^64 or more") : std::to_string(steps * dim_)) +
              " values for steps " + std::to_string(in.first_step) + ".." + std::to_string(in.last_step) + ", got " +
              std::to_string(in.values.size());
   } else if (in.first_step <= published_) {

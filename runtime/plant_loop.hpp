@@ -195,9 +195,14 @@ class PlantLoop {
   using TimePoint = Clock::time_point;
   using Now = std::function<TimePoint()>;
 
+  /// The longest a run may last (N / pace paced, N h time_scale in real time), and a command's deadline: a START's
+  /// timing beyond it is refused, so that no instant of the run leaves the clock's range.
+  static constexpr double kMaxRunSeconds = 1e6;
+
   /// Throws std::invalid_argument unless N >= 1, h is the plant's, the reference is d x (N + 1), the schedule and
   /// the target have dimension d, the bound is > 0, the command and claim timeouts are > 0, the pace is finite and
-  /// >= 0, (real time) the time scale and deadline fraction are finite and > 0, and the safety rules hold
+  /// >= 0, (real time) the time scale and deadline fraction are finite and > 0, the run lasts at most
+  /// kMaxRunSeconds, and the safety rules hold
   /// (command_timeout_periods >= 1, u_max of 1 or d entries > 0, a safe value of d finite entries within u_max).
   /// The wait to be served starts now.
   PlantLoop(PlantLoopParts parts, PlantLoopConfig config, PlantLoopOutput& output, Now now);

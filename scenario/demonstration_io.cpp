@@ -16,6 +16,8 @@
 #include <string_view>
 #include <system_error>
 
+#include "config/csv_table.hpp"
+
 namespace pma {
 namespace {
 
@@ -190,6 +192,10 @@ void check_mat_file(const std::filesystem::path& path) {
   const std::uintmax_t size = std::filesystem::file_size(path, ec);
   if (ec) throw std::runtime_error(file + ": cannot read the file size: " + ec.message());
   if (size == 0) throw std::runtime_error(file + ": not a MAT file: the file is empty");
+  if (size > kMaxDataFileBytes) {
+    throw std::runtime_error(file + ": expected a LASA MAT file of at most " + std::to_string(kMaxDataFileBytes) +
+                             " bytes, got " + std::to_string(size));
+  }
   std::ifstream in(path, std::ios::binary);
   std::vector<char> bytes(static_cast<std::size_t>(size));
   if (!in.read(bytes.data(), static_cast<std::streamsize>(size))) {
@@ -314,7 +320,7 @@ class LasaDemoReader {
 
 std::vector<Demonstration> load_demonstrations_csv(const std::filesystem::path& path) {
   const CsvError error(path);
-  if (std::filesystem::is_directory(path)) error.in_file("is a directory; expected a CSV file");
+  check_data_file(path, "a demonstrations CSV file");
   std::ifstream in(path);
   if (!in) error.in_file("cannot open the file for reading");
 

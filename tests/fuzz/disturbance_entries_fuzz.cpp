@@ -19,8 +19,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const double h = in.byte() % 2 == 0 ? 0.01 : 0.001;
   auto source = std::make_shared<ConfigSource>();
   try {
-    const YAML::Node root = load_yaml_text(in.rest(), "entries.yaml", *source);
-    const YAML::Node entries = root["disturbances"];
+    YAML::Node root = load_yaml_text(in.rest(), "entries.yaml", *source);
+    const YAML::Node entries = root["disturbances"];  // as `pma disturb --schedule` reads it
     if (!entries.IsSequence()) return 0;
     std::shared_ptr<const ConfigSource> shared = source;
     for (std::size_t i = 0; i < entries.size() && i < 64; ++i) {

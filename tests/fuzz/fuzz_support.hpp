@@ -3,6 +3,7 @@
 /// What the fuzz targets share: typed values taken from the fuzzer's bytes, and files written for the loaders that
 /// read a path (docs/hardening.md, "Fuzzing").
 
+#include <unistd.h>
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -14,7 +15,6 @@
 #include <limits>
 #include <string>
 #include <string_view>
-#include <unistd.h>
 #include <vector>
 
 namespace pma::fuzz {
@@ -53,8 +53,8 @@ class Bytes {
     static constexpr double kSpecial[] = {0.0, -0.0, 1.0, -1.0, 0.5, 1e-300, 1e300, -1e300, 2.0, 100.0};
     const std::uint8_t kind = byte();
     if (kind < 16) return kSpecial[kind % 10];
-    if (kind < 24) return kind % 2 == 0 ? std::numeric_limits<double>::infinity()
-                                        : -std::numeric_limits<double>::infinity();
+    if (kind < 24)
+      return kind % 2 == 0 ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
     if (kind < 32) return std::numeric_limits<double>::quiet_NaN();
     if (kind < 128) return static_cast<double>(static_cast<std::int8_t>(byte())) / 8.0;
     return raw<double>();

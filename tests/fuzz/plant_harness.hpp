@@ -100,9 +100,7 @@ inline void play(PlantLoop& loop, Bytes& in, PlantLoop::TimePoint& now, int max_
         now += std::chrono::microseconds(static_cast<std::int64_t>(in.byte()) * in.byte() * 50);
         loop.poll();
         break;
-      case 6:
-        loop.on_source_lost(sources[in.byte() % sources.size()]);
-        break;
+      case 6: loop.on_source_lost(sources[in.byte() % sources.size()]); break;
       default: {
         const std::uint8_t what = in.byte();
         if (what < 85) {

@@ -1,5 +1,6 @@
 #include "runtime/plant_loop.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -694,6 +695,39 @@ TEST(PlantLoop, InjectionsBeyondTheBoundOrAfterTheRunAreRefusedAndCounted) {
   EXPECT_EQ(out.states[5].d_applied, zero);
 }
 
+// A window as long as the int64 steps of a sample allow: its count of values once wrapped (2^62 steps x 4 axes is 0
+// in 64 bits, so no values were taken for 2^62 steps, read from then on past their end), and last - first + 1
+// overflowed. Each is refused with the count it would need, and the run is unchanged (found by tests/fuzz).
+TEST(PlantLoop, InjectionWindowsAsLongAsTheStepsAllowAreRefused) {
+  const auto model = std::make_shared<const LinearDs>(-Eigen::MatrixXd::Identity(4, 4), Eigen::Vector4d::Zero());
+  PlantLoopParts parts{DsPlant(model, 0.01, 1.0, Eigen::Vector4d::Zero()), Eigen::MatrixXd::Zero(4, 11),
+                       std::make_shared<const DisturbanceSchedule>(4, 0.01), Eigen::Vector4d::Zero()};
+  Small small;
+  FakeClock clock;
+  Recorder out;
+  PlantLoop loop(std::move(parts), small.config(), out, clock.now());
+  serve(loop);
+  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+  const InjectionAck wrapped = loop.inject(PlantInjection{1, 1, std::int64_t{1} << 62, 4, {}});
+  const InjectionAck all_steps = loop.inject(PlantInjection{2, 0, kMax, 4, {}});
+  const InjectionAck overflowed =
+      loop.inject(PlantInjection{3, std::numeric_limits<std::int64_t>::min(), kMax, 4, std::vector<double>(4, 1.0)});
+  EXPECT_FALSE(wrapped.accepted);
+  EXPECT_EQ(wrapped.reason, "expected 2^64 or more values for steps 1..4611686018427387904, got 0");
+  EXPECT_FALSE(all_steps.accepted);
+  EXPECT_EQ(all_steps.reason, "expected 2^64 or more values for steps 0..9223372036854775807, got 0");
+  EXPECT_FALSE(overflowed.accepted);
+  EXPECT_EQ(overflowed.reason,
+            "expected 2^64 or more values for steps -9223372036854775808..9223372036854775807, got 4");
+  const std::vector<double> zero(4, 0.0);
+  for (std::int64_t k = 0; k < 10; ++k) loop.on_command(command(k, zero), true);
+  loop.poll();
+  ASSERT_EQ(out.summaries.size(), 1u);
+  EXPECT_EQ(out.summaries[0].rejected_injections, 3u);
+  ASSERT_EQ(out.states.size(), 11u);
+  for (const auto& state : out.states) EXPECT_EQ(state.xi, zero);
+}
+
 // xi_{k+1} = xi_k + h (-xi_k + u_k) with u = 1000 and h = 0.01: 10, 19.9, 29.701, ...; bound 25: step 3 diverges.
 TEST(PlantLoop, DivergenceEndsTheRunDiverged) {
   Small small;
@@ -816,6 +850,40 @@ TEST(PlantLoop, RejectsInconsistentParts) {
   PlantLoopConfig no_claim_wait = small.config();
   no_claim_wait.claim_timeout = 0ms;
   EXPECT_THROW(PlantLoop(small.parts(), no_claim_wait, out, clock.now()), std::invalid_argument);
+}
+
+// A START whose timing puts an instant of the run outside the clock's range (a time scale of 1e300, a pace of
+// 1e-300 steps a second: converting those to the clock's nanoseconds overflowed) is refused, as is a deadline that
+// far; the longest run allowed is taken (found by tests/fuzz).
+TEST(PlantLoop, RefusesTimingBeyondTheLongestRun) {
+  Small small;  // N = 10, h = 0.01
+  Recorder out;
+  FakeClock clock;
+  const auto error_of = [&](const PlantLoopConfig& c) {
+    try {
+      PlantLoop loop(small.parts(), c, out, clock.now());
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  using ::testing::HasSubstr;
+  PlantLoopConfig huge_scale = small.config(LoopMode::realtime);
+  huge_scale.time_scale = 1e300;
+  EXPECT_THAT(error_of(huge_scale), HasSubstr("PlantLoop: the real-time run must last at most 1e+06 s, N h "
+                                              "time_scale = 1e+299 s"));
+  PlantLoopConfig far_deadline = small.config(LoopMode::realtime);
+  far_deadline.deadline_fraction = 1e9;  // 10 ms ticks, a deadline of 1e7 s
+  EXPECT_THAT(error_of(far_deadline), HasSubstr("h time_scale deadline_fraction = 1e+07 s"));
+  PlantLoopConfig slow_pace = small.config();
+  slow_pace.pace_steps_per_s = 1e-300;
+  EXPECT_THAT(error_of(slow_pace), HasSubstr("PlantLoop: the paced run must last at most 1e+06 s, N / pace = 1e+301"));
+  PlantLoopConfig long_run = small.config(LoopMode::realtime);
+  long_run.time_scale = 5e6;  // 10 steps of 5e4 s
+  EXPECT_EQ(error_of(long_run), "no error");
+  PlantLoopConfig slow_run = small.config();
+  slow_run.pace_steps_per_s = 2e-5;  // 10 steps in 5e5 s
+  EXPECT_EQ(error_of(slow_run), "no error");
 }
 
 TEST(PlantLoop, StopEndsTheRunInterruptedOrAbortedWhenAskedAndStoppedForAnyOtherStatus) {
