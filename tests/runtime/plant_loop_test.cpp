@@ -877,7 +877,8 @@ TEST(PlantLoop, RefusesTimingBeyondTheLongestRun) {
   EXPECT_THAT(error_of(far_deadline), HasSubstr("h time_scale deadline_fraction = 1e+07 s"));
   PlantLoopConfig slow_pace = small.config();
   slow_pace.pace_steps_per_s = 1e-300;
-  EXPECT_THAT(error_of(slow_pace), HasSubstr("PlantLoop: the paced run must last at most 1e+06 s, N / pace = 1e+301"));
+  EXPECT_THAT(error_of(slow_pace),
+              HasSubstr("PlantLoop: the paced run must last at most 1e+06 s, N / pace = 9.999999999999999e+300 s"));
   PlantLoopConfig long_run = small.config(LoopMode::realtime);
   long_run.time_scale = 5e6;  // 10 steps of 5e4 s
   EXPECT_EQ(error_of(long_run), "no error");
