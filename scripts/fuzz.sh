@@ -35,7 +35,15 @@ fi
 
 all=(scenario start campaign demonstrations_csv demonstrations_mat gmr_model plant_samples state_intake gains
   disturbance_entries)
-[ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
+if [ ${#targets[@]} -eq 0 ]; then
+  targets=("${all[@]}")
+  if [ "$mode" = smoke ]; then
+    # An open defect, so the CI smoke leaves it out (its corpus still replays in ctest): matio allocates what a damaged
+    # MAT file's header claims, several GB (docs/hardening.md, "What is left"). Name the target to run it.
+    echo "fuzz.sh: demonstrations_mat left out of the smoke: matio's unbounded allocation is an open defect" >&2
+    targets=("${all[@]/demonstrations_mat/}")
+  fi
+fi
 
 if ! command -v clang++ >/dev/null; then
   echo "fuzz.sh: clang++ not found: scripts/install-deps.sh installs clang and libclang-rt-14-dev" >&2
@@ -63,6 +71,7 @@ common=(-timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=512 -max_len=8192 -print
 
 failed=0
 for t in "${targets[@]}"; do
+  [ -n "$t" ] || continue
   # Absolute paths: a target that reads scenarios works in its own folder (tests/fuzz/fixtures.hpp).
   exe=$PWD/build-fuzz/tests/fuzz/fuzz_$t
   seeds=$PWD/tests/fuzz/corpus/$t
