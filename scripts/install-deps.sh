@@ -11,6 +11,7 @@ packages=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libsqlite3-dev libmatio-dev
   gnuplot-nox iproute2 procps clang-format rt-tests
   libcpp-httplib-dev libjs-chart.js chromium chromium-driver python3-selenium
+  clang libclang-rt-14-dev  # the fuzz build (scripts/fuzz.sh): clang 14 and its libFuzzer and sanitizer runtimes
 )
 
 missing=()
