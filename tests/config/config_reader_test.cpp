@@ -6,6 +6,7 @@
 #include <functional>
 
 #include "config/config_error.hpp"
+#include "tests/support/error_of.hpp"
 #include "tests/support/test_files.hpp"
 
 namespace pma {
@@ -20,14 +21,7 @@ ConfigMap root_of(const std::filesystem::path& f, const std::vector<std::string>
   return ConfigMap(n, "", std::make_shared<const ConfigSource>(src));
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "no error";
-}
+std::string error_of(const std::function<void()>& f) { return testing_support::error_of<ConfigError>(f); }
 
 TEST(ConfigReader, TypedValuesWithLineNumbers) {
   TempDir dir;

@@ -10,6 +10,7 @@
 
 #include "config/config_error.hpp"
 #include "config/config_reader.hpp"
+#include "tests/support/error_of.hpp"
 #include "tests/support/test_files.hpp"
 
 namespace pma {
@@ -18,14 +19,7 @@ namespace {
 using ::testing::HasSubstr;
 using testing_support::TempDir;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "no error";
-}
+std::string error_of(const std::function<void()>& f) { return testing_support::error_of<ConfigError>(f); }
 
 std::string text_error(const std::string& text) {
   return error_of([&] {

@@ -12,6 +12,7 @@
 #include "config/csv_table.hpp"
 #include "scenario/demonstration_io.hpp"
 #include "scenario/scenario.hpp"
+#include "tests/support/error_of.hpp"
 #include "tests/support/test_files.hpp"
 
 namespace pma {
@@ -20,14 +21,7 @@ namespace {
 using ::testing::HasSubstr;
 using testing_support::TempDir;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::runtime_error& e) {
-    return e.what();
-  }
-  return "no error";
-}
+std::string error_of(const std::function<void()>& f) { return testing_support::error_of<std::runtime_error>(f); }
 
 TEST(DemonstrationLimits, ADeviceThatNeverEndsIsRefused) {
   EXPECT_EQ(error_of([] { (void)load_demonstrations("/dev/zero"); }),
