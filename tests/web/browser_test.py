@@ -169,16 +169,18 @@ def main():
             f"page marks steps {marker}, pma disturb said {first_step}..{last_step}"
         d.save_screenshot(os.path.join(shots, "run_disturbed.png"))
         # A gains change from the command line (k_beta 0.1 -> 0.2), marked at the step it applies from.
+        # 3 s ahead at 100 steps/s: pma gains joins the domain first, and the page's last step lags the plant's.
         now = int(dataset(d, "plots", "lastStep"))
-        assert now + 150 < steps, f"the run is too far already (step {now})"
+        ahead = 300
+        assert now + ahead + 50 < steps, f"the run is too far already (step {now})"
         gains = subprocess.run([a.pma, "gains", *dds, "--run", run_id, "--gains", "1", "20", "100", "0.2",
-                                "--from-step", str(now + 100), "--timeout-ms", "10000"],
+                                "--from-step", str(now + ahead), "--timeout-ms", "10000"],
                                capture_output=True, text=True, timeout=30)
         log("pma gains:", gains.stdout.strip(), gains.stderr.strip())
         m = re.search(r"accepted: applied from step (\d+)", gains.stdout)
         assert gains.returncode == 0 and m, gains
         applied = int(m.group(1))
-        assert applied == now + 100, (applied, now)
+        assert applied == now + ahead, (applied, now)
         marked = wait_for("the gains change in the page", lambda: d.execute_script(
             "return [...document.querySelectorAll('#markers li.gains')].map(e => Number(e.dataset.step));"), 20)
         assert marked == [applied], (marked, applied)
