@@ -374,6 +374,17 @@ DdsNode::DdsNode(int domain, const std::string& name, Transport transport, const
 DdsNode::~DdsNode() {
   stop_liveliness();
   if (participant_ == nullptr) return;
+  // Fast DDS 2.9.1 releases a writer's samples on deletion without its lock while the writer's periodic heartbeat
+  // may still walk that history; a heartbeat that sees a released sample spins forever (upstream fix #4076, not in
+  // Debian 12's 2.9.1). Emptying each history first, under the writer's lock, leaves the deletion nothing to race.
+  if (publisher_ != nullptr) {
+    std::vector<fdds::DataWriter*> writers;
+    publisher_->get_datawriters(writers);
+    for (fdds::DataWriter* w : writers) {
+      std::size_t removed = 0;
+      w->clear_history(&removed);
+    }
+  }
   // Stop callbacks first: listeners must outlive their entities.
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);

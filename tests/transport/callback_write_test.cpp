@@ -3,6 +3,8 @@
 // intra-process delivery this deadlocks now and then: the callback holds its reader's lock and waits for the
 // writer's, while the writer's periodic heartbeat, delivered to the reader of the same process, holds the writer's
 // lock and waits for the first reader's (docs/dds.md, "Intra-process delivery"). DdsNode turns that delivery off.
+// The teardown is watched too: deleting a writer whose history its heartbeat still walks spun for good in 2.9.1
+// (docs/dds.md, "Deleting a writer"); DdsNode empties each history before deleting.
 #include <gtest/gtest.h>
 
 #include <fastrtps/xmlparser/XMLProfileManager.h>
@@ -68,7 +70,7 @@ TEST(CallbackWrite, AReaderCallbackThatWritesNeverDeadlocksWithItsOwnParticipant
   std::atomic<const char*> phase{"starting"};
   // A deadlock can stop this very thread (a write delivered in-process runs the answerer's callback on it), and
   // deadlocked threads can be neither joined nor torn down: a watchdog, which outlives the participants, ends the
-  // process, failed, when no answer came for 10 s, or when the test as a whole took a minute.
+  // process, failed, when no answer came for 10 s, or when the test as a whole took a minute (a teardown that hangs).
   const auto began = std::chrono::steady_clock::now();
   Background watchdog([&, seen = std::uint64_t{0}, since = began]() mutable {
     std::this_thread::sleep_for(50ms);
