@@ -130,12 +130,15 @@ function resetPlots() {
   $('plots').dataset.points = 0; $('plots').dataset.lastStep = -1;
 }
 
-// Every other point goes (the first and last stay) once a series is longer than MAX_POINTS.
+// Every other point goes (the first and last stay) while a series is longer than MAX_POINTS: one update may bring
+// more points than the budget (a fast run between two stream events).
 function thin(d) {
   if (d.k.length <= MAX_POINTS) return false;
-  const keep = (_, i) => i % 2 === 0 || i === d.k.length - 1;
-  for (const key of ['k', 't', 'ise']) d[key] = d[key].filter(keep);
-  d.xi = d.xi.map(a => a.filter(keep)); d.ref = d.ref.map(a => a.filter(keep));
+  while (d.k.length > MAX_POINTS) {
+    const keep = (_, i) => i % 2 === 0 || i === d.k.length - 1;
+    for (const key of ['k', 't', 'ise']) d[key] = d[key].filter(keep);
+    d.xi = d.xi.map(a => a.filter(keep)); d.ref = d.ref.map(a => a.filter(keep));
+  }
   return true;
 }
 

@@ -17,3 +17,10 @@ add_test(NAME web_browser_campaign
           --scenario ${PROJECT_SOURCE_DIR}/scenarios/03_pma_reference_1.yaml
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(web_browser_campaign PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+# The page's own controls (--http-controls, its token) against a paced run, then a 100 000-step run: domain 107.
+add_test(NAME web_browser_controls
+  COMMAND ${PMA_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/browser_test.py --part controls --pma $<TARGET_FILE:pma>
+          --work ${PROJECT_BINARY_DIR}/test_artifacts/web_browser_controls --domain 107
+          --scenario ${PROJECT_SOURCE_DIR}/scenarios/03_pma_reference_1.yaml
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(web_browser_controls PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)

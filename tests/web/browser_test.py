@@ -2,7 +2,8 @@
 """The web view in a real browser: headless Chromium (Debian's, driven by Selenium through chromedriver) loads the
 page of a `pma monitor --http` while a paced lockstep run goes, and checks that the runs table and the plots update,
 that a disturbance injected with `pma disturb` shows at exactly its steps, that a finished run is opened after the
-fact by a new monitor over the same output folder, and, when --campaign is given, the campaign view. Screenshots go
+fact by a new monitor over the same output folder; with --part controls, the page's own controls against a run and a
+100 000-step run; with --part campaign, the campaign view. Screenshots go
 to WORK/screenshots/. Every wait is bounded; only the processes this script started are stopped, by PID."""
 
 import argparse
@@ -102,10 +103,12 @@ def main():
     ap.add_argument("--domain", required=True)
     ap.add_argument("--scenario", required=True)
     ap.add_argument("--readme-shot", help="also write the run's screenshot here (for the README)")
-    ap.add_argument("--part", choices=["run", "campaign"], default="run")
+    ap.add_argument("--part", choices=["run", "controls", "campaign"], default="run")
     a = ap.parse_args()
     if a.part == "campaign":
         return campaign_part(a)
+    if a.part == "controls":
+        return controls_part(a)
 
     shutil.rmtree(a.work, ignore_errors=True)
     shots = os.path.join(a.work, "screenshots")
@@ -227,6 +230,169 @@ def main():
         assert marker == [first_step, last_step], marker
         d.save_screenshot(os.path.join(shots, "run_stored.png"))
         stop(again)
+    finally:
+        d.quit()
+        for p in STARTED:
+            stop(p)
+    log("passed")
+
+
+def control_message(driver, what, before):
+    """The page's answer to its control `what` once it replaced `before` (each click writes one line)."""
+    return wait_for(f"the page's answer to {what}", lambda: (t := driver.find_element(By.ID, "ctlmsg").text)
+                    and t != before and t.startswith(what + ":") and t, 20)
+
+
+def click_control(driver, button, what):
+    before = driver.find_element(By.ID, "ctlmsg").text
+    driver.find_element(By.ID, button).click()
+    return control_message(driver, what, before)
+
+
+def type_into(driver, element_id, text):
+    e = driver.find_element(By.ID, element_id)
+    e.clear()
+    e.send_keys(text)
+    driver.execute_script(f"document.getElementById('{element_id}').dispatchEvent(new Event('change'));")
+
+
+def controls_part(a):
+    """`pma monitor --http --http-controls`: the page's own controls, clicked in Chromium during a paced lockstep
+    run. Without the token, and with a wrong one, the page says refused and nothing reaches the run; with the token
+    printed at start-up, a disturbance typed into the page is applied by the plant at the steps the page reports, a
+    gains change is marked at the step the controller applied it from, and stop ends the run as stopped, short of
+    its steps. Then a 100 000-step run, opened in the page once recorded: every chart stays within the page's point
+    budget and the series reaches the last step with the ISE of summary.json."""
+    shutil.rmtree(a.work, ignore_errors=True)
+    shots = os.path.join(a.work, "screenshots")
+    os.makedirs(shots)
+    out = os.path.join(a.work, "out")
+    run_id = "webctl"
+    steps = 2000  # t_final 20 s at h = 0.01, paced at 100 steps/s: time for three controls
+    dds = ["--domain", a.domain, "--transport", "shm"]
+    monitor_log = os.path.join(a.work, "monitor.log")
+    monitor = start([a.pma, "monitor", *dds, "--out", out, "--no-status", "--no-plots", "--http", "127.0.0.1:0",
+                     "--http-controls"], monitor_log)
+    url = web_url(monitor_log)
+    with open(monitor_log) as f:
+        m = re.search(r"controls enabled; token (\S+)\)", f.read())
+    assert m, "no token printed at start-up"
+    token = m.group(1)
+    d = browser(tempfile.mkdtemp(prefix="pma-chromium-", dir=a.work))
+    try:
+        d.get(url)
+        wait_for("the page's stream", lambda: d.find_element(By.ID, "conn").text == "live", 20)
+        run = start([a.pma, "run", a.scenario, *dds, "--no-monitor", "--pace", "100", "--set", f"t_final={steps // 100}",
+                     "--run-id", run_id, "--out", os.path.join(a.work, "run_out"), "--timeout", "90"],
+                    os.path.join(a.work, "run.log"))
+        wait_for("run webctl in the table", lambda: row_of(d, run_id), 30)
+        wait_for("the page's controls", lambda: d.find_element(By.ID, "controls").is_displayed(), 20)
+        wait_for("points in the plots", lambda: int(dataset(d, "plots", "points") or 0) > 0, 20)
+
+        def window_ahead(seconds, length):
+            now = max(int(dataset(d, "plots", "lastStep")), row_of(d, run_id)["step"])
+            assert now + int((seconds + length) * 100) + 100 < steps, f"the run is too far already (step {now})"
+            return (now / 100 + seconds, now / 100 + seconds + length)
+
+        # Refused: no token (401), a wrong one (403); the run gets no disturbance.
+        t_a, t_b = window_ahead(3.0, 0.4)
+        type_into(d, "d-window", f"{t_a:.2f}:{t_b:.2f}")
+        type_into(d, "d-amplitude", "3")
+        type_into(d, "token", "")
+        said = click_control(d, "d-send", "disturb")
+        assert "refused (401)" in said, said
+        type_into(d, "token", "0" * len(token) if token != "0" * len(token) else "1" * len(token))
+        said = click_control(d, "d-send", "disturb")
+        assert "refused (403)" in said, said
+        # Accepted with the token: the plant's steps, in the page's answer and its marker.
+        type_into(d, "token", token)
+        t_a, t_b = window_ahead(4.0, 0.4)
+        type_into(d, "d-window", f"{t_a:.2f}:{t_b:.2f}")
+        said = click_control(d, "d-send", "disturb")
+        log("page:", said)
+        m = re.search(r"steps (\d+)\.\.(\d+)\) accepted", said)
+        assert m, said
+        first_step, last_step = int(m.group(1)), int(m.group(2))
+        # The window typed into the page (2 decimals), in steps: strict, t_a < k h < t_b at h = 0.01 (docs/math.md).
+        a_k, b_k = round(t_a * 100), round(t_b * 100)
+        assert (first_step, last_step) == (a_k + 1, b_k - 1), (said, t_a, t_b)
+        # The page marks the steps the plant reported disturbed so far: the whole window once the run passed it.
+        marker = wait_for("the disturbance window in the page", lambda: (m := d.execute_script(
+            "return [...document.querySelectorAll('#markers li.disturbance')]"
+            ".map(x => [Number(x.dataset.first), Number(x.dataset.last)]);")) and m[-1][1] >= last_step and m, 30)
+        assert marker == [[first_step, last_step]], (marker, first_step, last_step)
+        # Gains k_beta 0.1 -> 0.2 from the page: marked at the step the controller applied them from.
+        for element_id, value in (("g-kp", "1"), ("g-ki", "20"), ("g-ka", "100"), ("g-kb", "0.2")):
+            type_into(d, element_id, value)
+        said = click_control(d, "g-send", "gains")
+        log("page:", said)
+        m = re.search(r"accepted: applied from step (\d+)", said)
+        assert m, said
+        applied = int(m.group(1))
+        marked = wait_for("the gains change in the page", lambda: d.execute_script(
+            "return [...document.querySelectorAll('#markers li.gains')].map(e => Number(e.dataset.step));"), 20)
+        assert marked == [applied], (marked, applied)
+        # The disturbance is in the plant's data: xi leaves the reference in the window.
+        wait_for("the window's steps in the plots", lambda: int(dataset(d, "plots", "lastStep")) > last_step + 20, 30)
+        with urllib.request.urlopen(url + "api/runs/" + run_id, timeout=10) as r:
+            api = json.load(r)
+        def error_in(lo, hi):
+            return max(max(abs(x[i] - r[i]) for x, r in zip(api["xi"], api["ref"]))
+                       for i, k in enumerate(api["k"]) if lo <= k <= hi)
+        before, during = error_in(first_step - 100, first_step - 1), error_in(first_step, last_step + 1)
+        log(f"max |xi - xi*| before the window {before:.3g}, in it {during:.3g}")
+        assert during > 2 * before, (before, during)
+        d.save_screenshot(os.path.join(shots, "controls_used.png"))
+        # Stop from the page: the run ends as stopped, short of its steps, and pma run says so.
+        said = click_control(d, "s-send", "stop")
+        log("page:", said)
+        assert "the run ended (stopped)" in said, said
+        try:
+            row = wait_for("the stopped row", lambda: (r := row_of(d, run_id)) and r["status"] != "recording" and r, 20)
+        except AssertionError:
+            d.save_screenshot(os.path.join(shots, "controls_not_stopped.png"))
+            log("row at the timeout:", row_of(d, run_id), "stream:", d.find_element(By.ID, "conn").text)
+            raise
+        assert row["status"] == "stopped" and row["step"] < steps, row
+        run.wait(timeout=30)
+        # A run that did not end ok is recorded beside the good ones: OUT/<run>.failed-<time>-<pid>/.
+        kept = [e for e in os.listdir(out) if e.startswith(run_id + ".failed-")]
+        assert len(kept) == 1, os.listdir(out)
+        with open(os.path.join(out, kept[0], "summary.json")) as f:
+            summary = json.load(f)
+        assert summary["status"] == "stopped" and summary["plant_summary"]["steps"] == row["step"], (summary, row)
+        # What the page's clicks did, as the monitor recorded it: one disturbance and one gains change acknowledged.
+        assert (summary["monitor"]["disturbance_acks"], summary["monitor"]["gains_acks"]) == (1, 1), summary["monitor"]
+
+        stop(monitor)
+        # A 100 000-step run, recorded by its own monitor as fast as the loop goes, then opened in the page: every
+        # chart stays within the page's point budget, and the series ends at the last step with summary.json's ISE.
+        # (Watched live at such rates, a monitor sharing 2 loaded cores with Chromium falls behind the plant by
+        # more than the stream's depth and loses samples: docs/web.md, "Cost".)
+        big, big_steps = "webbig", 100000
+        big_out = os.path.join(a.work, "big_out")
+        made = subprocess.run([a.pma, "run", "scenarios/01_open_loop.yaml", *dds, "--set", "t_final=1000",
+                               "--run-id", big, "--out", big_out, "--timeout", "240"],
+                              capture_output=True, text=True, timeout=300)
+        assert made.returncode == 0, made
+        with open(os.path.join(big_out, big, "summary.json")) as f:
+            summary = json.load(f)
+        assert summary["monitor"]["rows"] == big_steps + 1, summary["monitor"]
+        ise = summary["metrics"]["ise"]
+        stored = start([a.pma, "monitor", *dds, "--out", big_out, "--no-status", "--no-plots", "--http",
+                        "127.0.0.1:0"], os.path.join(a.work, "monitor_big.log"))
+        d.get(web_url(os.path.join(a.work, "monitor_big.log")) + "#run=" + big)
+        wait_for("the 100 000th step in the page", lambda: dataset(d, "plots", "lastStep") == str(big_steps), 30)
+        points = d.execute_script("return [...document.querySelectorAll('#plots canvas')]"
+                                  ".map(c => Number(c.dataset.points || 0));")
+        log("points per chart for the 100 000-step run:", points)
+        assert len(points) == 4 and all(0 < p <= 1500 for p in points), points
+        api_url = web_url(os.path.join(a.work, "monitor_big.log")) + "api/runs/" + big
+        with urllib.request.urlopen(api_url, timeout=10) as r:
+            api = json.load(r)
+        assert api["k"][-1] == big_steps and api["ise"][-1] == ise, (api["k"][-1], api["ise"][-1], ise)
+        d.save_screenshot(os.path.join(shots, "run_100k.png"))
+        stop(stored)
     finally:
         d.quit()
         for p in STARTED:
