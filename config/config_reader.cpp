@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 namespace pma {
@@ -76,9 +77,8 @@ int line_of(const std::string& text, std::size_t at) {
   return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
 }
 
-/// Refuses text that is not UTF-8 (YAML's encoding): the parser would take it apart in ways that cost unbounded
-/// time, or pass it on into strings that JSON cannot write.
-void check_utf8(const std::string& text, const TextOrigin& origin) {
+/// The offset of the first byte that does not belong to valid UTF-8 in `text`, if any.
+std::optional<std::size_t> first_invalid_utf8(std::string_view text) {
   const auto* b = reinterpret_cast<const unsigned char*>(text.data());
   const std::size_t n = text.size();
   for (std::size_t i = 0; i < n;) {
@@ -103,13 +103,25 @@ void check_utf8(const std::string& text, const TextOrigin& origin) {
       const unsigned char next = b[i + k];
       ok = k == 1 ? next >= lo && next <= hi : next >= 0x80 && next <= 0xBF;
     }
-    if (!ok) {
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "0x%02X", c);
-      throw ConfigError(origin.at(line_of(text, i)) + ": " + (origin.path.empty() ? "" : origin.path + ": ") +
-                        "expected UTF-8 text, got the byte " + hex + " (byte " + std::to_string(i) + ")");
-    }
+    if (!ok) return i;
     i += length;
+  }
+  return std::nullopt;
+}
+
+std::string hex_byte(unsigned char c) {
+  char hex[8];
+  std::snprintf(hex, sizeof hex, "0x%02X", c);
+  return hex;
+}
+
+/// Refuses text that is not UTF-8 (YAML's encoding): the parser would take it apart in ways that cost unbounded
+/// time, or pass it on into strings that JSON cannot write.
+void check_utf8(const std::string& text, const TextOrigin& origin) {
+  if (const auto i = first_invalid_utf8(text)) {
+    throw ConfigError(origin.at(line_of(text, *i)) + ": " + (origin.path.empty() ? "" : origin.path + ": ") +
+                      "expected UTF-8 text, got the byte " + hex_byte(static_cast<unsigned char>(text[*i])) +
+                      " (byte " + std::to_string(*i) + ")");
   }
 }
 
@@ -532,7 +544,14 @@ std::filesystem::path ConfigMap::file_path(std::string_view key) {
   const std::string k = full_key(key);
   const bool overridden = source_->locate(k, YAML::Node()) != source_->file;
   if (p.is_relative() && !overridden) p = std::filesystem::path(source_->file).parent_path() / p;
-  return p.lexically_normal();
+  p = p.lexically_normal();
+  // A resolved scenario travels as JSON (START, summary.json), which holds UTF-8 only: the folder a relative path
+  // is taken from may not be.
+  if (const std::string resolved = p.string(); const auto i = first_invalid_utf8(resolved)) {
+    fail(key, "a file path in UTF-8 (" + resolved.substr(0, *i) + " is followed by the byte " +
+                  hex_byte(static_cast<unsigned char>(resolved[*i])) + ": rename the file or its folder)");
+  }
+  return p;
 }
 
 ConfigMap ConfigMap::map(std::string_view key) {

@@ -3,6 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
 #include "config/config_error.hpp"
 #include "tests/support/test_files.hpp"
 
@@ -151,6 +154,29 @@ TEST(Scenario, MakesEveryController) {
     EXPECT_EQ(make_controller(s)->name(), type);
     EXPECT_EQ(make_plant(s).dim(), 2u);
   }
+}
+
+// A resolved scenario travels as JSON, which holds UTF-8 only: a data file in a folder whose name is not UTF-8
+// (Latin-1 "é" = 0xE9) is refused at load, naming the file, the key and the byte, instead of failing later where
+// the JSON is written.
+TEST(Scenario, AFilePathThatIsNotUtf8IsRefusedNamingTheKey) {
+  TempDir dir;
+  const std::filesystem::path folder = dir.path() / "caf\xE9";
+  std::filesystem::create_directories(folder);
+  std::ofstream(folder / "values.csv") << "1\n2\n3\n4\n5\n6\n7\n8\n9\n10\n11\n12\n";
+  const std::filesystem::path file = folder / "s.yaml";
+  std::ofstream(file) << "disturbances:\n  - {profile: values, path: values.csv, window: [1.0, 1.1]}\n";
+  const std::string error = load_error(file);
+  EXPECT_THAT(error, HasSubstr("disturbances.0.path"));
+  EXPECT_THAT(error, HasSubstr("expected a file path in UTF-8"));
+  EXPECT_THAT(error, HasSubstr("caf is followed by the byte 0xE9"));
+  // The same file in a UTF-8 folder ("é" = 0xC3 0xA9) loads, and its resolved JSON keeps the path.
+  const std::filesystem::path good = dir.path() / "caf\xC3\xA9";
+  std::filesystem::create_directories(good);
+  std::filesystem::copy_file(folder / "values.csv", good / "values.csv");
+  std::filesystem::copy_file(file, good / "s.yaml");
+  const Scenario s = load_scenario(good / "s.yaml");
+  EXPECT_THAT(scenario_to_json(s).dump(), HasSubstr("caf\xC3\xA9/values.csv"));
 }
 
 }  // namespace
