@@ -17,6 +17,7 @@
 #include <system_error>
 
 #include "config/csv_table.hpp"
+#include "scenario/mat_bounds.hpp"
 
 namespace pma {
 namespace {
@@ -174,15 +175,10 @@ bool has_mat_header(const std::filesystem::path& path) {
   return in.read(head, sizeof head) && std::string_view(head, sizeof head) == "MATLAB";
 }
 
-std::uint32_t read_u32(const unsigned char* p, bool little_endian) {
-  return little_endian
-             ? static_cast<std::uint32_t>(p[0] | p[1] << 8 | p[2] << 16 | static_cast<std::uint32_t>(p[3]) << 24)
-             : static_cast<std::uint32_t>(static_cast<std::uint32_t>(p[0]) << 24 | p[1] << 16 | p[2] << 8 | p[3]);
-}
-
-/// Checks what matio does not report itself, so that a damaged file is not taken for one without `demos`: the file
-/// is not empty, has the header of a MAT file, and (level 5) every top-level data element fits in the file.
-/// Throws std::runtime_error naming the file.
+/// Checks what matio does not report itself, so that a damaged file is not taken for one without `demos`, and what
+/// it would allocate from a damaged header: the file is not empty, has the header of a MAT file, and (level 5)
+/// every data element fits and every array's size is backed by its data (scenario/mat_bounds.hpp). Throws
+/// std::runtime_error naming the file.
 void check_mat_file(const std::filesystem::path& path) {
   const std::string file = path.string();
   std::error_code ec;
@@ -213,27 +209,7 @@ void check_mat_file(const std::filesystem::path& path) {
   if (!little && !(b[126] == 'M' && b[127] == 'I')) {
     throw std::runtime_error(file + ": not a MAT file: its header has no endian indicator ('IM' or 'MI' at byte 126)");
   }
-  // Each element: a tag (type, byte count), then the data, padded to 8 bytes unless compressed (type 15).
-  constexpr std::uint32_t kCompressed = 15;
-  std::uintmax_t at = kMatHeaderBytes;
-  while (at < size) {
-    if (size - at < 8) {
-      throw std::runtime_error(file + ": truncated: the file ends " + std::to_string(size - at) +
-                               " bytes into the tag of the data element at byte " + std::to_string(at));
-    }
-    const std::uint32_t type = read_u32(b + at, little);
-    std::uintmax_t length = read_u32(b + at + 4, little);
-    if ((type >> 16) != 0) {
-      length = 0;  // small element format: the data is inside the 8-byte tag
-    } else if (type != kCompressed) {
-      length = (length + 7) / 8 * 8;
-    }
-    if (length > size - at - 8) {
-      throw std::runtime_error(file + ": truncated: the data element at byte " + std::to_string(at) + " needs " +
-                               std::to_string(length + 8) + " bytes, the file ends after " + std::to_string(size - at));
-    }
-    at += 8 + length;
-  }
+  check_mat5_bounds(std::string_view(bytes.data(), bytes.size()), little, file);
 }
 
 /// The names of the file's variables.

@@ -8,7 +8,7 @@ packages=(
   libfastrtps-dev libfastcdr-dev libtinyxml2-dev fastddsgen fastdds-tools
   libeigen3-dev libspdlog-dev libfmt-dev libnlopt-cxx-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libsqlite3-dev libmatio-dev
+  libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libsqlite3-dev libmatio-dev zlib1g-dev
   gnuplot-nox iproute2 procps clang-format rt-tests
   libcpp-httplib-dev libjs-chart.js chromium chromium-driver python3-selenium
   clang libclang-rt-14-dev  # the fuzz build (scripts/fuzz.sh): clang 14 and its libFuzzer and sanitizer runtimes

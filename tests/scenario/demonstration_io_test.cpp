@@ -225,7 +225,8 @@ matvar_t* double_var(const char* name, const Eigen::MatrixXd& m) {
 }
 
 /// Writes demos in the LASA layout: a 1 x N cell array `var_name` of 1x1 structs with fields pos, vel, t, dt.
-void write_lasa_mat(const fs::path& path, const std::vector<MatDemo>& demos, const char* var_name = "demos") {
+void write_lasa_mat(const fs::path& path, const std::vector<MatDemo>& demos, const char* var_name = "demos",
+                    matio_compression compression = MAT_COMPRESSION_NONE) {
   mat_t* mat = Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5);
   ASSERT_NE(mat, nullptr);
   std::size_t cell_dims[2] = {1, demos.size()};
@@ -242,7 +243,7 @@ void write_lasa_mat(const fs::path& path, const std::vector<MatDemo>& demos, con
     Mat_VarSetStructFieldByName(s, "dt", 0, double_var("dt", demos[i].dt));
     Mat_VarSetCell(cell, static_cast<int>(i), s);
   }
-  EXPECT_EQ(Mat_VarWrite(mat, cell, MAT_COMPRESSION_NONE), 0);
+  EXPECT_EQ(Mat_VarWrite(mat, cell, compression), 0);
   Mat_VarFree(cell);
   Mat_Close(mat);
 }
@@ -268,6 +269,11 @@ TEST_F(DemonstrationFiles, LasaMatRoundTrip) {
   const fs::path path = dir_ / "lasa.mat";
   write_lasa_mat(path, lasa_like_demos());
   expect_same_demos(load_lasa_mat(path), two_linear_demos());
+  // Compressed, as MATLAB writes the data set's files: the bounds check inflates and walks them too.
+  const fs::path zipped = dir_ / "lasa_zlib.mat";
+  write_lasa_mat(zipped, lasa_like_demos(), "demos", MAT_COMPRESSION_ZLIB);
+  ASSERT_LT(fs::file_size(zipped), fs::file_size(path));
+  expect_same_demos(load_lasa_mat(zipped), two_linear_demos());
 }
 
 TEST_F(DemonstrationFiles, LasaMatWrongFieldShapeNamesTheField) {
