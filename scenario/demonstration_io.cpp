@@ -204,11 +204,13 @@ void check_mat_file(const std::filesystem::path& path) {
                              "starting 'MATLAB 5.0 MAT-file'), got " +
                              (size < kMatHeaderBytes ? std::to_string(size) + " bytes" : std::string("other data")));
   }
-  if (std::string_view(bytes.data(), 10) == "MATLAB 7.3") return;  // HDF5 inside: its library checks the rest
   const bool little = b[126] == 'I' && b[127] == 'M';
   if (!little && !(b[126] == 'M' && b[127] == 'I')) {
     throw std::runtime_error(file + ": not a MAT file: its header has no endian indicator ('IM' or 'MI' at byte 126)");
   }
+  // matio goes by the version field, not the header's text (which may say 7.3 over level-5 data).
+  const unsigned version = little ? b[124] | b[125] << 8 : b[124] << 8 | b[125];
+  if (version == 0x0200) return;  // 7.3: HDF5 inside, read by its own library
   check_mat5_bounds(std::string_view(bytes.data(), bytes.size()), little, file);
 }
 

@@ -37,12 +37,6 @@ all=(scenario start campaign demonstrations_csv demonstrations_mat gmr_model pla
   disturbance_entries)
 if [ ${#targets[@]} -eq 0 ]; then
   targets=("${all[@]}")
-  if [ "$mode" = smoke ]; then
-    # An open defect, so the CI smoke leaves it out (its corpus still replays in ctest): matio allocates what a damaged
-    # MAT file's header claims, several GB (docs/hardening.md, "What is left"). Name the target to run it.
-    echo "fuzz.sh: demonstrations_mat left out of the smoke: matio's unbounded allocation is an open defect" >&2
-    targets=("${all[@]/demonstrations_mat/}")
-  fi
 fi
 
 if ! command -v clang++ >/dev/null; then
@@ -88,8 +82,8 @@ for t in "${targets[@]}"; do
     echo "fuzz.sh: $t: $(ls "$seeds" | wc -l) inputs kept in $seeds"
     continue
   fi
-  # matio (not instrumented) allocates what a MAT file's header claims and handles a refused allocation itself; a
-  # huge claim is then refused, not taken for a crash (an allocation above -malloc_limit_mb still is one).
+  # matio (not instrumented) handles a refused allocation itself; scenario/mat_bounds checks a level-5 file's sizes
+  # before matio reads it, but a 7.3 file goes to HDF5 unchecked. An allocation above -malloc_limit_mb still fails.
   null_ok=0
   [ "$t" = demonstrations_mat ] && null_ok=1
   if [ "$mode" = smoke ]; then

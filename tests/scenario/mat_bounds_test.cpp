@@ -13,7 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "scenario/demonstration_io.hpp"
 #include "tests/support/error_of.hpp"
+#include "tests/support/test_files.hpp"
 
 namespace pma {
 namespace {
@@ -123,6 +125,17 @@ TEST(MatBounds, ElementsThatDoNotFitTheirContainerAreRefused) {
   EXPECT_THAT(error_of(mat_file(inner)), HasSubstr("a data element of 64 bytes, but its container ends after 8"));
   // Classes a LASA file never holds (a function handle) are refused by name.
   EXPECT_THAT(error_of(mat_file(matrix(16, {1, 1}, ""))), HasSubstr("got class 16"));
+}
+
+// A header whose text says 7.3 (HDF5) over level-5 data: matio goes by the version field (0x0100), so the bounds
+// check does too (the fuzzer's input that made matio ask for 3.7 GB).
+TEST(MatBounds, AHeaderThatSays73OverLevel5DataIsCheckedAsLevel5) {
+  testing_support::TempDir dir;
+  std::string bytes = mat_file(matrix(2, {1, 100000000}, struct_body(2, matrix(6, {1, 1}, doubles(1)))));
+  bytes.replace(0, 10, "MATLAB 7.3");
+  const std::filesystem::path file = dir.write("says73.mat", bytes);
+  EXPECT_THAT(testing_support::error_of<std::runtime_error>([&] { (void)load_lasa_mat(file); }),
+              HasSubstr(file.string() + ": the data element at byte 128: an array of 100000000 elements"));
 }
 
 }  // namespace
