@@ -54,6 +54,7 @@ if(PMA_WERROR)
 endif()
 
 include(cmake/layers.cmake)
+include(cmake/install_layout.cmake)
 
 # pma_add_library(<name> SOURCES ... [DEPS ...] [PRIVATE_DEPS ...]): library pma_<name>, alias pma::<name>, made of the
 # folder it is declared in, one library per folder of the layer table (cmake/layers.cmake). Its include root holds

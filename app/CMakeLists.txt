@@ -6,7 +6,6 @@ pma_add_library(app
           params_command.cpp cli_checks.cpp web_options.cpp web_controls.cpp
   DEPS pma::scenario pma::episode pma::output pma::tuning pma::optimizer_output pma::plant_node pma::controller_node
        pma::disturb_node pma::monitor_node pma::optimizer_node pma::web pma::process CLI11::CLI11 fmt::fmt spdlog::spdlog)
-target_compile_definitions(pma_app PRIVATE PMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(pma main.cpp)
 target_compile_definitions(pma PRIVATE PMA_VERSION="${PROJECT_VERSION}")

@@ -25,6 +25,7 @@
 #include "config/config_error.hpp"
 #include "monitor/node/run_files.hpp"
 #include "process/child_process.hpp"
+#include "process/shipped_data.hpp"
 #include "process/signal_watcher.hpp"
 #include "runtime/orchestrator.hpp"
 #include "scenario/scenario.hpp"
@@ -95,13 +96,10 @@ std::vector<std::string> scheduling_args(int rt_priority, int cpu) {
   return args;
 }
 
-/// The shipped PMA experiment when no scenario is given: from the working folder, else beside the executable's
-/// source tree; else the built-in defaults (the same sanity setup).
+/// The shipped PMA experiment when no scenario is given: from the working folder, else from the data shipped with
+/// the program (find_shipped); else the built-in defaults (the same sanity setup).
 Scenario default_scenario() {
-  const std::filesystem::path name = "scenarios/03_pma_reference_1.yaml";
-  for (const auto& base : {std::filesystem::current_path(), std::filesystem::path(PMA_SOURCE_DIR)}) {
-    if (std::filesystem::is_regular_file(base / name)) return load_scenario(base / name);
-  }
+  if (const auto file = find_shipped("scenarios/03_pma_reference_1.yaml")) return load_scenario(*file);
   return load_scenario_text("name: 03_pma_reference_1\n", "03_pma_reference_1");
 }
 

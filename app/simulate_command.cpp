@@ -14,6 +14,7 @@
 #include "config/config_error.hpp"
 #include "episode/episode.hpp"
 #include "output/report.hpp"
+#include "process/shipped_data.hpp"
 #include "runtime/run_status.hpp"
 #include "scenario/scenario.hpp"
 
@@ -51,7 +52,8 @@ std::vector<std::filesystem::path> shipped_scenarios(const std::filesystem::path
 int run_simulate(const SimulateOptions& o) {
   std::vector<std::filesystem::path> files(o.scenarios.begin(), o.scenarios.end());
   if (o.all) {
-    const auto shipped = shipped_scenarios(o.scenario_dir);
+    // A relative folder not in the working folder is looked up in the data shipped with the program.
+    const auto shipped = shipped_scenarios(find_shipped(o.scenario_dir).value_or(o.scenario_dir));
     files.insert(files.end(), shipped.begin(), shipped.end());
   }
   if (files.empty()) throw CLI::ValidationError("simulate", "give one or more scenario files, or --all");
@@ -99,7 +101,9 @@ void add_simulate_command(CLI::App& app) {
       "time.png and phase.png; prints one table of the metrics.");
   cmd->add_option("scenario", options->scenarios, "Scenario YAML files")->check(CLI::ExistingFile);
   cmd->add_flag("--all", options->all, "Also run every .yaml of --scenario-dir (the paper's experiments)");
-  cmd->add_option("--scenario-dir", options->scenario_dir, "Folder of shipped scenarios")->capture_default_str();
+  cmd->add_option("--scenario-dir", options->scenario_dir,
+                  "Folder of shipped scenarios (relative: in the working folder, else in the installed data)")
+      ->capture_default_str();
   cmd->add_option("--out,-o", options->out, "Output folder")->capture_default_str();
   cmd->add_option("--set", options->overrides,
                   "Override a scenario key: --set controller.kp=2 --set 'xi0=[0.1,0]' (dotted keys, YAML values)")
