@@ -100,7 +100,7 @@ function(pma_add_library name)
   add_library(pma_${name} ${ARG_SOURCES})
   add_library(pma::${name} ALIAS pma_${name})
   target_include_directories(pma_${name} PUBLIC $<BUILD_INTERFACE:${root}>)
-  target_link_libraries(pma_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS} pma_warnings)
+  target_link_libraries(pma_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS} $<BUILD_INTERFACE:pma_warnings>)
 endfunction()
 
 # Bottom layer first (pma_add_library refuses a link to a library not defined yet).
@@ -127,6 +127,7 @@ add_subdirectory(disturb/node)
 add_subdirectory(monitor/node)
 add_subdirectory(optimizer/node)
 add_subdirectory(app)
+include(cmake/install.cmake)
 
 if(PMA_FUZZ AND NOT PMA_BUILD_TESTS)
   add_subdirectory(tests/fuzz)
