@@ -1,0 +1,27 @@
+# cmake -DSCRATCH=<dir> -DSOURCE_DIR=<repo> -DGENERATOR=<gen> -DCXX_COMPILER=<c++> -P find_package.cmake, after
+# prefix.cmake: tests/install/consumer, a project outside pma, configured with find_package(pma) against
+# SCRATCH/prefix, built and run (it checks a hand-computed ISE).
+cmake_minimum_required(VERSION 3.25)
+set(consumer ${SCRATCH}/consumer)
+file(REMOVE_RECURSE ${consumer})
+foreach(step configure build run)
+  if(step STREQUAL "configure")
+    set(command ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/install/consumer -B ${consumer} -G ${GENERATOR}
+                -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=${CXX_COMPILER} -DCMAKE_PREFIX_PATH=${SCRATCH}/prefix)
+  elseif(step STREQUAL "build")
+    set(command ${CMAKE_COMMAND} --build ${consumer})
+  else()
+    set(command ${consumer}/consumer)
+  endif()
+  execute_process(COMMAND ${command} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out TIMEOUT 120)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "consumer ${step}: exit ${rc}:\n${out}")
+  endif()
+  if(step STREQUAL "configure")
+    file(STRINGS ${consumer}/CMakeCache.txt pma_dir REGEX "^pma_DIR:")
+    if(NOT pma_dir MATCHES "=${SCRATCH}/prefix/")
+      message(FATAL_ERROR "consumer: pma was not found in the installed prefix ${SCRATCH}/prefix: ${pma_dir}")
+    endif()
+  endif()
+endforeach()
+message(STATUS "consumer: ${out}")
