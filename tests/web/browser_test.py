@@ -96,6 +96,12 @@ def row_of(driver, run_id):
         " cells: [...r.cells].map(c => c.textContent)} : null;")
 
 
+def error_in(api, lo, hi):
+    """The largest |xi - xi*| over the steps lo..hi of a run's series (GET /api/runs/ID)."""
+    return max(max(abs(x[i] - r[i]) for x, r in zip(api["xi"], api["ref"]))
+               for i, k in enumerate(api["k"]) if lo <= k <= hi)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--pma", required=True)
@@ -208,10 +214,7 @@ def main():
             api = json.load(r)
         assert api["k"][-1] == steps and api["ise"][-1] == ise, (api["k"][-1], api["ise"][-1], ise)
         # The plotted xi leaves the reference in the window: the disturbance is in the data, not only marked.
-        def error_in(lo, hi):
-            return max(max(abs(x[i] - r[i]) for x, r in zip(api["xi"], api["ref"]))
-                       for i, k in enumerate(api["k"]) if lo <= k <= hi)
-        before, during = error_in(first_step - 100, first_step - 1), error_in(first_step, last_step + 1)
+        before, during = error_in(api, first_step - 100, first_step - 1), error_in(api, first_step, last_step + 1)
         log(f"max |xi - xi*| before the window {before:.3g}, in it {during:.3g}")
         assert during > 2 * before, (before, during)
         stop(run)
@@ -336,10 +339,7 @@ def controls_part(a):
         wait_for("the window's steps in the plots", lambda: int(dataset(d, "plots", "lastStep")) > last_step + 20, 30)
         with urllib.request.urlopen(url + "api/runs/" + run_id, timeout=10) as r:
             api = json.load(r)
-        def error_in(lo, hi):
-            return max(max(abs(x[i] - r[i]) for x, r in zip(api["xi"], api["ref"]))
-                       for i, k in enumerate(api["k"]) if lo <= k <= hi)
-        before, during = error_in(first_step - 100, first_step - 1), error_in(first_step, last_step + 1)
+        before, during = error_in(api, first_step - 100, first_step - 1), error_in(api, first_step, last_step + 1)
         log(f"max |xi - xi*| before the window {before:.3g}, in it {during:.3g}")
         assert during > 2 * before, (before, during)
         d.save_screenshot(os.path.join(shots, "controls_used.png"))
