@@ -25,4 +25,4 @@ std::string_view shipped_qos_profiles() {
 pma_add_library(transport
   SOURCES dds_node.cpp messages.cpp health.cpp run_session.cpp shm_reclaim.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/qos_profiles_text.cpp
   DEPS pma::idl pma::runtime fastrtps fastcdr Eigen3::Eigen
-  PRIVATE_DEPS tinyxml2::tinyxml2)
+  PRIVATE_DEPS pma::process tinyxml2::tinyxml2)

@@ -2,25 +2,27 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
-#include <csignal>
 #include <fstream>
 #include <vector>
 
+#include "process/signal_watcher.hpp"
+#include "process/unique_id.hpp"
 #include "transport/messages.hpp"
 
 namespace pma::net {
 namespace {
 
 std::atomic<bool> g_signalled{false};
-
-void on_signal(int) { g_signalled.store(true); }
+std::atomic<int> g_signal{0};
 
 }  // namespace
 
 HealthReporter::HealthReporter(DdsNode& node, msg::ParticipantRole role, runtime::PeerWatch::Options watch)
     : writer_(node.make_writer(topics::kHealth)), peers_(std::make_shared<Peers>(watch)) {
-  participant_ = std::string(to_string(role)) + "-" + std::to_string(::getpid()) + "-" + node.guid().substr(0, 24);
+  // A random part, not the pid: in containers every participant may be PID 1 on a host of the same name.
+  participant_ = std::string(to_string(role)) + "-" + random_id_hex() + "-" + node.guid().substr(0, 24);
   sample_.participant(bounded(participant_, 96));
   sample_.role(role);
   sample_.pid(static_cast<int32_t>(::getpid()));
@@ -96,13 +98,34 @@ void HealthReporter::publish_locked(runtime::ParticipantState state, const std::
   writer_.write(sample_);
 }
 
+void watch_for_shutdown() {
+  // Made once, never destroyed: the handlers stay until the process exits, as a late signal must still be seen.
+  static SignalWatcher* const watcher = new SignalWatcher([](int signal, int) {
+    int none = 0;
+    g_signal.compare_exchange_strong(none, signal);
+    g_signalled.store(true);
+  });
+  (void)watcher;
+}
+
 void wait_for_shutdown(const std::atomic<bool>& done) {
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  watch_for_shutdown();
   while (!g_signalled.load() && !done.load()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
 }
 
+bool wait_for_shutdown_for(std::chrono::milliseconds timeout) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (!g_signalled.load()) {
+    const auto left = until - std::chrono::steady_clock::now();
+    if (left <= std::chrono::steady_clock::duration::zero()) return false;
+    std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(left, std::chrono::milliseconds(20)));
+  }
+  return true;
+}
+
 bool shutdown_requested() { return g_signalled.load(); }
+
+int shutdown_signal() { return g_signal.load(); }
 
 double peak_rss_mib() {
   std::ifstream status("/proc/self/status");

@@ -66,10 +66,18 @@ class HealthReporter {
   std::thread beat_;
 };
 
-/// Installs SIGINT/SIGTERM handlers and blocks until one arrives or `done` becomes true.
+/// From now until the process exits, SIGINT and SIGTERM are a stop request (a process/ SignalWatcher) that every
+/// wait of a participant heeds. Called first thing by each participant: a process without a handler is not ended
+/// by SIGTERM when it is a container's PID 1. Idempotent; not with another SignalWatcher alive (`pma run`).
+void watch_for_shutdown();
+/// watch_for_shutdown(), then blocks until a stop request or `done` becomes true.
 void wait_for_shutdown(const std::atomic<bool>& done);
-/// True once SIGINT or SIGTERM was received.
+/// Blocks until a stop request (true) or `timeout` passed (false).
+bool wait_for_shutdown_for(std::chrono::milliseconds timeout);
+/// True once SIGINT or SIGTERM was received after watch_for_shutdown().
 bool shutdown_requested();
+/// The signal of that request (SIGINT or SIGTERM), 0 before any.
+int shutdown_signal();
 /// This process's peak resident set size (VmHWM) in MiB, 0 if unknown; participants log it when they stop.
 double peak_rss_mib();
 
