@@ -31,7 +31,13 @@ void add_worker_command(CLI::App& app) {
       "SIGTERM: start any number, on any machine of the domain, at any time. Backends: inproc (the episode in this "
       "process) and dds (a lockstep run through this worker's own plant and controller participants).");
   add_dds_options(cmd, o->dds, false);
-  cmd->add_option("--name", o->worker.name, "Worker name, unique on the domain (default <host>-<pid>)")
+  cmd->add_option("--name", o->worker.name,
+                  "Worker name, unique on the domain (default <host>-<16 random hexadecimal digits>); a worker whose "
+                  "name is already live on the domain exits with status 2")
+      ->capture_default_str();
+  cmd->add_option("--name-check", o->worker.name_check_s,
+                  "Seconds to listen for a live worker of the same name before serving (0: no check)")
+      ->check(cli::number_in(schema::Range::closed(0, 600)))
       ->capture_default_str();
   cmd->add_option("--capacity", o->worker.capacity, "Requests held at once (one running, the rest queued)")
       ->check(cli::integer_in(schema::Range::closed(1, 16)))
@@ -69,7 +75,12 @@ void add_worker_command(CLI::App& app) {
     } catch (const std::invalid_argument& e) {
       throw ConfigError(e.what());
     }
-    optimizer::WorkerNode(o->worker).serve();
+    try {
+      optimizer::WorkerNode worker(o->worker);
+      worker.serve();
+    } catch (const optimizer::WorkerNameTaken& e) {
+      throw ConfigError(e.what());  // a usage error: exit status 2
+    }
   });
 }
 

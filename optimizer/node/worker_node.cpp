@@ -18,6 +18,7 @@
 #include "optimizer/node/tuning_messages.hpp"
 #include "optimizer/tuning/pma_objective.hpp"
 #include "process/child_process.hpp"
+#include "process/unique_id.hpp"
 #include "runtime/orchestrator.hpp"
 #include "scenario/scenario.hpp"
 #include "transport/health.hpp"
@@ -135,17 +136,18 @@ class DdsEpisodes {
 
 }  // namespace
 
-std::string default_worker_name() {
-  char host[256] = {0};
-  if (::gethostname(host, sizeof host - 1) != 0) host[0] = '\0';
+std::string default_worker_name(std::string_view host, std::uint64_t id) {
   std::string name;
-  for (const char* c = host; *c != '\0' && name.size() < 28; ++c) {
-    const bool ok = std::isalnum(static_cast<unsigned char>(*c)) != 0 || *c == '_' || *c == '.' || *c == '-';
-    name += ok ? *c : '_';
+  for (const char c : host) {
+    if (name.size() == 23) break;
+    const bool ok = std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '.' || c == '-';
+    name += ok ? c : '_';
   }
   if (name.empty()) name = "worker";
-  return name + "-" + std::to_string(::getpid());
+  return name + "-" + id_hex(id);
 }
+
+std::string default_worker_name() { return default_worker_name(host_name_prefix(64), random_id64()); }
 
 void validate(const WorkerOptions& o) {
   if (o.name.empty() || o.name.size() > 40 ||
@@ -157,7 +159,50 @@ void validate(const WorkerOptions& o) {
   if (o.capacity < 1 || o.capacity > 16) throw std::invalid_argument("--capacity: expected an integer in 1..16");
   if (!o.inproc && !o.dds) throw std::invalid_argument("--backends: expected at least one of inproc, dds");
   if (!(o.episode_timeout_s > 0.0)) throw std::invalid_argument("--episode-timeout: expected seconds > 0");
+  if (!(o.name_check_s >= 0.0 && o.name_check_s <= 600.0)) {
+    throw std::invalid_argument("--name-check: expected seconds in [0, 600]");
+  }
 }
+
+namespace {
+
+/// Listens on pma/worker_status for `options.name` written by another participant, for `options.name_check_s` (or
+/// until a stop request). Throws WorkerNameTaken naming the live one.
+void check_name_is_free(net::DdsNode& node, const WorkerOptions& options) {
+  if (options.name_check_s <= 0.0) return;
+  // Shared with the reader's callback, which the node keeps calling after this function returned.
+  struct Holder {
+    std::mutex mutex;
+    std::optional<std::string> live;
+  };
+  const auto found = std::make_shared<Holder>();
+  node.make_reader_with_origin(
+      net::topics::kWorkerStatus,
+      [found, name = options.name, self = node.guid()](const msg::WorkerStatus& s, const net::SampleOrigin& from) {
+        if (s.worker().to_string() != name || from.participant_text() == self) return;
+        if (s.state() != msg::WORKER_READY) return;  // one leaving frees its name
+        std::lock_guard lock(found->mutex);
+        if (!found->live) found->live = "host " + s.host().to_string() + ", pid " + std::to_string(s.pid());
+      });
+  spdlog::info("worker {}: checking that no live worker is named {} ({} s)", options.name, options.name,
+               options.name_check_s);
+  const auto until = Clock::now() + seconds(options.name_check_s);
+  while (Clock::now() < until && !net::shutdown_requested()) {
+    {
+      std::lock_guard lock(found->mutex);
+      if (found->live) break;
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  std::lock_guard lock(found->mutex);
+  if (found->live) {
+    throw WorkerNameTaken("--name: a worker named '" + options.name + "' is already live on domain " +
+                          std::to_string(options.domain) + " (" + *found->live +
+                          "): give this one another --name, or leave --name out for a generated one");
+  }
+}
+
+}  // namespace
 
 struct WorkerNode::Impl {
   WorkerOptions options;
@@ -183,6 +228,7 @@ struct WorkerNode::Impl {
         node(options.domain, "pma-worker-" + options.name, options.transport),
         status_writer(node.make_writer(net::topics::kWorkerStatus)),
         result_writer(node.make_writer(net::topics::kEvaluationResult)) {
+    check_name_is_free(node, options);  // before anything is published in this name
     if (options.dds) dds = std::make_unique<DdsEpisodes>(options);
     node.make_reader(net::topics::kStudy, [this](const msg::StudySpec& s) { on_spec(s); });
     node.make_reader(net::topics::kEvaluationRequest, [this](const msg::EvaluationRequest& r) { on_request(r); });
@@ -385,6 +431,7 @@ struct WorkerNode::Impl {
 
 WorkerNode::WorkerNode(WorkerOptions options) {
   validate(options);
+  net::watch_for_shutdown();
   impl_ = std::make_unique<Impl>(std::move(options));
 }
 

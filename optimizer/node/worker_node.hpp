@@ -14,14 +14,19 @@
 ///           episode; the scenario travels as JSON with round-trip doubles).
 ///
 /// Topics: reads pma/study (latest) and its own instance of pma/evaluation_request (queue); writes
-/// pma/worker_status (latest; a heartbeat every 0.2 s) and pma/evaluation_result (queue). On SIGTERM/SIGINT it
+/// pma/worker_status (latest; a heartbeat every 0.2 s) and pma/evaluation_result (queue). Before it publishes
+/// anything it listens to pma/worker_status for `name_check_s`: a ready worker of its name on another participant
+/// makes it refuse to serve (WorkerNameTaken; `pma worker` exits 2). On SIGTERM/SIGINT it
 /// says `leaving`, finishes the requests it holds (for up to 8 s), answers them, and exits; what it could not finish
 /// the optimizer re-sends to other workers.
 
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include "transport/transport_options.hpp"
 
@@ -37,16 +42,28 @@ struct WorkerOptions {
   std::filesystem::path log_dir = "out/workers";  ///< the dds backend's plant and controller logs: <log_dir>/<name>/
   double episode_timeout_s = 120.0;               ///< dds: longest wait for one episode's summary
   std::chrono::milliseconds heartbeat{200};
+  /// How long the worker listens for a live worker of the same name before it serves (0: it does not check).
+  double name_check_s = 2.0;
 };
 
-/// "<host>-<pid>", cut to the name rules.
+/// A worker of the same name is live on the domain: this one does not serve.
+class WorkerNameTaken : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// "<host>-<16 hexadecimal digits of a random 64-bit id>", the host cut to 23 characters of the name rules ("worker"
+/// when it has none): unique across hosts and containers, where host names and pids repeat.
 std::string default_worker_name();
+/// The same from a given host and id (what the one above draws).
+std::string default_worker_name(std::string_view host, std::uint64_t id);
 /// Throws std::invalid_argument naming the option.
 void validate(const WorkerOptions& options);
 
 class WorkerNode {
  public:
-  /// Joins the domain (throws net::DdsError) and starts the heartbeat and the evaluation thread.
+  /// Joins the domain (throws net::DdsError), checks its name (throws WorkerNameTaken) and starts the heartbeat and
+  /// the evaluation thread. SIGTERM/SIGINT are watched from here on (net::watch_for_shutdown).
   explicit WorkerNode(WorkerOptions options);
   ~WorkerNode();
   WorkerNode(const WorkerNode&) = delete;

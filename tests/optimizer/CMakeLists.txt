@@ -21,3 +21,5 @@ target_compile_definitions(campaign_report_test PRIVATE PMA_BINARY="$<TARGET_FIL
 add_dependencies(campaign_report_test pma)
 
 pma_add_test(tuning_messages_test SOURCES tuning_messages_test.cpp DEPS pma::optimizer_node)
+
+pma_add_test(worker_name_test SOURCES worker_name_test.cpp DEPS pma::optimizer_node)
