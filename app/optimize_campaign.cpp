@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -12,7 +11,6 @@
 #include <map>
 #include <memory>
 #include <mutex>
-#include <random>
 #include <thread>
 #include <vector>
 
@@ -21,6 +19,7 @@
 #include "optimizer/node/campaign.hpp"
 #include "optimizer/output/campaign_report.hpp"
 #include "process/child_process.hpp"
+#include "process/unique_id.hpp"
 #include "transport/health.hpp"
 
 namespace pma {
@@ -197,9 +196,17 @@ class ProgressBoard {
   std::thread thread_;
 };
 
-std::string session_id(const std::string& name) {
-  std::random_device rd;
-  return fmt::format("{}-{:08x}", name.substr(0, 48), rd() ^ static_cast<unsigned>(::getpid()));
+/// The campaign's session on the domain: two optimizers of the same campaign, on any hosts, never share one.
+std::string session_id(const std::string& name) { return name.substr(0, 47) + "-" + random_id_hex(); }
+
+/// Waits for a first worker to join the pool: true when one did, false after `wait` or on a stop request.
+bool wait_for_a_worker(const WorkerPool& pool, std::chrono::duration<double> wait) {
+  const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(wait);
+  while (pool.workers().empty()) {
+    if (net::shutdown_requested() || Clock::now() >= until) return false;
+    std::this_thread::sleep_for(20ms);
+  }
+  return true;
 }
 
 /// Where the campaign's database lives, and its configuration: a new one from the YAML file, or the stored one.
@@ -253,6 +260,7 @@ Resolved resolve(const CampaignCliOptions& o) {
 }  // namespace
 
 int run_campaign_command(const CampaignCliOptions& o) {
+  net::watch_for_shutdown();
   Resolved r = resolve(o);
   const CampaignSettings& settings = r.config.settings;
   int workers = o.workers != -2 ? o.workers : settings.workers;
@@ -298,8 +306,9 @@ int run_campaign_command(const CampaignCliOptions& o) {
   // 31 s unpinned, 49 s pinned: the scheduler can no longer even out the cores).
   std::vector<int> cpus = o.pin_workers ? allowed_cpus() : std::vector<int>{};
   if (static_cast<std::size_t>(workers) != cpus.size()) cpus.clear();
+  const std::string local_prefix = settings.name.substr(0, 20) + "-" + random_id_hex();
   for (int i = 0; i < workers; ++i) {
-    const std::string name = fmt::format("{}-{}-w{}", settings.name.substr(0, 24), ::getpid(), i);
+    const std::string name = fmt::format("{}-w{}", local_prefix, i);
     std::vector<std::string> args{
         "worker", "--domain",   std::to_string(o.dds.domain),      "--transport", o.dds.transport, "--name",
         name,     "--capacity", std::to_string(settings.capacity), "--log-dir",   logs.string()};
@@ -311,9 +320,22 @@ int run_campaign_command(const CampaignCliOptions& o) {
   }
   if (workers == 0) {
     std::cerr << fmt::format(
-        "waiting for workers: start `pma worker --domain {} --transport {}` on any machine of "
+        "waiting for workers (up to {} s): start `pma worker --domain {} --transport {}` on any machine of "
         "the domain\n",
-        o.dds.domain, o.dds.transport);
+        o.worker_wait_s, o.dds.domain, o.dds.transport);
+    if (!wait_for_a_worker(pool, std::chrono::duration<double>(o.worker_wait_s))) {
+      const bool interrupted = net::shutdown_requested();
+      if (interrupted) {
+        std::cerr << "interrupted while waiting for workers";
+      } else {
+        std::cerr << fmt::format(
+            "error: no worker joined domain {} within {} s (--worker-wait): start `pma worker --domain {} "
+            "--transport {}` where the domain is reachable, or check the transport and discovery",
+            o.dds.domain, o.worker_wait_s, o.dds.domain, o.dds.transport);
+      }
+      std::cerr << fmt::format("; the campaign is stored: continue with `pma optimize --resume {}`\n", r.dir.string());
+      return interrupted ? 130 : 1;
+    }
   }
 
   const auto started = Clock::now();

@@ -19,11 +19,13 @@ struct CampaignCliOptions {
   std::string out = "out";
   bool plots = true;
   bool quiet = false;
-  bool pin_workers = true;  ///< with one local worker per CPU: worker i pinned to the i-th
-  WebCliOptions web;        ///< the campaign's live web view, while it runs
+  bool pin_workers = true;    ///< with one local worker per CPU: worker i pinned to the i-th
+  double worker_wait_s = 60;  ///< the longest wait for a first worker: no worker joining is then an error
+  WebCliOptions web;          ///< the campaign's live web view, while it runs
 };
 
-/// Runs the campaign; returns the exit code (0 every study done, 1 a study failed, 130 interrupted). Throws
+/// Runs the campaign; returns the exit code (0 every study done, 1 a study failed or no worker joined within
+/// worker_wait_s, 130 interrupted). Throws
 /// ConfigError (exit code 2) for an invalid campaign or a database that cannot be used, before anything runs.
 int run_campaign_command(const CampaignCliOptions& options);
 

@@ -347,6 +347,11 @@ void add_optimize_command(CLI::App& app) {
                                 "Campaign: do not pin the local workers (default, with one local worker per CPU: "
                                 "worker i with its dds backend's plant and controller on the i-th CPU, so that each "
                                 "lockstep loop stays on one core)");
+  cmd->add_option("--worker-wait", o->campaign.worker_wait_s,
+                  "Campaign: seconds to wait for a first worker on the domain; then it fails (exit 1), its database "
+                  "kept for --resume")
+      ->check(cli::number_in(schema::Range::closed(1, 86400)))
+      ->capture_default_str();
   add_dds_options(cmd, o->campaign.dds, false);
   add_web_options(cmd, o->campaign.web, false);
   cmd->callback([o] {
