@@ -1,23 +1,28 @@
 #include "app/disturb_command.hpp"
 
 #include <fmt/format.h>
-#include <unistd.h>
 
+#include <algorithm>
 #include <condition_variable>
 #include <iostream>
 #include <mutex>
 #include <optional>
 
 #include "app/dds_options.hpp"
+#include "app/exit_codes.hpp"
 #include "config/config_error.hpp"
 #include "disturb/node/injector.hpp"
 #include "idl/pmaPubSubTypes.h"
+#include "process/unique_id.hpp"
 #include "scenario/scenario.hpp"
 #include "transport/dds_node.hpp"
+#include "transport/health.hpp"
 #include "transport/messages.hpp"
 
 namespace pma {
 namespace {
+
+using namespace std::chrono_literals;
 
 struct DisturbOptions {
   DdsCliOptions dds;
@@ -62,13 +67,21 @@ int run_disturb(const DisturbOptions& o) {
     entries.push_back(e);
     label = "command line";
   }
+  net::watch_for_shutdown();
   InjectorOptions io;
   io.domain = o.dds.domain;
   io.transport = o.dds.parsed_transport();
   io.run_id = o.run;
   io.timeout = std::chrono::milliseconds(o.timeout_ms);
+  std::vector<InjectionResult> results;
+  try {
+    results = inject_disturbances(io, entries, label);
+  } catch (const InjectionInterrupted&) {
+    std::cerr << "disturb: interrupted before every injection was acknowledged\n";
+    return exit_code::interrupted_by(net::shutdown_signal());
+  }
   bool all = true;
-  for (const InjectionResult& r : inject_disturbances(io, entries, label)) {
+  for (const InjectionResult& r : results) {
     std::cout << fmt::format("injection {} ({}, steps {}..{}): {}{}\n", r.injection_id, r.profile, r.first_step,
                              r.last_step, r.accepted ? "accepted" : "REJECTED by the plant: ", r.reason);
     all = all && r.accepted;
@@ -107,8 +120,16 @@ int run_gains(const GainsOptions& o) {
   if (sets.empty() || sets.size() > net::kMaxDim) {
     throw ConfigError("command line: expected --gains KP KI KA KB or 1 to 16 --axis-gains");
   }
-  const GainsAnswer answer = request_gains(o.dds, o.run, sets, o.from_step, std::chrono::milliseconds(o.timeout_ms),
-                                           static_cast<std::uint32_t>(::getpid()));
+  net::watch_for_shutdown();
+  GainsAnswer answer;
+  try {
+    // Random, not the pid: in containers every `pma gains` may be PID 1.
+    answer = request_gains(o.dds, o.run, sets, o.from_step, std::chrono::milliseconds(o.timeout_ms),
+                           static_cast<std::uint32_t>(random_id64()));
+  } catch (const GainsInterrupted&) {
+    std::cerr << "gains: interrupted before the controller answered\n";
+    return exit_code::interrupted_by(net::shutdown_signal());
+  }
   if (answer.accepted) {
     std::cout << "gains request " << answer.request_id << " accepted: applied from step " << answer.applied_from_step
               << '\n';
@@ -153,11 +174,28 @@ GainsAnswer request_gains(const DdsCliOptions& dds, const std::string& run,
     ack = a;
     changed.notify_all();
   });
-  if (!writer.matches().wait_for(1, timeout))
-    throw std::runtime_error("no controller on domain " + std::to_string(dds.domain));
+  // Both waits in short slices: a stop request (SIGTERM) ends them at once.
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  const auto interrupted = [] {
+    if (net::shutdown_requested()) throw GainsInterrupted("interrupted");
+    return false;
+  };
+  while (!writer.matches().wait_for(1, 20ms)) {
+    if (interrupted() || std::chrono::steady_clock::now() >= until) {
+      throw std::runtime_error("no controller on domain " + std::to_string(dds.domain));
+    }
+  }
   if (!writer.write(update)) throw std::runtime_error("the gains update could not be written");
   std::unique_lock lock(mutex);
-  if (!changed.wait_for(lock, timeout, [&] { return ack.has_value(); })) {
+  const auto answered = [&] {
+    while (!ack.has_value()) {
+      const auto now = std::chrono::steady_clock::now();
+      if (interrupted() || now >= until) return false;
+      changed.wait_for(lock, std::min<std::chrono::steady_clock::duration>(until - now, 20ms));
+    }
+    return true;
+  };
+  if (!answered()) {
     throw std::runtime_error("no controller of run '" + run + "' acknowledged within " +
                              std::to_string(timeout.count()) + " ms");
   }

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -23,10 +24,16 @@ struct GainsAnswer {
   std::string reason;
 };
 
+/// A stop request (SIGINT/SIGTERM, net::shutdown_requested) came while request_gains waited.
+class GainsInterrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// Sends `sets` (each kp, ki, k_alpha, k_beta: one for every axis, or one per axis) to the controller of `run`,
 /// to apply from `from_step` (-1: the next step), and waits for its answer: `pma gains` and the web view's
 /// control. Throws ConfigError for sets of the wrong shape, std::invalid_argument for a bad run id and
-/// std::runtime_error when no controller answers within `timeout`.
+/// std::runtime_error when no controller answers within `timeout`, GainsInterrupted on a stop request.
 GainsAnswer request_gains(const DdsCliOptions& dds, const std::string& run,
                           const std::vector<std::vector<double>>& sets, long long from_step,
                           std::chrono::milliseconds timeout, std::uint32_t request_id);

@@ -1,8 +1,7 @@
 #include "disturb/node/injector.hpp"
 
 #include <spdlog/spdlog.h>
-#include <unistd.h>
-
+#include <algorithm>
 #include <condition_variable>
 #include <map>
 #include <mutex>
@@ -11,11 +10,40 @@
 #include "config/config_error.hpp"
 #include "config/config_reader.hpp"
 #include "idl/pmaPubSubTypes.h"
+#include "process/unique_id.hpp"
 #include "scenario/scenario.hpp"
 #include "transport/dds_node.hpp"
+#include "transport/health.hpp"
 #include "transport/messages.hpp"
 
 namespace pma {
+namespace {
+
+/// A wait of the injector: `pred` under `lock`, for up to `timeout`, in short slices so that a stop request
+/// (SIGTERM) ends it at once (InjectionInterrupted).
+template <class Pred>
+bool wait_unless_stopped(std::unique_lock<std::mutex>& lock, std::condition_variable& changed,
+                         std::chrono::milliseconds timeout, Pred pred) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (!pred()) {
+    if (net::shutdown_requested()) throw InjectionInterrupted("interrupted");
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= until) return false;
+    changed.wait_for(lock, std::min<std::chrono::steady_clock::duration>(until - now, std::chrono::milliseconds(20)));
+  }
+  return true;
+}
+
+template <class Matches>
+void wait_match_unless_stopped(Matches& matches, std::chrono::milliseconds timeout) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (!matches.wait_for(1, std::chrono::milliseconds(20))) {
+    if (net::shutdown_requested()) throw InjectionInterrupted("interrupted");
+    if (std::chrono::steady_clock::now() >= until) return;
+  }
+}
+
+}  // namespace
 
 std::vector<InjectionResult> inject_disturbances(const InjectorOptions& o, const YAML::Node& entries,
                                                  const std::string& label) {
@@ -23,6 +51,7 @@ std::vector<InjectionResult> inject_disturbances(const InjectorOptions& o, const
   if (!entries.IsSequence() || entries.size() == 0) {
     throw ConfigError(label + ": expected a non-empty list of disturbances");
   }
+  net::watch_for_shutdown();
   net::DdsNode node(o.domain, "pma-disturb", o.transport);
   std::mutex mutex;
   std::condition_variable changed;
@@ -53,7 +82,7 @@ std::vector<InjectionResult> inject_disturbances(const InjectorOptions& o, const
   });
 
   std::unique_lock lock(mutex);
-  if (!changed.wait_for(lock, o.timeout, [&] { return scenario_json.has_value(); })) {
+  if (!wait_unless_stopped(lock, changed, o.timeout, [&] { return scenario_json.has_value(); })) {
     throw std::runtime_error("run '" + o.run_id + "' was not found on domain " + std::to_string(o.domain) + " within " +
                              std::to_string(o.timeout.count()) + " ms (" +
                              std::to_string(episode_reader.matches().count()) + " episode publishers matched)");
@@ -62,11 +91,12 @@ std::vector<InjectionResult> inject_disturbances(const InjectorOptions& o, const
   lock.unlock();
   // Judge "in the past" against the run's latest state: wait for the plant to hear us, then for its state history
   // (TRANSIENT_LOCAL delivers it right after the match; a run that has not stepped yet has none).
-  writer.matches().wait_for(1, o.timeout);
-  state_reader.matches().wait_for(1, o.timeout);
+  wait_match_unless_stopped(writer.matches(), o.timeout);
+  wait_match_unless_stopped(state_reader.matches(), o.timeout);
   lock.lock();
-  if (changed.wait_for(lock, std::min<std::chrono::milliseconds>(o.timeout, std::chrono::milliseconds(3000)),
-                       [&] { return current_step >= 0; })) {
+  if (wait_unless_stopped(lock, changed,
+                          std::min<std::chrono::milliseconds>(o.timeout, std::chrono::milliseconds(3000)),
+                          [&] { return current_step >= 0; })) {
     changed.wait_for(lock, std::chrono::milliseconds(100), [] { return false; });  // the rest of the history burst
   }
   lock.unlock();
@@ -82,7 +112,8 @@ std::vector<InjectionResult> inject_disturbances(const InjectorOptions& o, const
   }
 
   std::vector<InjectionResult> results;
-  const auto base_id = static_cast<std::uint32_t>((::getpid() & 0xffff) << 16);
+  // Random, not the pid: injectors in containers are all PID 1. The low 16 bits number this call's entries.
+  const auto base_id = static_cast<std::uint32_t>(random_id64() >> 48) << 16;
   for (std::size_t i = 0; i < specs.size(); ++i) {
     const DisturbanceEvent event = to_event(specs[i], s.h);
     InjectionResult r;
@@ -127,7 +158,7 @@ std::vector<InjectionResult> inject_disturbances(const InjectorOptions& o, const
     }
     if (!writer.write(inj)) throw std::runtime_error("the injection could not be written");
     lock.lock();
-    if (!changed.wait_for(lock, o.timeout, [&] { return acks.count(r.injection_id) != 0; })) {
+    if (!wait_unless_stopped(lock, changed, o.timeout, [&] { return acks.count(r.injection_id) != 0; })) {
       throw std::runtime_error("the plant of run '" + o.run_id + "' did not acknowledge injection " +
                                std::to_string(r.injection_id) + " within " + std::to_string(o.timeout.count()) + " ms");
     }

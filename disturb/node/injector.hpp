@@ -14,6 +14,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <chrono>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -37,10 +38,16 @@ struct InjectorOptions {
   std::chrono::milliseconds timeout{10000};
 };
 
+/// SIGINT/SIGTERM came while the injector waited (for the run, the plant, an acknowledgement).
+class InjectionInterrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// Injects each entry of `entries` (the scenario's `disturbances` schema: profile, window, window_mode, axes and
 /// the profile's keys) into the run. `label` names the source in messages ("command line", a file name).
 /// Throws ConfigError for an invalid entry (nothing is injected then) and std::runtime_error when the run cannot
-/// be found or the plant does not answer in time.
+/// be found or the plant does not answer in time, InjectionInterrupted on SIGINT/SIGTERM (each wait heeds it).
 std::vector<InjectionResult> inject_disturbances(const InjectorOptions& options, const YAML::Node& entries,
                                                  const std::string& label);
 
