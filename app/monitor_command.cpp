@@ -14,6 +14,7 @@
 #include "app/web_controls.hpp"
 #include "app/web_options.hpp"
 #include "monitor/node/monitor_node.hpp"
+#include "transport/health.hpp"
 
 namespace pma {
 namespace {
@@ -41,6 +42,7 @@ void run_monitor(const MonitorCommandOptions& o) {
   options.ready_after_plant = o.ready_after_plant;
   // The page is up before the monitor joins the domain (which may wait for a plant), so its address is printed at
   // once; it shows the runs as the monitor starts recording them.
+  net::watch_for_shutdown();  // first: a signal during the start-up is a stop request too, even as PID 1
   std::unique_ptr<web::WebServer> web_view;
   if (o.web.enabled()) {
     options.live = std::make_shared<web::LiveRuns>();

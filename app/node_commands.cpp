@@ -6,6 +6,7 @@
 #include "app/dds_options.hpp"
 #include "controller/node/controller_node.hpp"
 #include "plant/node/plant_node.hpp"
+#include "transport/health.hpp"
 
 namespace pma {
 
@@ -68,6 +69,7 @@ void add_node_commands(CLI::App& app) {
     o.run_prefixes = controller->run_prefixes;
     o.partition = controller->partition;
     o.scheduling = *controller_scheduling;
+    net::watch_for_shutdown();  // first: a signal during the start-up is a stop request too, even as PID 1
     ControllerNode(o).serve();
   });
 }

@@ -204,8 +204,16 @@ struct MonitorNode::Impl {
     // Threads last: nothing below can throw, so a failed construction never leaves a joinable thread behind.
     housekeeper = std::thread([this] { housekeep(); });
     finisher = std::thread([this] { finish_loop(); });
-    if (options.ready_after_plant && !(state_reader.matches().wait_for(1, kPlantMatchWait) &&
-                                       summary_reader.matches().wait_for(1, kPlantMatchWait))) {
+    // In slices: a stop request (SIGTERM) ends the wait at once.
+    const auto plant_matched = [&] {
+      const auto until = std::chrono::steady_clock::now() + kPlantMatchWait;
+      while (state_reader.matches().count() < 1 || summary_reader.matches().count() < 1) {
+        if (net::shutdown_requested() || std::chrono::steady_clock::now() >= until) return false;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      return true;
+    };
+    if (options.ready_after_plant && !plant_matched() && !net::shutdown_requested()) {
       spdlog::warn(
           "monitor: no plant matched within {} s; ready anyway (a run that ends before one matches is not "
           "recorded)",

@@ -660,7 +660,10 @@ void PlantNode::Impl::unregister_summary(const std::string& id) {
   summary_writer.unregister_quiescing(key);  // written by run threads only
 }
 
-PlantNode::PlantNode(PlantNodeOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
+PlantNode::PlantNode(PlantNodeOptions options) {
+  net::watch_for_shutdown();  // first: a signal during the start-up is a stop request too, even as PID 1
+  impl_ = std::make_unique<Impl>(std::move(options));
+}
 PlantNode::~PlantNode() = default;
 
 void PlantNode::serve() {
