@@ -16,3 +16,9 @@ pma_add_test(restart_test SERIAL
   DEPS pma::process pma::transport pma::scenario pma::controller pma::episode)
 target_compile_definitions(restart_test PRIVATE PMA_BINARY="$<TARGET_FILE:pma>")
 add_dependencies(restart_test pma)
+# Every participant leaves within 2 s of SIGTERM whatever it waits for; worker identities that do not collide.
+pma_add_test(bounded_wait_test SERIAL
+  SOURCES bounded_wait_test.cpp worker_identity_test.cpp
+  DEPS pma::process pma::optimizer_output pma::transport pma::scenario nlohmann_json::nlohmann_json)
+target_compile_definitions(bounded_wait_test PRIVATE PMA_BINARY="$<TARGET_FILE:pma>")
+add_dependencies(bounded_wait_test pma)
