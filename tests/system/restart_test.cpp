@@ -259,7 +259,10 @@ TEST(ServiceRestart, HealthIsDegradedNamingAKilledControllerUntilARestartedOneIs
       << observer.health_text(plant->pid());
   ASSERT_TRUE(observer.wait_health(controller->pid(), msg::PARTICIPANT_READY, "", 20s));
   std::this_thread::sleep_for(2s);  // a few of the controller's heartbeats reach the plant
-  const std::string killed = "controller-" + std::to_string(controller->pid()) + "-";
+  // Its health names it; the name carries a random id, not the pid (as every participant may be PID 1 somewhere).
+  const auto heard = observer.health(controller->pid());
+  ASSERT_TRUE(heard.has_value());
+  const std::string killed = heard->participant().to_string() + " ";
   controller->kill();
   ASSERT_TRUE(observer.wait_health(plant->pid(), msg::PARTICIPANT_DEGRADED, "", 20s))
       << observer.health_text(plant->pid());

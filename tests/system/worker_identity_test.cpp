@@ -63,9 +63,10 @@ TEST(WorkerIdentity, ASecondWorkerWithALiveNameIsRefusedAndTheFirstKeepsServing)
 
 TEST(WorkerIdentity, WorkersWithDefaultNamesGetNamesOfTheirOwn) {
   TestDir dir;
-  net::DdsNode observer(211, "test-worker-observer", net::Transport::shm);
+  // Declared before the node, so that they outlive its callbacks.
   std::mutex mutex;
   std::set<std::string> names;
+  net::DdsNode observer(211, "test-worker-observer", net::Transport::shm);
   observer.make_reader(net::topics::kWorkerStatus, [&](const msg::WorkerStatus& s) {
     std::lock_guard lock(mutex);
     names.insert(s.worker().to_string());
