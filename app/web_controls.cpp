@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
-#include <atomic>
 #include <chrono>
 #include <limits>
 #include <set>
@@ -13,6 +12,7 @@
 #include "config/config_error.hpp"
 #include "disturb/node/injector.hpp"
 #include "idl/pmaPubSubTypes.h"
+#include "process/unique_id.hpp"
 #include "transport/dds_node.hpp"
 #include "transport/messages.hpp"
 
@@ -44,8 +44,6 @@ YAML::Node to_yaml(const nlohmann::json& j) {
   if (j.is_number()) return YAML::Node(j.get<double>());
   throw web::ControlRejected("disturbance: expected numbers, strings or lists, got " + j.dump());
 }
-
-std::atomic<std::uint32_t> next_request{1};
 
 }  // namespace
 
@@ -91,7 +89,8 @@ web::WebControls make_web_controls(const DdsCliOptions& dds, std::shared_ptr<con
     }
     GainsAnswer answer;
     try {
-      answer = request_gains(dds, run, sets, from_step, kControlTimeout, 0x40000000u + next_request++);
+      // Random, as pma gains's: several monitors' pages may ask the same controller.
+      answer = request_gains(dds, run, sets, from_step, kControlTimeout, static_cast<std::uint32_t>(random_id64()));
     } catch (const ConfigError& ex) {
       throw web::ControlRejected(ex.what());
     }
