@@ -59,10 +59,28 @@ inline void add_dds_options(CLI::App* cmd, DdsCliOptions& o, bool with_runs, boo
       ->check(cli::integer_in(schema::Range::closed(0, 232)))
       ->capture_default_str();
   cmd->add_option("--transport", o.transport,
-                  "shm (this machine only), loopback (UDP 127.0.0.1), network (all interfaces; or set "
-                  "FASTRTPS_DEFAULT_PROFILES_FILE to an XML profile)")
+                  "shm (this machine only), loopback (UDP 127.0.0.1), network (all interfaces); a participant "
+                  "profile of --dds-profile replaces it")
       ->check(CLI::IsMember({"shm", "loopback", "network"}))
       ->capture_default_str();
+  cmd->add_option_function<std::string>(
+         "--dds-profile", [](const std::string& choice) { net::set_profile(choice); },
+         "Fast DDS XML profile file for this process and the ones it starts, as `fastdds discovery -x`: FILE for its "
+         "is_default_profile=\"true\" participant profile (none: --transport decides), NAME@FILE for profile NAME "
+         "(sets " +
+             std::string(net::kProfilesFileEnv) + " and " + net::kProfileNameEnv +
+             "; shipped files in profiles/). The file may also redefine the endpoint QoS profiles "
+             "pma_<stream|queue|latest>_<writer|reader>")
+      ->type_name("[NAME@]FILE");
+  // After the options above: a bad profile file, profile name or ROS_DISCOVERY_SERVER is a command-line error (exit
+  // status 2) before any participant starts, where Fast DDS would only log it.
+  cmd->parse_complete_callback([] {
+    try {
+      (void)net::profile_choice();
+    } catch (const net::DdsError& e) {
+      throw CLI::ValidationError(e.what());
+    }
+  });
   cmd->add_option_function<long>(
          "--emulate-latency", [](const long& us) { net::set_emulated_latency(std::chrono::microseconds(us)); },
          "Emulate a network link: every DDS message this process and the ones it starts receive is handed on US "

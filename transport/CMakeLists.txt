@@ -23,6 +23,6 @@ std::string_view shipped_qos_profiles() {
 ]=] @ONLY)
 
 pma_add_library(transport
-  SOURCES dds_node.cpp messages.cpp health.cpp run_session.cpp shm_reclaim.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/qos_profiles_text.cpp
+  SOURCES dds_node.cpp profile_choice.cpp messages.cpp health.cpp run_session.cpp shm_reclaim.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/qos_profiles_text.cpp
   DEPS pma::idl pma::runtime fastrtps fastcdr Eigen3::Eigen
   PRIVATE_DEPS tinyxml2::tinyxml2)

@@ -1,5 +1,6 @@
 #include "transport/dds_node.hpp"
 
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/ChainingTransport.h>
 #include <fastdds/rtps/transport/ChainingTransportDescriptor.h>
 #include <fastdds/rtps/transport/TransportInterface.h>
@@ -204,19 +205,20 @@ eprosima::fastrtps::rtps::Locator_t shm_data_locator(const rtps::SharedMemTransp
   throw DdsError("DDS: no free shared-memory port number in /dev/shm after 32 random tries");
 }
 
-fdds::DomainParticipantQos participant_qos(const std::string& name, Transport transport) {
-  fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
-  fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
-  qos.name(name);
-  const std::chrono::microseconds latency = emulated_latency();
-  if (std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE") != nullptr) {  // deployment: the XML decides
-    if (latency.count() > 0) {
-      throw DdsError(std::string(kEmulatedLatencyEnv) +
-                     " (--emulate-latency) cannot be combined with FASTRTPS_DEFAULT_PROFILES_FILE: the XML profile "
-                     "decides the transports");
-    }
-    return qos;
+/// A discovery-server client of exactly these servers (kDiscoveryServerEnv's syntax, checked by profile_choice):
+/// Fast DDS 2.9.1 applies the variable itself only to SIMPLE discovery over its built-in transports.
+void use_discovery_servers(fdds::DomainParticipantQos& qos, const std::string& servers) {
+  if (servers.empty()) return;
+  auto& discovery = qos.wire_protocol().builtin.discovery_config;
+  discovery.m_DiscoveryServers.clear();
+  if (!rtps::load_environment_server_info(servers, discovery.m_DiscoveryServers)) {
+    throw DdsError(std::string(kDiscoveryServerEnv) + ": cannot parse '" + servers + "'");
   }
+  discovery.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+}
+
+fdds::DomainParticipantQos builtin_participant_qos(fdds::DomainParticipantQos qos, Transport transport,
+                                                   std::chrono::microseconds latency) {
   // Discovery that recovers fast when an announcement is lost (seen on loaded 2-core machines): more initial
   // announcements, then one per second instead of every 3 s; a vanished participant is dropped after 10 s.
   auto& discovery = qos.wire_protocol().builtin.discovery_config;
@@ -258,6 +260,29 @@ fdds::DomainParticipantQos participant_qos(const std::string& name, Transport tr
   return qos;
 }
 
+/// The participant profile when the choice names one (the XML then decides transports and discovery), else the
+/// built-in transport; discovery servers on top of either.
+fdds::DomainParticipantQos participant_qos(const std::string& name, Transport transport, const ProfileChoice& choice) {
+  fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
+  const std::chrono::microseconds latency = emulated_latency();
+  fdds::DomainParticipantQos qos;
+  if (!choice.participant_profile.empty()) {
+    if (latency.count() > 0) {
+      throw DdsError(std::string(kEmulatedLatencyEnv) + " (--emulate-latency) cannot be combined with participant " +
+                     "profile " + choice.participant_profile + " of " + choice.file +
+                     ": the XML profile decides the transports");
+    }
+    if (factory->get_participant_qos_from_profile(choice.participant_profile, qos) != ReturnCode_t::RETCODE_OK) {
+      throw DdsError(choice.file + ": Fast DDS has no participant profile " + choice.participant_profile);
+    }
+  } else {
+    qos = builtin_participant_qos(factory->get_default_participant_qos(), transport, latency);
+  }
+  qos.name(name);
+  use_discovery_servers(qos, choice.discovery_servers);
+  return qos;
+}
+
 /// Whether Fast DDS holds a data_writer (writer) or data_reader profile of this name, from whichever XML.
 bool profile_defined(const char* name, bool writer) {
   namespace xml = eprosima::fastrtps::xmlparser;
@@ -275,7 +300,8 @@ bool profile_defined(const char* name, bool writer) {
 /// that does not parse, a missing profile, a profile Fast DDS did not take.
 void load_shipped_profiles() {
   fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
-  factory->load_profiles();  // FASTRTPS_DEFAULT_PROFILES_FILE, then DEFAULT_FASTRTPS_PROFILES.xml; loaded once
+  // The user's file is loaded by profile_choice already; this adds DEFAULT_FASTRTPS_PROFILES.xml when no file is set.
+  factory->load_profiles();
   // No intra-process delivery, whatever a user's XML says: in 2.9.1 a write from a reader's callback to a writer
   // that a reader of the same process matched can deadlock with that writer's heartbeat or liveliness assertion
   // (docs/dds.md, "Intra-process delivery"). Samples between entities of one process then go over the transport.
@@ -329,18 +355,25 @@ void load_shipped_profiles() {
   }
 }
 
-/// Once per process, before the first participant (whose creation would load the user's files itself); a failure
-/// is remembered and thrown again by every later node.
-void load_qos_profiles() {
-  static const std::string error = [] {
+/// Once per process, before the first participant (whose creation would load the user's files itself): the user's
+/// choice, checked, then the shipped profiles. A failure is remembered and thrown again by every later node.
+const ProfileChoice& load_qos_profiles() {
+  struct Loaded {
+    ProfileChoice choice;
+    std::string error;
+  };
+  static const Loaded loaded = [] {
+    Loaded l;
     try {
+      l.choice = profile_choice();
       load_shipped_profiles();
-      return std::string();
     } catch (const DdsError& e) {
-      return std::string(e.what());
+      l.error = e.what();
     }
+    return l;
   }();
-  if (!error.empty()) throw DdsError(error);
+  if (!loaded.error.empty()) throw DdsError(loaded.error);
+  return loaded.choice;
 }
 
 }  // namespace
@@ -352,13 +385,16 @@ DdsNode::DdsNode(int domain, const std::string& name, Transport transport, const
   // ended): nothing is wrong then, and a long-lived service would print it after each run.
   fdds::Log::SetErrorStringFilter(std::regex("^(?!Could not set next deadline in the history)"));
   reclaim_stale_shm();  // what killed processes left in /dev/shm would pile up otherwise (docs/dds.md)
-  load_qos_profiles();
+  const ProfileChoice& choice = load_qos_profiles();
   fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
   // 2.9.1: a participant listener with data_on_readers swallows reader data; we install none.
-  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), participant_qos(name, transport));
+  participant_ =
+      factory->create_participant(static_cast<fdds::DomainId_t>(domain), participant_qos(name, transport, choice));
   if (participant_ == nullptr) {
-    throw DdsError("DDS: cannot create a participant on domain " + std::to_string(domain) + " with transport " +
-                   std::string(transport_name(transport)));
+    throw DdsError("DDS: cannot create a participant on domain " + std::to_string(domain) + " with " +
+                   (choice.participant_profile.empty()
+                        ? "transport " + std::string(transport_name(transport))
+                        : "participant profile " + choice.participant_profile + " of " + choice.file));
   }
   fdds::PublisherQos pqos = fdds::PUBLISHER_QOS_DEFAULT;
   fdds::SubscriberQos sqos = fdds::SUBSCRIBER_QOS_DEFAULT;

@@ -16,3 +16,10 @@ pma_add_test(restart_test SERIAL
   DEPS pma::process pma::transport pma::scenario pma::controller pma::episode)
 target_compile_definitions(restart_test PRIVATE PMA_BINARY="$<TARGET_FILE:pma>")
 add_dependencies(restart_test pma)
+# Fast DDS XML profiles (profiles/, --dds-profile, FASTRTPS_DEFAULT_PROFILES_FILE) and a discovery server
+# (ROS_DISCOVERY_SERVER, `fastdds discovery` on 127.0.0.1) under lockstep runs; bad profiles are exit status 2.
+pma_add_test(profiles_system_test SERIAL
+  SOURCES profiles_test.cpp
+  DEPS pma::process nlohmann_json::nlohmann_json)
+target_compile_definitions(profiles_system_test PRIVATE PMA_BINARY="$<TARGET_FILE:pma>")
+add_dependencies(profiles_system_test pma)

@@ -6,3 +6,6 @@ pma_add_test(messages_test SOURCES messages_test.cpp DEPS pma::transport)
 pma_add_test(shm_reclaim_test SOURCES shm_reclaim_test.cpp DEPS pma::transport)
 # A reader callback that writes, in a participant that reads what it writes, never deadlocks (no intra-process delivery).
 pma_add_test(callback_write_test SOURCES callback_write_test.cpp DEPS pma::transport)
+# The shipped Fast DDS profiles (profiles/*.xml) as Fast DDS reads them, and ROS_DISCOVERY_SERVER clients that meet
+# only through a `fastdds discovery` server on 127.0.0.1.
+pma_add_test(transport_profiles_test SOURCES profiles_test.cpp DEPS pma::transport pma::process)
