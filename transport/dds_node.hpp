@@ -416,7 +416,9 @@ class Reader final : public eprosima::fastdds::dds::DataReaderListener {
 /// One DomainParticipant with one publisher and one subscriber. Entities are deleted in the destructor.
 class DdsNode {
  public:
-  /// Throws DdsError when the participant cannot be created (and names the domain and transport). A non-empty
+  /// Its transports and discovery: the environment's profile choice (profile_choice, transport_options.hpp), else
+  /// `transport`. Throws DdsError when that choice is wrong (the first node of a process checks it) or the
+  /// participant cannot be created (and names the domain and the transport or profile). A non-empty
   /// `partition` puts every endpoint in that DDS partition: they match only endpoints of the same partition (a
   /// tuning worker keeps its private plant and controller traffic apart from the rest of the domain this way).
   DdsNode(int domain, const std::string& name, Transport transport, const std::string& partition = "");
