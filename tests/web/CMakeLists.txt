@@ -16,5 +16,5 @@ endfunction()
 pma_browser_test(web_browser run 104)
 # The campaign view: `pma optimize CAMPAIGN --http`, then the stored campaign through `pma monitor --http`: domain 105.
 pma_browser_test(web_browser_campaign campaign 105)
-# The page's own controls (--http-controls, its token) against a paced run, then a 100 000-step run: domain 107.
-pma_browser_test(web_browser_controls controls 107)
+# The page's own controls (--http-controls, its token) against a paced run, then a 100 000-step run: domain 100.
+pma_browser_test(web_browser_controls controls 100)
