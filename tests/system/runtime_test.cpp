@@ -34,9 +34,10 @@ bool run_is_live(const fs::path& plant_log) {
 
 TEST(Runtime, InjectedDisturbanceIsAppliedAtExactlyItsSteps) {
   TestDir dir;
-  // Paced at 100 steps/s, the 300-step run lasts 3 s: time to inject into the future of a live run.
+  // Paced at 50 steps/s, the 300-step run lasts 6 s: time for three `pma disturb`s, each a process that joins the
+  // domain, to reach the live run before step 271 on a loaded machine (at 100 steps/s the last came too late).
   auto run = start_pma(
-      {"run", kPma1.string(), "--domain", "130", "--pace", "100", "--no-plots", "--out", (dir.path() / "dds").string()},
+      {"run", kPma1.string(), "--domain", "130", "--pace", "50", "--no-plots", "--out", (dir.path() / "dds").string()},
       dir.path() / "run.log");
   ASSERT_TRUE(run_is_live(live_plant_log(dir.path() / "dds", *run)));
   // Refused by the injector: a strict log of a negative number, naming the step; a window in the past.
@@ -72,8 +73,9 @@ TEST(Runtime, InjectedDisturbanceIsAppliedAtExactlyItsSteps) {
 
 TEST(Runtime, GainsAreValidatedAcknowledgedAndAppliedFromTheStatedStep) {
   TestDir dir;
+  // Paced at 50 steps/s (6 s): four `pma gains` processes come before step 280, even on a loaded machine.
   auto run = start_pma(
-      {"run", kPma1.string(), "--domain", "131", "--pace", "100", "--no-plots", "--out", (dir.path() / "dds").string()},
+      {"run", kPma1.string(), "--domain", "131", "--pace", "50", "--no-plots", "--out", (dir.path() / "dds").string()},
       dir.path() / "run.log");
   ASSERT_TRUE(run_is_live(live_plant_log(dir.path() / "dds", *run)));
   EXPECT_EQ(run_pma({"gains", "--domain", "131", "--run", "03_pma_reference_1", "--gains", "1", "nan", "100", "0.1"},
