@@ -1,7 +1,7 @@
 # The `pma` program: one subcommand per participant or tool. The subcommands are a library, so tests link them
 # instead of compiling their sources again; the executable is main.cpp alone.
 pma_add_library(app
-  SOURCES simulate_command.cpp run_files.cpp node_commands.cpp run_command.cpp disturb_command.cpp
+  SOURCES simulate_command.cpp run_files.cpp node_commands.cpp run_command.cpp start_command.cpp disturb_command.cpp
           monitor_command.cpp optimize_command.cpp campaign_command.cpp optimize_campaign.cpp worker_command.cpp
           params_command.cpp cli_checks.cpp web_options.cpp web_controls.cpp
   DEPS pma::scenario pma::episode pma::output pma::tuning pma::optimizer_output pma::plant_node pma::controller_node

@@ -14,6 +14,7 @@
 #include "app/params_command.hpp"
 #include "app/run_command.hpp"
 #include "app/simulate_command.hpp"
+#include "app/start_command.hpp"
 #include "app/worker_command.hpp"
 #include "config/config_error.hpp"
 #include "process/child_process.hpp"
@@ -30,6 +31,7 @@ int main(int argc, char** argv) {
   pma::add_worker_command(app);
   pma::add_campaign_command(app);
   pma::add_run_command(app);
+  pma::add_start_command(app);
   pma::add_node_commands(app);
   pma::add_monitor_command(app);
   pma::add_disturb_command(app);

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -29,6 +30,7 @@
 #include "process/signal_watcher.hpp"
 #include "runtime/orchestrator.hpp"
 #include "scenario/scenario.hpp"
+#include "transport/health.hpp"
 #include "transport/messages.hpp"
 #include "transport/run_session.hpp"
 
@@ -50,19 +52,10 @@ constexpr auto kFailureWindDown = 5s;
 /// Each child's SIGTERM grace at the end of a run, SIGKILL after it.
 constexpr auto kStopGrace = 5s;
 
-struct RunOptions {
-  std::string scenario;
-  std::vector<std::string> overrides;
-  DdsCliOptions dds;
-  std::string mode = "lockstep";
-  double time_scale = 1.0;
-  double deadline = 1.0;
-  double pace = 0.0;
-  std::string run_id;
+struct RunOptions : RunScenarioOptions {
   std::string out = "out";
   bool plots = true;
   bool monitor = true;
-  double timeout_s = 0.0;
   WebCliOptions web;
   int rt_priority = 0;  // 0: not asked for
   int plant_cpu = -1;
@@ -256,34 +249,43 @@ std::optional<fs::path> record_of_run(const fs::path& out, const std::string& ru
   return std::nullopt;
 }
 
-/// The exit code of a run's result (app/exit_codes.hpp).
-int exit_code_of(const runtime::Orchestrator::Result& result, int signal) {
-  switch (result.outcome) {
-    case Outcome::completed: return exit_code::of_status(result.summary->status);
-    case Outcome::interrupted: return exit_code::interrupted_by(signal != 0 ? signal : SIGTERM);
-    case Outcome::exited: return exit_code::kParticipantDied;
-    case Outcome::not_ready:
-    case Outcome::no_summary:
-    case Outcome::not_done: return exit_code::kTimeout;
-    case Outcome::start_refused: return exit_code::kError;
+/// Who else serves a run: the plants and controllers heard on the domain, by participant id (their latest health).
+class OtherServices {
+ public:
+  void heard(const net::HeardHealth& h) {
+    if (h.role != "plant" && h.role != "controller") return;
+    std::lock_guard lock(mutex_);
+    heard_[h.participant] = h;
   }
-  return exit_code::kError;
-}
+
+  /// The refusal of run `run_id` when a plant or controller that is none of `children` serves it, else "".
+  std::string refusal(const std::string& run_id, const std::vector<runtime::Orchestrator::Participant>& children) {
+    std::lock_guard lock(mutex_);
+    std::string others;
+    for (const auto& [id, h] : heard_) {
+      if (h.state == runtime::ParticipantState::stopping || !net::serves_run(h.serves, run_id)) continue;
+      const bool child = std::any_of(children.begin(), children.end(), [&](const auto& c) { return c.pid == h.pid; });
+      if (child) continue;
+      others += fmt::format("{}{} {} (pid {}, serves '{}')", others.empty() ? "" : "; ", h.role, h.participant, h.pid,
+                            h.serves);
+    }
+    if (others.empty()) return "";
+    return "refused: already on the domain and serving this run too: " + others +
+           "; two plants or controllers serving one run is unsafe: stop them, give them --run filters that exclude "
+           "this run, use another domain, or start the run on them with `pma start`";
+  }
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, net::HeardHealth> heard_;
+};
 
 int run_episode_over_dds(const RunOptions& o) {
-  Scenario s = o.scenario.empty() ? default_scenario() : load_scenario(o.scenario, o.overrides);
-  if (o.scenario.empty() && !o.overrides.empty()) throw ConfigError("--set needs a scenario file");
-  const std::string run_id = o.run_id.empty() ? s.name : o.run_id;
-  net::validate_run_id(run_id);
-  if (run_id.front() == '.') {
-    throw ConfigError("run id: it names the output folder, so it must not start with '.', got '" + run_id + "'");
-  }
-  const std::string json = scenario_to_json(s).dump();
-  if (json.size() >= msg::MAX_SCENARIO_BYTES) {
-    throw ConfigError("scenario: the resolved configuration has " + std::to_string(json.size()) +
-                      " bytes, expected fewer than " + std::to_string(msg::MAX_SCENARIO_BYTES));
-  }
-  const bool realtime = o.mode == "realtime";
+  const PreparedRun prepared = prepare_run(o);
+  const Scenario& s = prepared.scenario;
+  const std::string& run_id = prepared.run_id;
+  const std::string& json = prepared.json;
+  const bool realtime = prepared.realtime;
 
   // Declared first, destroyed last: the signal watcher (below) reaches them until it is gone.
   Children children;
@@ -351,6 +353,10 @@ int run_episode_over_dds(const RunOptions& o) {
     return started_participants;
   };
   participants.exited = [&] { return children.next_exit(); };
+  // Another plant or controller serving this run is heard while the children come up: refused before START.
+  OtherServices others;
+  participants.heard = [&](const net::HeardHealth& h) { others.heard(h); };
+  participants.vet = [&](const std::string& id) { return others.refusal(id, children.participants()); };
   // Said when it happens, not once the run is wound down and its children stopped.
   participants.failed = [&](const runtime::Orchestrator::Result& failure) {
     if (failure.outcome == Outcome::interrupted) {
@@ -378,12 +384,7 @@ int run_episode_over_dds(const RunOptions& o) {
   live_session.store(&*session);
   if (signals.count() > 0) session->interrupt();  // a signal that came while the session was being made
 
-  double expected_s = 0.0;
-  if (realtime) expected_s = static_cast<double>(s.steps) * s.h * o.time_scale;
-  if (o.pace > 0.0) expected_s = static_cast<double>(s.steps) / o.pace;
-  const double timeout_s = o.timeout_s > 0.0 ? o.timeout_s : 60.0 + 2.0 * expected_s;
-  const auto timeout =
-      std::chrono::duration_cast<runtime::Orchestrator::Duration>(std::chrono::duration<double>(timeout_s));
+  const auto timeout = prepared.timeout;
   std::vector<std::string> await_done;
   if (o.monitor) await_done.emplace_back("monitor");  // its files written
   const std::set<fs::path> earlier_failures = failed_records(out, run_id);
@@ -425,12 +426,80 @@ int run_episode_over_dds(const RunOptions& o) {
   if (!placed) std::cerr << "the record of this attempt: " << kept_logs.parent_path().string() << '\n';
   if (!result.summary) return code;
 
-  const runtime::RunSummary& r = *result.summary;
+  print_run_summary(*result.summary, run_id, o.mode, realtime);
+  if (placed && o.monitor) std::cerr << "outputs: " << kept_logs.parent_path().string() << '\n';
+  return code;
+}
+
+}  // namespace
+
+void add_run_scenario_options(CLI::App* cmd, RunScenarioOptions& o, const std::string& run_id_help) {
+  cmd->add_option("scenario", o.scenario, "Scenario YAML (default: scenarios/03_pma_reference_1.yaml)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--set", o.overrides, "Override a scenario key (as for simulate)");
+  add_dds_options(cmd, o.dds, false);
+  cmd->add_option("--mode", o.mode, "lockstep (bit-identical to simulate) or realtime (wall-clock period)")
+      ->check(CLI::IsMember({"lockstep", "realtime"}))
+      ->capture_default_str();
+  cmd->add_option("--time-scale", o.time_scale, "Real time: step every h * time_scale seconds")
+      ->check(cli::number_in(schema::Range::above(0)))
+      ->capture_default_str();
+  cmd->add_option("--deadline", o.deadline, "Real time: a command later than this fraction of the period is late")
+      ->check(cli::number_in(schema::Range::closed(0.01, 1.0)))
+      ->capture_default_str();
+  cmd->add_option("--pace", o.pace, "Lockstep: at most this many steps per second (0: as fast as possible)")
+      ->check(cli::number_in(schema::Range::at_least(0)))
+      ->capture_default_str();
+  cmd->add_option("--run-id", o.run_id, run_id_help);
+  cmd->add_option("--timeout", o.timeout_s, "Seconds to wait for the run (default: 60 + twice its duration)")
+      ->check(cli::number_in(schema::Range::above(0)));
+}
+
+PreparedRun prepare_run(const RunScenarioOptions& o, const std::string& default_id) {
+  PreparedRun p;
+  p.scenario = o.scenario.empty() ? default_scenario() : load_scenario(o.scenario, o.overrides);
+  if (o.scenario.empty() && !o.overrides.empty()) throw ConfigError("--set needs a scenario file");
+  const Scenario& s = p.scenario;
+  p.run_id = !o.run_id.empty() ? o.run_id : !default_id.empty() ? default_id : s.name;
+  net::validate_run_id(p.run_id);
+  if (p.run_id.front() == '.') {
+    throw ConfigError("run id: it names the output folder, so it must not start with '.', got '" + p.run_id + "'");
+  }
+  p.json = scenario_to_json(s).dump();
+  if (p.json.size() >= msg::MAX_SCENARIO_BYTES) {
+    throw ConfigError("scenario: the resolved configuration has " + std::to_string(p.json.size()) +
+                      " bytes, expected fewer than " + std::to_string(msg::MAX_SCENARIO_BYTES));
+  }
+  p.realtime = o.mode == "realtime";
+  double expected_s = 0.0;
+  if (p.realtime) expected_s = static_cast<double>(s.steps) * s.h * o.time_scale;
+  if (o.pace > 0.0) expected_s = static_cast<double>(s.steps) / o.pace;
+  const double timeout_s = o.timeout_s > 0.0 ? o.timeout_s : 60.0 + 2.0 * expected_s;
+  p.timeout = std::chrono::duration_cast<runtime::Orchestrator::Duration>(std::chrono::duration<double>(timeout_s));
+  return p;
+}
+
+int exit_code_of(const runtime::Orchestrator::Result& result, int signal) {
+  switch (result.outcome) {
+    case Outcome::completed: return exit_code::of_status(result.summary->status);
+    case Outcome::interrupted: return exit_code::interrupted_by(signal != 0 ? signal : SIGTERM);
+    case Outcome::exited: return exit_code::kParticipantDied;
+    case Outcome::not_ready:
+    case Outcome::no_summary:
+    case Outcome::not_done: return exit_code::kTimeout;
+    // Refused before START (another service serves the run): nothing ran.
+    case Outcome::start_refused: return result.started ? exit_code::kError : exit_code::kUsage;
+  }
+  return exit_code::kError;
+}
+
+void print_run_summary(const runtime::RunSummary& r, const std::string& run_id, const std::string& mode,
+                       bool realtime) {
   std::cout << fmt::format("{:<28} {:<10} {:>8} {:>12} {:>12} {:>12} {:>10} {:>10}  {}\n", "run", "mode", "steps",
                            "ISE", "final error", "max error", "steps/s", "p99 [us]", "status");
   const double wall = r.wall_time_s > 0 ? r.wall_time_s : 1e-9;
-  std::cout << fmt::format("{:<28} {:<10} {:>8} {:>12.4e} {:>12.4e} {:>12.4e} {:>10.0f} {:>10.1f}  {}\n", run_id,
-                           o.mode, r.steps, r.metrics.ise, r.metrics.final_error, r.metrics.max_error,
+  std::cout << fmt::format("{:<28} {:<10} {:>8} {:>12.4e} {:>12.4e} {:>12.4e} {:>10.0f} {:>10.1f}  {}\n", run_id, mode,
+                           r.steps, r.metrics.ise, r.metrics.final_error, r.metrics.max_error,
                            static_cast<double>(r.steps) / wall, r.period.p99, runtime::to_string(r.status));
   if (realtime) {
     std::cout << fmt::format(
@@ -452,11 +521,7 @@ int run_episode_over_dds(const RunOptions& o) {
         x.beyond_u_max, x.duplicate, x.old_step, x.future_step, x.unknown_run);
   }
   if (!r.message.empty()) std::cout << "message: " << r.message << '\n';
-  if (placed && o.monitor) std::cerr << "outputs: " << kept_logs.parent_path().string() << '\n';
-  return code;
 }
-
-}  // namespace
 
 void add_run_command(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
@@ -464,22 +529,7 @@ void add_run_command(CLI::App& app) {
       "run",
       "Run one episode over DDS: start the plant, controller and monitor participants as child processes, wait "
       "for the run, stop them, print the result. With no scenario: the paper's PMA experiment.");
-  cmd->add_option("scenario", o->scenario, "Scenario YAML (default: scenarios/03_pma_reference_1.yaml)")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--set", o->overrides, "Override a scenario key (as for simulate)");
-  add_dds_options(cmd, o->dds, false);
-  cmd->add_option("--mode", o->mode, "lockstep (bit-identical to simulate) or realtime (wall-clock period)")
-      ->check(CLI::IsMember({"lockstep", "realtime"}))
-      ->capture_default_str();
-  cmd->add_option("--time-scale", o->time_scale, "Real time: step every h * time_scale seconds")
-      ->check(cli::number_in(schema::Range::above(0)))
-      ->capture_default_str();
-  cmd->add_option("--deadline", o->deadline, "Real time: a command later than this fraction of the period is late")
-      ->check(cli::number_in(schema::Range::closed(0.01, 1.0)))
-      ->capture_default_str();
-  cmd->add_option("--pace", o->pace, "Lockstep: at most this many steps per second (0: as fast as possible)")
-      ->check(cli::number_in(schema::Range::at_least(0)))
-      ->capture_default_str();
+  add_run_scenario_options(cmd, *o, "Run id (default: the scenario's name); names the output folder");
   cmd->add_option("--rt-priority", o->rt_priority,
                   "The plant's and the controller's threads under SCHED_FIFO at this priority "
                   "(1..99) with locked memory (a warning and normal scheduling when the system refuses)")
@@ -498,12 +548,9 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--jitter-log", o->jitter_log,
                   "Real time: the plant writes the run's tick jitter (one tick a line, us) to this file")
       ->type_name("FILE");
-  cmd->add_option("--run-id", o->run_id, "Run id (default: the scenario's name); names the output folder");
   cmd->add_option("--out,-o", o->out, "Output folder (the monitor writes OUT/<run id>/)")->capture_default_str();
   cmd->add_flag("!--no-plots", o->plots, "Skip the PNG plots");
   cmd->add_flag("!--no-monitor", o->monitor, "Do not start a monitor (no files; the summary is still printed)");
-  cmd->add_option("--timeout", o->timeout_s, "Seconds to wait for the run (default: 60 + twice its duration)")
-      ->check(cli::number_in(schema::Range::above(0)));
   add_web_options(cmd, o->web, true);
   cmd->footer(std::string(exit_code::kTable));
   cmd->callback([o] {

@@ -41,13 +41,24 @@ Orchestrator::Orchestrator(Options options, Hooks hooks, Waiter& waiter)
 Orchestrator::Result Orchestrator::run(const Run& run) {
   Result result;
   if (!bring_up(result)) return result;
+  if (hooks_.vet_start) {
+    if (std::string refusal = hooks_.vet_start(run.id); !refusal.empty()) {
+      result.outcome = Outcome::start_refused;
+      result.reason = std::move(refusal);
+      return result;
+    }
+  }
   {
     std::lock_guard lock(mutex_);
     for (const std::string& role : run.await_done) {
-      if (pid_of_locked(role) == 0) {
+      if (participant_of_locked(role) == nullptr) {
         throw std::invalid_argument("run " + run.id + ": expected `done` from the " + role +
                                     ", which is not one of the participants started");
       }
+    }
+    // A service may have reported done for a run of this id before: only a report after START counts.
+    for (auto& [id, h] : health_) {
+      if (h.run_id == run.id && h.state != ParticipantState::running) h.run_id.clear();
     }
     // Before START: the summary of a short run may arrive before publish_start returns.
     current_run_ = run.id;
@@ -106,10 +117,12 @@ bool Orchestrator::bring_up(Result& result) {
     std::lock_guard lock(mutex_);
     participants_ = std::move(started);
     starting_ = false;
-    std::erase_if(health_, [this](const auto& entry) { return !is_participant_locked(entry.first); });
+    std::erase_if(health_, [this](const auto& entry) {
+      return !is_participant_locked(entry.second.pid, entry.first.rfind("pid:", 0) == 0 ? "" : entry.first);
+    });
   }
   const Wait ready = wait(waiter_.now() + options_.ready_timeout,
-                          [this] { return all_in_state_locked(ParticipantState::ready) && summary_writer_matched_; });
+                          [this] { return not_ready_locked().empty() && summary_writer_matched_; });
   if (ready == Wait::done) {
     up_ = true;
     return true;
@@ -119,7 +132,7 @@ bool Orchestrator::bring_up(Result& result) {
     return false;
   }
   std::lock_guard lock(mutex_);
-  const std::vector<std::string> missing = not_in_state_locked(ParticipantState::ready);
+  const std::vector<std::string> missing = not_ready_locked();
   result.outcome = Outcome::not_ready;
   if (!missing.empty()) {
     result.participant = missing.front();
@@ -217,26 +230,48 @@ Orchestrator::Wait Orchestrator::wait(Clock::time_point deadline, const std::fun
   }
 }
 
-bool Orchestrator::all_in_state_locked(ParticipantState state) const { return not_in_state_locked(state).empty(); }
-
-std::vector<std::string> Orchestrator::not_in_state_locked(ParticipantState state) const {
+std::vector<std::string> Orchestrator::not_ready_locked() const {
   std::vector<std::string> roles;
   for (const Participant& p : participants_) {
-    const auto it = health_.find(p.pid);
-    if (it == health_.end() || it->second.state != state) roles.push_back(p.role);
+    const Health* h = health_of_locked(p);
+    bool ready = h != nullptr && h->state == ParticipantState::ready;
+    if (h != nullptr && !p.participant.empty()) {
+      ready = h->state == ParticipantState::ready || h->state == ParticipantState::done ||
+              h->state == ParticipantState::failed || h->state == ParticipantState::degraded;
+    }
+    if (!ready) roles.push_back(p.role);
   }
   return roles;
 }
 
-std::int64_t Orchestrator::pid_of_locked(const std::string& role) const {
-  for (const Participant& p : participants_) {
-    if (p.role == role) return p.pid;
+const Orchestrator::Health* Orchestrator::health_of_locked(const Participant& p) const {
+  if (!p.participant.empty()) {
+    const auto it = health_.find(p.participant);
+    return it == health_.end() ? nullptr : &it->second;
   }
-  return 0;
+  const Health* latest = nullptr;
+  for (const auto& [id, h] : health_) {
+    if (h.pid == p.pid && (latest == nullptr || h.sequence > latest->sequence)) latest = &h;
+  }
+  return latest;
 }
 
-bool Orchestrator::is_participant_locked(std::int64_t pid) const {
-  return std::any_of(participants_.begin(), participants_.end(), [&](const Participant& p) { return p.pid == pid; });
+const Orchestrator::Participant* Orchestrator::participant_of_locked(const std::string& role) const {
+  for (const Participant& p : participants_) {
+    if (p.role == role) return &p;
+  }
+  return nullptr;
+}
+
+std::int64_t Orchestrator::pid_of_locked(const std::string& role) const {
+  const Participant* p = participant_of_locked(role);
+  return p == nullptr ? 0 : p->pid;
+}
+
+bool Orchestrator::is_participant_locked(std::int64_t pid, const std::string& participant) const {
+  return std::any_of(participants_.begin(), participants_.end(), [&](const Participant& p) {
+    return p.participant.empty() ? p.pid == pid : p.participant == participant;
+  });
 }
 
 bool Orchestrator::exited_locked(const std::string& role) const {
@@ -244,17 +279,21 @@ bool Orchestrator::exited_locked(const std::string& role) const {
 }
 
 bool Orchestrator::done_locked(const std::string& role, const std::string& run_id) const {
-  const auto it = health_.find(pid_of_locked(role));
-  return it != health_.end() && it->second.state == ParticipantState::done && it->second.run_id == run_id;
+  const Participant* p = participant_of_locked(role);
+  const Health* h = p == nullptr ? nullptr : health_of_locked(*p);
+  return h != nullptr && h->state == ParticipantState::done && h->run_id == run_id;
 }
 
-void Orchestrator::on_health(std::int64_t pid, ParticipantState state, const std::string& run_id) {
+void Orchestrator::on_health(std::int64_t pid, ParticipantState state, const std::string& run_id,
+                             const std::string& participant) {
   std::lock_guard lock(mutex_);
-  // Only the participants started are tracked; while they are being started their PIDs are not known yet.
-  if (!starting_ && !is_participant_locked(pid)) return;
-  Health& h = health_[pid];
+  // Only the participants of the runs are tracked; while they are being started their PIDs are not known yet.
+  if (!starting_ && !is_participant_locked(pid, participant)) return;
+  Health& h = health_[participant.empty() ? "pid:" + std::to_string(pid) : participant];
+  h.pid = pid;
   h.state = state;
   h.run_id = run_id;
+  h.sequence = ++health_sequence_;
 }
 
 void Orchestrator::on_summary_writer_matched(bool matched) {

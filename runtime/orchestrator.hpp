@@ -21,6 +21,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "runtime/participant_state.hpp"
@@ -34,10 +35,18 @@ class Orchestrator {
   using Clock = std::chrono::steady_clock;
   using Duration = Clock::duration;
 
-  /// One participant the orchestrator started; its health is matched by PID.
+  /// One participant of the runs. One this process started is matched by PID; a service already on the domain
+  /// (`pma start`) by its participant id, as services on other machines or in containers may share a PID (PID 1).
   struct Participant {
+    Participant() = default;
+    Participant(std::string r, std::int64_t p, std::string id = "")
+        : role(std::move(r)), pid(p), participant(std::move(id)) {}
+
     std::string role;  ///< plant, controller, monitor: names it in a failure
     std::int64_t pid = 0;
+    /// Its health's participant id when it was not started by this process, "" when it was. Such a service is
+    /// ready for a run when it is idle (ready, done, failed or degraded: it may have served runs before).
+    std::string participant;
   };
 
   /// The plant's summary of a run (pma/summary's EpisodeSummary), as received.
@@ -68,6 +77,9 @@ class Orchestrator {
     /// Optional: a started run failed or was interrupted (the result so far: outcome, participant, reason). Called
     /// once, before STOP and the wind-down, so that the caller can report it at once.
     std::function<void(const Result& failure)> on_failure;
+    /// Optional: called once the participants are ready, before START; a non-empty text refuses the run
+    /// (Outcome::start_refused, nothing published, Result::reason is the text), e.g. another plant serves it too.
+    std::function<std::string(const std::string& run_id)> vet_start;
   };
 
   struct Options {
@@ -96,7 +108,7 @@ class Orchestrator {
     completed,      ///< the summary arrived and every awaited participant reported done
     not_ready,      ///< a participant did not report ready, or the summary writer did not match, in time
     exited,         ///< a participant exited (Result::reason says how, e.g. "was killed by SIGKILL")
-    start_refused,  ///< START could not be published
+    start_refused,  ///< START could not be published, or Hooks::vet_start refused it
     no_summary,     ///< no summary in time
     not_done,       ///< an awaited participant did not report done in time
     interrupted,    ///< on_interrupted (and, without Options::stop_on_interrupt, its grace passed)
@@ -124,8 +136,10 @@ class Orchestrator {
 
   // Events: thread-safe, from any thread. The caller wakes its Waiter after feeding one.
 
-  /// The latest health of the participant with this PID.
-  void on_health(std::int64_t pid, ParticipantState state, const std::string& run_id);
+  /// The latest health of the participant with this PID and this participant id ("": none given, it is keyed by
+  /// PID alone).
+  void on_health(std::int64_t pid, ParticipantState state, const std::string& run_id,
+                 const std::string& participant = "");
   /// Whether the orchestrator's summary reader has matched a summary writer: START waits for this too, so that the
   /// summary is delivered as it is written.
   void on_summary_writer_matched(bool matched);
@@ -157,10 +171,20 @@ class Orchestrator {
   void wind_down(const Run& run, Result& result);
   void send_stop(const std::string& run_id, RunStatus status);
 
-  bool all_in_state_locked(ParticipantState state) const;
-  std::vector<std::string> not_in_state_locked(ParticipantState state) const;
-  std::int64_t pid_of_locked(const std::string& role) const;  // 0: no participant has this role
-  bool is_participant_locked(std::int64_t pid) const;
+  struct Health {
+    std::int64_t pid = 0;
+    ParticipantState state = ParticipantState::ready;
+    std::string run_id;
+    std::uint64_t sequence = 0;  // of its last update: among health of one PID, the latest wins
+  };
+
+  /// Every participant ready (for services: idle); otherwise the roles that are not.
+  std::vector<std::string> not_ready_locked() const;
+  /// The latest health heard of `p` (by participant id, else by PID); null when none.
+  const Health* health_of_locked(const Participant& p) const;
+  const Participant* participant_of_locked(const std::string& role) const;  // null: no participant has this role
+  std::int64_t pid_of_locked(const std::string& role) const;                // 0: no participant has this role
+  bool is_participant_locked(std::int64_t pid, const std::string& participant) const;
   bool exited_locked(const std::string& role) const;
   bool done_locked(const std::string& role, const std::string& run_id) const;
 
@@ -172,12 +196,9 @@ class Orchestrator {
 
   mutable std::mutex mutex_;
   std::vector<Participant> participants_;
-  bool starting_ = false;  // health of unknown PIDs is kept only while the participants are being started
-  struct Health {
-    ParticipantState state = ParticipantState::ready;
-    std::string run_id;
-  };
-  std::map<std::int64_t, Health> health_;
+  bool starting_ = false;  // health of unknown participants is kept only while the participants are being started
+  std::map<std::string, Health> health_;  // by participant id ("pid:<pid>" when none was given)
+  std::uint64_t health_sequence_ = 0;
   struct Exit {
     std::string role;
     std::int64_t pid = 0;

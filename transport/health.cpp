@@ -50,6 +50,11 @@ HealthReporter::~HealthReporter() {
   }
 }
 
+void HealthReporter::serves(const RunFilter& filter) {
+  std::lock_guard lock(mutex_);
+  sample_.serves(serves_text(filter));
+}
+
 void HealthReporter::report(runtime::ParticipantState state, const std::string& run_id, const std::string& detail) {
   std::lock_guard lock(mutex_);
   reported_ = true;
@@ -96,6 +101,35 @@ void HealthReporter::publish_locked(runtime::ParticipantState state, const std::
   sample_.heartbeat(sample_.heartbeat() + 1);
   published_at_ = std::chrono::steady_clock::now();
   writer_.write(sample_);
+}
+
+std::string serves_text(const RunFilter& filter) {
+  if (filter.runs.empty() && filter.prefixes.empty()) return "*";
+  std::string text;
+  const auto add = [&](const std::string& token) {
+    if (text.size() + token.size() + 1 > 256) return;
+    if (!text.empty()) text += ' ';
+    text += token;
+  };
+  for (const std::string& id : filter.runs) add(id);
+  for (const std::string& prefix : filter.prefixes) add(prefix + "*");
+  return text;
+}
+
+bool serves_run(std::string_view serves, std::string_view run_id) {
+  std::size_t begin = 0;
+  while (begin < serves.size()) {
+    std::size_t end = serves.find(' ', begin);
+    if (end == std::string_view::npos) end = serves.size();
+    const std::string_view token = serves.substr(begin, end - begin);
+    if (!token.empty() && token.back() == '*') {
+      if (run_id.substr(0, token.size() - 1) == token.substr(0, token.size() - 1)) return true;
+    } else if (token == run_id) {
+      return true;
+    }
+    begin = end + 1;
+  }
+  return false;
 }
 
 void watch_for_shutdown() {

@@ -5,11 +5,13 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <thread>
 
 #include "idl/pmaPubSubTypes.h"
 #include "runtime/participant_state.hpp"
 #include "runtime/peer_watch.hpp"
+#include "runtime/run_table.hpp"
 #include "transport/dds_node.hpp"
 
 namespace pma::net {
@@ -34,6 +36,8 @@ class HealthReporter {
   HealthReporter(const HealthReporter&) = delete;
   HealthReporter& operator=(const HealthReporter&) = delete;
 
+  /// The runs this participant serves (ParticipantHealth.serves, see serves_text); set before the first report.
+  void serves(const RunFilter& filter);
   /// Publishes now; `run_id` is the run the state concerns ("" for none).
   void report(runtime::ParticipantState state, const std::string& run_id = "", const std::string& detail = "");
   [[nodiscard]] const std::string& participant() const { return participant_; }
@@ -65,6 +69,13 @@ class HealthReporter {
   std::atomic<bool> stop_{false};
   std::thread beat_;
 };
+
+/// ParticipantHealth.serves of a filter: "*" for every run (no --run, no --run-prefix); else its run ids and its
+/// prefixes followed by '*', space-separated, cut at 256 characters at a token's end (a run id never holds a space or
+/// a '*').
+std::string serves_text(const RunFilter& filter);
+/// Whether a participant whose ParticipantHealth.serves is `serves` serves run `run_id`.
+bool serves_run(std::string_view serves, std::string_view run_id);
 
 /// From now until the process exits, SIGINT and SIGTERM are a stop request (a process/ SignalWatcher) that every
 /// wait of a participant heeds. Called first thing by each participant: a process without a handler is not ended

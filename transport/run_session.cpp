@@ -37,7 +37,12 @@ struct RunSession::Impl final : Orchestrator::Waiter {
       wake();
     });
     node.make_reader(topics::kHealth, [this](const msg::ParticipantHealth& h) {
-      orchestrator.on_health(h.pid(), from_msg(h.state()), h.run_id().to_string());
+      const std::string participant = h.participant().to_string();
+      orchestrator.on_health(h.pid(), from_msg(h.state()), h.run_id().to_string(), participant);
+      if (participants.heard) {
+        participants.heard(HeardHealth{participant, std::string(to_string(h.role())), h.pid(), from_msg(h.state()),
+                                       h.run_id().to_string(), h.serves().to_string()});
+      }
       wake();
     });
   }
@@ -56,6 +61,7 @@ struct RunSession::Impl final : Orchestrator::Waiter {
       episode->write(stop);
       if (options.unregister_finished_runs) episode->unregister(stop);
     };
+    if (participants.vet) h.vet_start = [this](const std::string& run_id) { return participants.vet(run_id); };
     if (participants.failed) {
       h.on_failure = [this](const Orchestrator::Result& failure) { participants.failed(failure); };
     }

@@ -5,7 +5,8 @@
 /// the orchestrator what it reads and publishing what it decides. The caller keeps what is its own: how the
 /// participants are started (child processes), the START sample, and what to make of the result.
 ///
-/// Reads   pma/health    ParticipantHealth  latest  the state of the participants started, matched by PID
+/// Reads   pma/health    ParticipantHealth  latest  the state of the participants: started ones matched by PID,
+///                                                  services already running by participant id
 ///         pma/summary   EpisodeSummary     latest  the run's result; START waits until this reader matched a writer,
 ///                                                  so that the summary arrives as it is written
 /// Writes  pma/episode   EpisodeControl     latest  START (the caller's sample), then STOP of the same run, whose
@@ -46,6 +47,16 @@ struct ExitedParticipant {
   std::string how;       ///< e.g. "was killed by SIGKILL", "exited with status 3"; "" when not known
 };
 
+/// One ParticipantHealth sample as heard, for a caller that looks at who is on the domain.
+struct HeardHealth {
+  std::string participant;  ///< its health id, "<role>-<random id>-<GUID prefix>"
+  std::string role;         ///< plant, controller, monitor
+  std::int64_t pid = 0;
+  runtime::ParticipantState state = runtime::ParticipantState::ready;
+  std::string run_id;
+  std::string serves;  ///< ParticipantHealth.serves (serves_run in transport/health.hpp reads it)
+};
+
 /// The participants of the runs, as the caller starts them.
 struct RunParticipants {
   /// Starts them, replacing those started before (see Orchestrator::Hooks::start_participants). May throw.
@@ -55,6 +66,11 @@ struct RunParticipants {
   std::function<std::optional<ExitedParticipant>()> exited;
   /// Optional: a started run failed or was interrupted (Orchestrator::Hooks::on_failure), called at once.
   std::function<void(const runtime::Orchestrator::Result& failure)> failed;
+  /// Optional: every health sample heard, from the reader's thread (the session's own participant joined the domain
+  /// before the participants are started, so this sees who else is on it during their bring-up).
+  std::function<void(const HeardHealth& health)> heard;
+  /// Optional: Orchestrator::Hooks::vet_start, a non-empty text refusing the run before START.
+  std::function<std::string(const std::string& run_id)> vet;
 };
 
 class RunSession {

@@ -153,6 +153,7 @@ struct ControllerNode::Impl {
       }
       end_run(id);
     });
+    health.serves(RunFilter{options.runs, options.run_prefixes});
     health.report(runtime::ParticipantState::ready, options.runs.size() == 1 ? *options.runs.begin() : "");
   }
 

@@ -219,6 +219,7 @@ struct MonitorNode::Impl {
           "recorded)",
           kPlantMatchWait.count() / 1000);
     }
+    health->serves(RunFilter{options.runs, {}});
     health->report(runtime::ParticipantState::ready, options.runs.size() == 1 ? *options.runs.begin() : "");
   }
 

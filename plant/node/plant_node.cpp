@@ -431,6 +431,7 @@ PlantNode::Impl::Impl(PlantNodeOptions o)
   claims.on_writer_gone([this](const net::SampleOrigin& from) { on_claimant_lost(from); });
   node.make_reader(net::topics::kDisturbance, [this](const msg::DisturbanceInjection& d) { on_disturbance(d); });
   node.make_reader(net::topics::kEpisode, [this](const msg::EpisodeControl& e) { on_episode(e); });
+  health.serves(RunFilter{options.runs, options.run_prefixes});
   health.report(runtime::ParticipantState::ready, options.runs.size() == 1 ? *options.runs.begin() : "");
 }
 
