@@ -91,6 +91,7 @@ class OrchestratorTest : public ::testing::Test {
     hooks.start_participants = [this] {
       calls.push_back({"start", clock.elapsed()});
       if (on_start) on_start();
+      if (!services.empty()) return services;
       std::vector<Orchestrator::Participant> p{{"plant", next_pid}, {"controller", next_pid + 1}};
       if (with_monitor) p.push_back({"monitor", next_pid + 2});
       next_pid += 10;
@@ -106,6 +107,7 @@ class OrchestratorTest : public ::testing::Test {
       stop_statuses.push_back(status);
     };
     hooks.on_failure = [this](const Orchestrator::Result& r) { failures.push_back({r, clock.elapsed()}); };
+    if (vet) hooks.vet_start = vet;
     return Orchestrator(std::move(options), std::move(hooks), clock);
   }
 
@@ -144,6 +146,9 @@ class OrchestratorTest : public ::testing::Test {
   bool start_accepted = true;
   std::function<void()> on_start;
   std::function<void(const std::string&)> on_publish_start;
+  /// When not empty: what start_participants returns (services already running, matched by participant id).
+  std::vector<Orchestrator::Participant> services;
+  std::function<std::string(const std::string&)> vet;
 };
 
 Orchestrator::Run run_of(const std::string& id, Clock::duration summary_timeout = 60s,
@@ -659,6 +664,122 @@ TEST_F(OrchestratorTest, MissingHookIsRefusedAtConstruction) {
   Orchestrator::Hooks hooks;
   hooks.start_participants = [] { return std::vector<Orchestrator::Participant>{}; };
   EXPECT_THROW(Orchestrator({}, hooks, clock), std::invalid_argument);
+}
+
+// Services already on the domain (`pma start`): in containers or on other machines they may all be PID 1, so they
+// are matched by participant id, and a service that served runs before is ready when it is idle.
+
+TEST_F(OrchestratorTest, ServicesSharingAPidAreMatchedByTheirParticipantId) {
+  services = {{"plant", 1, "plant-a"}, {"controller", 1, "controller-b"}, {"monitor", 1, "monitor-c"}};
+  Orchestrator o = make();
+  clock.at(1s, [&] {
+    o.on_health(1, ParticipantState::done, "earlier", "plant-a");  // served a run before: idle
+    o.on_health(1, ParticipantState::ready, "", "monitor-c");
+    o.on_summary_writer_matched(true);
+  });
+  clock.at(2s, [&] { o.on_health(1, ParticipantState::ready, "", "controller-z"); });  // another PID 1: not it
+  clock.at(3s, [&] { o.on_health(1, ParticipantState::degraded, "", "controller-b"); });
+  on_publish_start = [&](const std::string& id) {
+    clock.after(1s, [&o, id] { o.on_summary(summary_of(id, 2.0)); });
+    clock.after(2s, [&o] { o.on_health(1, ParticipantState::done, "r1", "monitor-other"); });  // not its monitor
+    clock.after(4s, [&o] { o.on_health(1, ParticipantState::done, "r1", "monitor-c"); });
+  };
+  const auto r = o.run(run_of("r1", 60s, {"monitor"}));
+  EXPECT_EQ(r.outcome, Outcome::completed) << r.reason;
+  EXPECT_EQ(time_of("START r1"), 3.0);  // the controller's own health, not the other PID 1's at 2 s
+  EXPECT_EQ(time_of("STOP r1"), 7.0);   // the chosen monitor's done, not the other one's at 5 s
+}
+
+TEST_F(OrchestratorTest, AServiceRunningAnotherRunIsNotReadyUntilIdle) {
+  services = {{"plant", 7, "plant-a"}, {"controller", 8, "controller-b"}};
+  Orchestrator::Options options;
+  options.ready_timeout = 10s;
+  Orchestrator o = make(options);
+  clock.at(1s, [&] {
+    o.on_health(7, ParticipantState::running, "other", "plant-a");
+    o.on_health(8, ParticipantState::failed, "older", "controller-b");  // failed is idle too
+    o.on_summary_writer_matched(true);
+  });
+  clock.at(5s, [&] { o.on_health(7, ParticipantState::done, "other", "plant-a"); });
+  on_publish_start = [&](const std::string& id) { clock.after(1s, [&o, id] { o.on_summary(summary_of(id, 1.0)); }); };
+  const auto r = o.run(run_of("r1"));
+  EXPECT_EQ(r.outcome, Outcome::completed) << r.reason;
+  EXPECT_EQ(time_of("START r1"), 5.0);
+}
+
+TEST_F(OrchestratorTest, AServiceThatNeverGetsIdleIsNamedNotReady) {
+  services = {{"plant", 7, "plant-a"}, {"controller", 8, "controller-b"}};
+  Orchestrator::Options options;
+  options.ready_timeout = 4s;
+  Orchestrator o = make(options);
+  clock.at(1s, [&] {
+    o.on_health(7, ParticipantState::ready, "", "plant-a");
+    o.on_health(8, ParticipantState::stopping, "", "controller-b");  // leaving: not idle
+    o.on_health(8, ParticipantState::ready, "", "");                 // a sample of PID 8 without its id: not it
+    o.on_summary_writer_matched(true);
+  });
+  const auto r = o.run(run_of("r1"));
+  EXPECT_EQ(r.outcome, Outcome::not_ready);
+  EXPECT_EQ(r.participant, "controller");
+  EXPECT_EQ(r.pid, 8);
+  EXPECT_EQ(r.reason, "the controller did not report ready within 4 s");
+  EXPECT_EQ(clock.elapsed(), 4.0);
+}
+
+TEST_F(OrchestratorTest, ADoneOfAnEarlierRunOfTheSameIdDoesNotCount) {
+  services = {{"plant", 1, "plant-a"}, {"controller", 1, "controller-b"}, {"monitor", 1, "monitor-c"}};
+  Orchestrator o = make();
+  clock.at(1s, [&] {
+    o.on_health(1, ParticipantState::ready, "", "plant-a");
+    o.on_health(1, ParticipantState::ready, "", "controller-b");
+    o.on_health(1, ParticipantState::done, "r1", "monitor-c");  // its files of an earlier r1
+    o.on_summary_writer_matched(true);
+  });
+  on_publish_start = [&](const std::string& id) {
+    clock.after(1s, [&o, id] { o.on_summary(summary_of(id, 1.0)); });
+    clock.after(6s, [&o] { o.on_health(1, ParticipantState::done, "r1", "monitor-c"); });
+  };
+  const auto r = o.run(run_of("r1", 60s, {"monitor"}));
+  EXPECT_EQ(r.outcome, Outcome::completed) << r.reason;
+  EXPECT_EQ(time_of("START r1"), 1.0);
+  EXPECT_EQ(time_of("STOP r1"), 7.0);  // the new done, not the one heard before START
+}
+
+TEST_F(OrchestratorTest, ChildrenAreMatchedByPidWhateverParticipantIdTheirHealthCarries) {
+  Orchestrator o = make();
+  clock.at(1s, [&] {
+    o.on_health(101, ParticipantState::ready, "", "plant-1234-abcd");
+    o.on_health(999, ParticipantState::ready, "", "controller-someone-else");  // not a child
+    o.on_summary_writer_matched(true);
+  });
+  clock.at(2s, [&] { o.on_health(102, ParticipantState::ready, "", "controller-5678-ef01"); });
+  on_publish_start = [&](const std::string& id) { clock.after(1s, [&o, id] { o.on_summary(summary_of(id, 1.0)); }); };
+  const auto r = o.run(run_of("r1"));
+  EXPECT_EQ(r.outcome, Outcome::completed) << r.reason;
+  EXPECT_EQ(time_of("START r1"), 2.0);
+}
+
+TEST_F(OrchestratorTest, VetRefusesTheRunBeforeStartOnceEveryoneIsReady) {
+  std::vector<double> vetted_at;
+  vet = [&](const std::string& id) {
+    vetted_at.push_back(clock.elapsed());
+    return id == "r1" ? std::string("refused: another plant serves r1") : std::string();
+  };
+  Orchestrator o = make();
+  all_ready_at(o, 2s);
+  const auto r = o.run(run_of("r1"));
+  EXPECT_EQ(r.outcome, Outcome::start_refused);
+  EXPECT_FALSE(r.started);
+  EXPECT_EQ(r.reason, "refused: another plant serves r1");
+  EXPECT_EQ(vetted_at, (std::vector<double>{2.0}));
+  EXPECT_EQ(what(), (std::vector<std::string>{"start"}));  // neither START nor STOP
+  EXPECT_TRUE(failures.empty());
+
+  // An empty text lets the next run through.
+  on_publish_start = [&](const std::string& id) { clock.after(1s, [&o, id] { o.on_summary(summary_of(id, 1.0)); }); };
+  const auto r2 = o.run(run_of("r2"));
+  EXPECT_EQ(r2.outcome, Outcome::completed) << r2.reason;
+  EXPECT_EQ(count("START r2"), 1);
 }
 
 }  // namespace
