@@ -9,3 +9,5 @@ pma_add_test(callback_write_test SOURCES callback_write_test.cpp DEPS pma::trans
 # The shipped Fast DDS profiles (profiles/*.xml) as Fast DDS reads them, and ROS_DISCOVERY_SERVER clients that meet
 # only through a `fastdds discovery` server on 127.0.0.1.
 pma_add_test(transport_profiles_test SOURCES profiles_test.cpp DEPS pma::transport pma::process)
+# The runs a service says it serves on pma/health (ParticipantHealth.serves), without DDS.
+pma_add_test(serves_test SOURCES serves_test.cpp DEPS pma::transport)
