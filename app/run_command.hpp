@@ -58,7 +58,8 @@ void print_run_summary(const runtime::RunSummary& r, const std::string& run_id, 
 /// It refuses (exit 2, nothing started) when a plant or controller already on the domain, not one of its children,
 /// says it serves the run's id too (ParticipantHealth.serves heard during the children's bring-up).
 ///
-/// Reads   pma/health    ParticipantHealth  latest  readiness of its children, matched by PID; the other services
+/// Reads   pma/health    ParticipantHealth  latest  readiness of its children, matched by PID; the runs other
+///                                                  services serve (the refusal above)
 ///         pma/summary   EpisodeSummary     latest  the run's result
 /// Writes  pma/episode   EpisodeControl     latest  START (resolved scenario, loop mode), then STOP (stopped, or
 ///                                                  interrupted after a signal)
