@@ -147,18 +147,30 @@ void Scheduler::expire_workers(TimePoint now, TickActions& actions) {
     }
     actions.lost.push_back({w->first, w->second.holding.size()});
     ++stats_.lost_workers;
-    for (const RequestId& id : w->second.holding) {
-      const auto q = requests_.find(id);
-      if (q == requests_.end()) continue;
-      auto& copies = q->second.copies;
-      std::erase_if(copies, [&](const Copy& c) { return c.worker == w->first; });
-      if (copies.empty()) {
-        ++stats_.resent;
-        requeue(id, q->second, true);
-      }
-    }
-    w = workers_.erase(w);
+    w = drop(w);
   }
+}
+
+std::optional<std::size_t> Scheduler::forget(const std::string& worker) {
+  const auto w = workers_.find(worker);
+  if (w == workers_.end()) return std::nullopt;
+  const std::size_t held = w->second.holding.size();
+  drop(w);
+  return held;
+}
+
+std::map<std::string, Scheduler::Worker>::iterator Scheduler::drop(std::map<std::string, Worker>::iterator w) {
+  for (const RequestId& id : w->second.holding) {
+    const auto q = requests_.find(id);
+    if (q == requests_.end()) continue;
+    auto& copies = q->second.copies;
+    std::erase_if(copies, [&](const Copy& c) { return c.worker == w->first; });
+    if (copies.empty()) {
+      ++stats_.resent;
+      requeue(id, q->second, true);
+    }
+  }
+  return workers_.erase(w);
 }
 
 void Scheduler::resend_overdue(TimePoint now, TickActions& actions) {

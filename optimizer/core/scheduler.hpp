@@ -11,7 +11,7 @@
 ///   - a pending request goes to a usable worker that does not hold a copy of it yet if there is one, else to any
 ///     usable one; among those, to the one with the most free places (ties: the first by name);
 ///   - a worker silent for more than worker_timeout is gone: it is forgotten and every request it held whose copies
-///     were all on it is pending again, at the front of the queue;
+///     were all on it is pending again, at the front of the queue; one that says it left (forget) is gone at once;
 ///   - a request whose newest copy is unanswered for more than request_timeout is pending again; the stalled worker
 ///     keeps its copy counted against its capacity until it answers or is gone;
 ///   - a result is accepted when it answers a copy still live (same worker, same attempt) with the gains sent; the
@@ -23,6 +23,7 @@
 #include <cstdint>
 #include <deque>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -151,6 +152,10 @@ class Scheduler {
   /// back after it was declared gone).
   bool heartbeat(const WorkerHeartbeat& beat, TimePoint now);
 
+  /// The worker left and abandoned what it held: it is gone at once, as a silent one is after worker_timeout (not
+  /// counted as lost). Returns how many of our requests it held, or nullopt when it is not known.
+  std::optional<std::size_t> forget(const std::string& worker);
+
   /// Declares a study and the backend its requests need; must precede its submissions.
   void add_study(const std::string& study, const std::string& backend);
   [[nodiscard]] bool has_study(const std::string& study) const;
@@ -195,6 +200,8 @@ class Scheduler {
   };
 
   void expire_workers(TimePoint now, TickActions& actions);
+  /// Forgets the worker and re-queues the requests whose copies were all on it; returns the next worker.
+  std::map<std::string, Worker>::iterator drop(std::map<std::string, Worker>::iterator w);
   void resend_overdue(TimePoint now, TickActions& actions);
   void assign(TimePoint now, TickActions& actions);
   void requeue(const RequestId& id, Request& request, bool front);

@@ -215,6 +215,15 @@ void WorkerPool::Impl::on_status(const msg::WorkerStatus& s) {
   const WorkerHeartbeat beat = heartbeat_of(s);
   {
     std::lock_guard lock(mutex);
+    if (beat.state == WorkerState::leaving && s.queued() == 0) {
+      // Its goodbye: it abandoned what it held, which is re-sent now rather than after worker_timeout.
+      if (const auto held = scheduler.forget(beat.name)) {
+        spdlog::info("worker {} left; re-sending the {} request(s) it abandoned", beat.name, *held);
+        info.erase(beat.name);
+      }
+      wake.notify_all();
+      return;
+    }
     info[beat.name] = {s.host().to_string(), static_cast<long>(s.pid())};
     if (scheduler.heartbeat(beat, Scheduler::Clock::now())) {
       spdlog::info("worker {} joined (host {}, pid {}, capacity {}, backends {})", beat.name, s.host().to_string(),

@@ -6,7 +6,9 @@
 ///
 ///   pma/worker_status       worker -> all    latest, keyed by worker: a heartbeat every 0.2 s (state ready or
 ///                                            leaving, capacity, queue length, backends). A worker silent for
-///                                            worker_timeout is gone; one that says `leaving` gets no new work.
+///                                            worker_timeout is gone; one that says `leaving` gets no new work;
+///                                            `leaving` with queued 0 is a goodbye: the worker abandoned what it
+///                                            held, and is gone at once.
 ///   pma/study               optimizer -> all latest, keyed by (session, study), TRANSIENT_LOCAL: what a study
 ///                                            evaluates (scenario JSON, tuned gains, backend); a late worker still
 ///                                            gets it; unregistered when the study ends.

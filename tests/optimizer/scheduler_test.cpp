@@ -245,6 +245,50 @@ TEST_F(SchedulerTest, ALeavingWorkerGetsNoNewRequestButFinishesItsOwn) {
   EXPECT_EQ(sched().on_result(answer(first.sends[0])).kind, Kind::accepted);  // what it held still counts
 }
 
+TEST_F(SchedulerTest, AWorkerThatLeftIsForgottenAtOnceAndWhatItAbandonedIsResentBeforeTheWorkerTimeout) {
+  make(options(30.0, 3.0, 2));
+  sched().heartbeat(beat("a", 2), clock_.now);
+  sched().heartbeat(beat("b", 2), clock_.now);
+  for (int i = 0; i < 4; ++i) submit(i);
+  const TickActions first = sched().tick(clock_.now);
+  ASSERT_EQ(first.sends.size(), 4u);
+  std::set<std::int64_t> on_a;
+  for (const auto& s : first.sends) {
+    if (s.worker == "a") on_a.insert(s.request.evaluation);
+  }
+  ASSERT_EQ(on_a.size(), 2u);
+
+  EXPECT_EQ(sched().forget("a"), std::optional<std::size_t>(2));
+  EXPECT_EQ(sched().forget("a"), std::nullopt);  // known no more
+  EXPECT_EQ(sched().stats().pending, 2);
+  EXPECT_EQ(sched().stats().resent, 2);
+  EXPECT_EQ(sched().stats().lost_workers, 0);  // it said goodbye: not lost
+
+  // b frees its places; a's two requests go to it at once (well before the 3 s worker timeout), as attempt 1.
+  for (const auto& s : first.sends) {
+    if (s.worker == "b") {
+      EXPECT_EQ(sched().on_result(answer(s)).kind, Kind::accepted);
+    }
+  }
+  clock_.set(0.1);
+  const TickActions second = sched().tick(clock_.now);
+  std::set<std::int64_t> resent;
+  for (const auto& s : second.sends) {
+    EXPECT_EQ(s.worker, "b");
+    EXPECT_EQ(s.attempt, 1u);
+    resent.insert(s.request.evaluation);
+  }
+  EXPECT_EQ(resent, on_a);
+  // A late answer of a's is no live copy any more: a duplicate; b's answers complete the requests once.
+  for (const auto& s : first.sends) {
+    if (s.worker == "a") {
+      EXPECT_EQ(sched().on_result(answer(s)).kind, Kind::duplicate);
+    }
+  }
+  for (const auto& s : second.sends) EXPECT_EQ(sched().on_result(answer(s)).kind, Kind::accepted);
+  EXPECT_EQ(sched().stats().accepted, 4);
+}
+
 TEST_F(SchedulerTest, WorkerErrorsAreRetriedThenFailTheRequest) {
   make(options(30.0, 3.0, 2, /*max_attempts=*/3));
   sched().heartbeat(beat("a", 2), clock_.now);
