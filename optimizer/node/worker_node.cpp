@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <condition_variable>
+#include <csignal>
 #include <deque>
 #include <limits>
 #include <map>
@@ -52,7 +53,15 @@ class DdsEpisodes {
   /// traffic never reaches the other workers' participants (nor theirs this one).
   explicit DdsEpisodes(const WorkerOptions& o) : options_(o), session_(session_options(o), participants()) {}
 
-  ~DdsEpisodes() { stop_children(); }
+  ~DdsEpisodes() { stop_now(); }
+
+  /// Stops the plant and controller now (SIGTERM, SIGKILL after 0.5 s) and starts none again: an episode in
+  /// progress then ends at once. Thread-safe, for the leaving worker while its evaluation thread runs an episode.
+  void stop_now() {
+    std::lock_guard lock(children_mutex_);
+    closed_ = true;
+    stop_children_locked(500ms);
+  }
 
   /// The plant's summary of one lockstep episode of `scenario`. Throws std::runtime_error when the episode could
   /// not be run (a participant died or did not answer in time).
@@ -65,6 +74,8 @@ class DdsEpisodes {
     if (!r.started) {  // the plant and controller did not come up
       if (r.outcome == Outcome::exited) {
         // The one that is not running, the plant first, as participants().exited reports it.
+        std::lock_guard lock(children_mutex_);
+        if (!plant_ || !controller_) throw std::runtime_error("the dds backend's " + r.participant + " was stopped");
         const ChildProcess& child = !plant_->running() ? *plant_ : *controller_;
         throw std::runtime_error("the dds backend's " + r.participant + " exited at start: " + child.log_tail(3));
       }
@@ -82,8 +93,9 @@ class DdsEpisodes {
     s.transport = o.transport;
     s.name = "pma-worker-episodes-" + o.name;
     s.partition = partition(o);
-    // After SIGTERM an episode gets 7 s more (the worker leaves within 8 s).
-    s.protocol.interrupt_grace = 7s;
+    // After SIGTERM the episode is abandoned: STOP at once, a short wind-down, so that the worker leaves within 2 s.
+    s.protocol.interrupt_grace = 200ms;
+    s.protocol.stop_on_interrupt = true;
     s.unregister_finished_runs = true;  // no late joiner replays a run, and the instance is freed
     return s;
   }
@@ -92,6 +104,7 @@ class DdsEpisodes {
     net::RunParticipants p;
     p.start = [this] { return start_children(); };
     p.exited = [this]() -> std::optional<std::string> {
+      std::lock_guard lock(children_mutex_);
       if (plant_ && !plant_->running()) return "plant";
       if (controller_ && !controller_->running()) return "controller";
       return std::nullopt;
@@ -101,7 +114,9 @@ class DdsEpisodes {
 
   /// Replaces the plant and controller (on first use, and after one of them exited or did not get ready).
   std::vector<runtime::Orchestrator::Participant> start_children() {
-    stop_children();
+    std::lock_guard lock(children_mutex_);
+    if (closed_) throw std::runtime_error("the worker is leaving");
+    stop_children_locked(3s);
     const std::vector<std::string> common{"--domain",     std::to_string(options_.domain),
                                           "--transport",  std::string(net::transport_name(options_.transport)),
                                           "--run-prefix", options_.name + "-",
@@ -118,9 +133,13 @@ class DdsEpisodes {
     return {{"plant", plant_->pid()}, {"controller", controller_->pid()}};
   }
 
-  void stop_children() {
+  /// Both get SIGTERM first, so that their grace periods run together.
+  void stop_children_locked(std::chrono::milliseconds grace) {
     for (auto* child : {plant_.get(), controller_.get()}) {
-      if (child != nullptr) child->stop(3s);
+      if (child != nullptr) child->signal(SIGTERM);
+    }
+    for (auto* child : {plant_.get(), controller_.get()}) {
+      if (child != nullptr) child->stop(grace);
     }
   }
 
@@ -128,6 +147,8 @@ class DdsEpisodes {
   static std::string partition(const WorkerOptions& o) { return "pma-worker-" + o.name; }
 
   const WorkerOptions& options_;
+  std::mutex children_mutex_;  // plant_, controller_, closed_: the leaving thread stops them during an episode
+  bool closed_ = false;
   std::unique_ptr<ChildProcess> plant_;
   std::unique_ptr<ChildProcess> controller_;
   std::uint64_t runs_ = 0;
@@ -204,11 +225,13 @@ void check_name_is_free(net::DdsNode& node, const WorkerOptions& options) {
 
 }  // namespace
 
+/// Shared by the node and its evaluation thread: an in-process episode cannot be interrupted, so a leaving worker
+/// does not wait for it; the thread keeps this state alive until the episode ends, and then publishes nothing.
 struct WorkerNode::Impl {
   WorkerOptions options;
-  net::DdsNode node;
-  net::Writer<msg::WorkerStatus>& status_writer;
-  net::Writer<msg::EvaluationResult>& result_writer;
+  std::unique_ptr<net::DdsNode> node;
+  net::Writer<msg::WorkerStatus>* status_writer = nullptr;
+  net::Writer<msg::EvaluationResult>* result_writer = nullptr;
   std::unique_ptr<DdsEpisodes> dds;
 
   std::mutex mutex;
@@ -216,8 +239,12 @@ struct WorkerNode::Impl {
   std::map<std::pair<std::string, std::string>, Spec> specs;  // (session, study)
   std::deque<msg::EvaluationRequest> queue;
   bool busy = false;
+  std::optional<msg::EvaluationRequest> current;  // the request being evaluated
+  bool in_dds = false;                            // current runs on the dds backend
+  bool publishing = false;                        // the evaluation thread writes: the node must stay until it is done
   bool leaving = false;
   bool stop = false;
+  bool closed = false;
   std::uint64_t evaluated = 0;
   std::uint64_t heartbeat = 0;
   std::thread beat;
@@ -225,13 +252,17 @@ struct WorkerNode::Impl {
 
   explicit Impl(WorkerOptions o)
       : options(std::move(o)),
-        node(options.domain, "pma-worker-" + options.name, options.transport),
-        status_writer(node.make_writer(net::topics::kWorkerStatus)),
-        result_writer(node.make_writer(net::topics::kEvaluationResult)) {
-    check_name_is_free(node, options);  // before anything is published in this name
+        node(std::make_unique<net::DdsNode>(options.domain, "pma-worker-" + options.name, options.transport)),
+        status_writer(&node->make_writer(net::topics::kWorkerStatus)),
+        result_writer(&node->make_writer(net::topics::kEvaluationResult)) {
+    check_name_is_free(*node, options);  // before anything is published in this name
     if (options.dds) dds = std::make_unique<DdsEpisodes>(options);
-    node.make_reader(net::topics::kStudy, [this](const msg::StudySpec& s) { on_spec(s); });
-    node.make_reader(net::topics::kEvaluationRequest, [this](const msg::EvaluationRequest& r) { on_request(r); });
+  }
+
+  /// Starts serving; `self` is this Impl, which the evaluation thread keeps alive.
+  void start(const std::shared_ptr<Impl>& self) {
+    node->make_reader(net::topics::kStudy, [this](const msg::StudySpec& s) { on_spec(s); });
+    node->make_reader(net::topics::kEvaluationRequest, [this](const msg::EvaluationRequest& r) { on_request(r); });
     publish_status();
     beat = std::thread([this] {
       std::unique_lock lock(mutex);
@@ -245,20 +276,22 @@ struct WorkerNode::Impl {
         }
       }
     });
-    evaluation = std::thread([this] { evaluate_loop(); });
+    evaluation = std::thread([self] { self->evaluate_loop(); });
     spdlog::info("worker {}: domain {}, transport {}, capacity {}, backends {}", options.name, options.domain,
                  net::transport_name(options.transport), options.capacity, backends());
   }
 
+  /// Run by the evaluation thread itself when it held the last reference (the node left during its episode).
   ~Impl() {
-    {
-      std::lock_guard lock(mutex);
-      stop = true;
+    if (evaluation.joinable()) {
+      if (evaluation.get_id() == std::this_thread::get_id()) {
+        evaluation.detach();
+      } else {
+        evaluation.join();
+      }
     }
-    changed.notify_all();
-    if (beat.joinable()) beat.join();
-    if (evaluation.joinable()) evaluation.join();
-    dds.reset();
+    dds.reset();  // before the mutex their callbacks take is gone
+    node.reset();
   }
 
   std::string backends() const {
@@ -268,13 +301,15 @@ struct WorkerNode::Impl {
     return b;
   }
 
-  void publish_status() {
+  /// `goodbye`: the last status, `leaving` with nothing queued, which tells the optimizers that what this worker
+  /// held is abandoned (worker_pool.hpp).
+  void publish_status(bool goodbye = false) {
     msg::WorkerStatus s;
     {
       std::lock_guard lock(mutex);
       s.worker(options.name);
-      s.state(leaving ? msg::WORKER_LEAVING : msg::WORKER_READY);
-      s.queued(static_cast<std::uint32_t>(queue.size() + (busy ? 1 : 0)));
+      s.state(leaving || goodbye ? msg::WORKER_LEAVING : msg::WORKER_READY);
+      s.queued(goodbye ? 0 : static_cast<std::uint32_t>(queue.size() + (busy ? 1 : 0)));
       s.evaluated(evaluated);
       s.heartbeat(++heartbeat);
     }
@@ -284,7 +319,7 @@ struct WorkerNode::Impl {
     s.pid(static_cast<std::int32_t>(::getpid()));
     s.capacity(static_cast<std::uint32_t>(options.capacity));
     s.backends(backends());
-    status_writer.write(s);
+    status_writer->write(s);
   }
 
   void on_spec(const msg::StudySpec& s) {
@@ -303,6 +338,7 @@ struct WorkerNode::Impl {
     if (r.worker().to_string() != options.name) return;
     {
       std::lock_guard lock(mutex);
+      if (leaving) return;  // the optimizer re-sends it when it reads the goodbye
       queue.push_back(r);
     }
     changed.notify_all();
@@ -365,8 +401,13 @@ struct WorkerNode::Impl {
         const double ise = spec->objective->ise(r.x());
         out.status(std::isfinite(ise) ? msg::EVALUATION_OK : msg::EVALUATION_DIVERGED);
         out.ise(ise);
-      } else if (spec->backend == Backend::dds && dds) {
-        const runtime::Orchestrator::Summary s = dds->run(spec->objective->with_gains(r.x()));
+      } else if (spec->backend == Backend::dds && options.dds) {
+        {
+          std::lock_guard lock(mutex);  // leave() resets dds under it once stop is set
+          if (stop || !dds) return fail("the worker is leaving");
+          in_dds = true;
+        }
+        const runtime::Orchestrator::Summary s = run_dds(spec->objective->with_gains(r.x()));
         if (s.status == runtime::RunStatus::ok) {
           out.status(msg::EVALUATION_OK);
           out.ise(s.metrics.ise);
@@ -387,6 +428,21 @@ struct WorkerNode::Impl {
     return out;
   }
 
+  /// The dds episode; in_dds is cleared however it ends.
+  runtime::Orchestrator::Summary run_dds(const Scenario& scenario) {
+    struct Clear {
+      Impl& impl;
+      ~Clear() {
+        {
+          std::lock_guard lock(impl.mutex);
+          impl.in_dds = false;
+        }
+        impl.changed.notify_all();
+      }
+    } clear{*this};
+    return dds->run(scenario);
+  }
+
   void evaluate_loop() {
     while (true) {
       msg::EvaluationRequest r;
@@ -397,45 +453,97 @@ struct WorkerNode::Impl {
         r = queue.front();
         queue.pop_front();
         busy = true;
+        current = r;
       }
       const msg::EvaluationResult result = evaluate(r);
-      if (!result_writer.write(result)) {
+      {
+        std::lock_guard lock(mutex);
+        busy = false;
+        current.reset();
+        if (stop) {  // abandoned: the optimizer has it re-sent
+          changed.notify_all();
+          return;
+        }
+        publishing = true;
+      }
+      if (!result_writer->write(result)) {
         spdlog::error("cannot publish the result of {} #{}", r.study().to_string(), r.evaluation());
       }
       {
         std::lock_guard lock(mutex);
-        busy = false;
         ++evaluated;
       }
-      changed.notify_all();
       publish_status();
+      {
+        std::lock_guard lock(mutex);
+        publishing = false;
+      }
+      changed.notify_all();
     }
   }
 
+  static std::string describe(const msg::EvaluationRequest& r) {
+    return r.study().to_string() + " #" + std::to_string(r.evaluation()) + " (attempt " + std::to_string(r.attempt()) +
+           ")";
+  }
+
+  /// Leaves within 2 s of SIGTERM whatever it holds: what is queued or running is abandoned (the optimizer re-sends
+  /// it when it reads the goodbye), the dds backend's plant and controller are stopped at once, and an in-process
+  /// episode is left to end unseen. Idempotent.
   void leave() {
+    std::vector<std::string> abandoned;
     {
       std::lock_guard lock(mutex);
+      if (closed) return;
       leaving = true;
+      stop = true;
+      if (current) abandoned.push_back(describe(*current) + ", running");
+      for (const auto& r : queue) abandoned.push_back(describe(r));
+      queue.clear();
     }
-    publish_status();
-    std::unique_lock lock(mutex);
-    // Bounded: an orchestrator gives its workers 10 s after SIGTERM; what is left unanswered is re-sent elsewhere.
-    const auto deadline = Clock::now() + 8s;
-    while ((!queue.empty() || busy) && Clock::now() < deadline) changed.wait_for(lock, 20ms);
-    queue.clear();
-    stop = true;  // the evaluation thread ends after its current episode; nothing more is answered
-    spdlog::info("worker {}: leaving after {} evaluations (peak RSS {:.1f} MiB)", options.name, evaluated,
-                 net::peak_rss_mib());
+    changed.notify_all();
+    if (beat.joinable()) beat.join();
+    if (dds) dds->stop_now();
+    {
+      // Bounded: a result being written, or a dds episode winding down after its children were stopped.
+      std::unique_lock lock(mutex);
+      changed.wait_for(lock, 1s, [this] { return !publishing && !in_dds; });
+    }
+    publish_status(true);
+    std::unique_ptr<DdsEpisodes> episodes;
+    std::unique_ptr<net::DdsNode> participant;
+    std::uint64_t done = 0;
+    {
+      std::lock_guard lock(mutex);
+      closed = true;
+      done = evaluated;
+      // The evaluation thread touches neither from here on (it publishes nothing once stop is set), unless it is
+      // still in a dds episode or a write: then both stay with this state until it is done.
+      if (!publishing && !in_dds) {
+        episodes = std::move(dds);
+        participant = std::move(node);
+      }
+    }
+    std::string list;
+    for (const auto& a : abandoned) list += (list.empty() ? "" : ", ") + a;
+    spdlog::info("worker {}: leaving after {} evaluations; abandoned {} request(s){}{} (peak RSS {:.1f} MiB)",
+                 options.name, done, abandoned.size(), abandoned.empty() ? "" : ": ", list, net::peak_rss_mib());
+    // Outside the lock: the node's callbacks take it, and its destructor waits for them.
+    episodes.reset();
+    participant.reset();
   }
 };
 
 WorkerNode::WorkerNode(WorkerOptions options) {
   validate(options);
   net::watch_for_shutdown();
-  impl_ = std::make_unique<Impl>(std::move(options));
+  impl_ = std::make_shared<Impl>(std::move(options));
+  impl_->start(impl_);
 }
 
-WorkerNode::~WorkerNode() = default;
+WorkerNode::~WorkerNode() {
+  if (impl_) impl_->leave();
+}
 
 void WorkerNode::serve() {
   const std::atomic<bool> never{false};

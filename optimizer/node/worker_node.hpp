@@ -16,9 +16,10 @@
 /// Topics: reads pma/study (latest) and its own instance of pma/evaluation_request (queue); writes
 /// pma/worker_status (latest; a heartbeat every 0.2 s) and pma/evaluation_result (queue). Before it publishes
 /// anything it listens to pma/worker_status for `name_check_s`: a ready worker of its name on another participant
-/// makes it refuse to serve (WorkerNameTaken; `pma worker` exits 2). On SIGTERM/SIGINT it
-/// says `leaving`, finishes the requests it holds (for up to 8 s), answers them, and exits; what it could not finish
-/// the optimizer re-sends to other workers.
+/// makes it refuse to serve (WorkerNameTaken; `pma worker` exits 2). On SIGTERM/SIGINT it leaves within 2 s: it
+/// abandons what it holds (queued and running; its log lists them), stops its dds backend's plant and controller at
+/// once, and says goodbye with a last status `leaving` with `queued` 0, on which the optimizer re-sends those
+/// requests at once (worker_pool.hpp). An in-process episode cannot be interrupted: it is left to end unseen.
 
 #include <chrono>
 #include <cstdint>
@@ -74,7 +75,7 @@ class WorkerNode {
 
  private:
   struct Impl;
-  std::unique_ptr<Impl> impl_;
+  std::shared_ptr<Impl> impl_;  // shared with the evaluation thread (see worker_node.cpp)
 };
 
 }  // namespace pma::optimizer
