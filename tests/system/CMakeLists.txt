@@ -18,9 +18,10 @@ target_compile_definitions(restart_test PRIVATE PMA_BINARY="$<TARGET_FILE:pma>")
 add_dependencies(restart_test pma)
 # Deployment: every participant leaves within 2 s of SIGTERM whatever it waits for; worker identities that do not
 # collide; Fast DDS XML profiles (profiles/, --dds-profile, FASTRTPS_DEFAULT_PROFILES_FILE) and a discovery server
-# (ROS_DISCOVERY_SERVER, `fast-discovery-server` on 127.0.0.1) under lockstep runs; bad profiles are exit status 2.
+# (ROS_DISCOVERY_SERVER, `fast-discovery-server` on 127.0.0.1) under lockstep runs; bad profiles are exit status 2;
+# a worker holding requests leaves within 2 s of SIGTERM, and `pma optimize --dds-profile` reaches its workers.
 pma_add_test(deployment_test SERIAL
-  SOURCES bounded_wait_test.cpp worker_identity_test.cpp profiles_test.cpp
+  SOURCES bounded_wait_test.cpp worker_identity_test.cpp profiles_test.cpp worker_exit_test.cpp
   DEPS pma::process pma::optimizer_output pma::transport pma::scenario nlohmann_json::nlohmann_json)
 target_compile_definitions(deployment_test PRIVATE PMA_BINARY="$<TARGET_FILE:pma>")
 add_dependencies(deployment_test pma)
