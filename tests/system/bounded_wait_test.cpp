@@ -35,20 +35,6 @@ std::unique_ptr<ChildProcess> start_like_pid1(const std::vector<std::string>& ar
 
 bool log_has(const ChildProcess& p, const std::string& text) { return slurp(p.log()).find(text) != std::string::npos; }
 
-/// Sends SIGTERM and returns how long the process took to exit (bounded: 10 s, then it is killed and 10 s returned).
-std::chrono::steady_clock::duration time_to_leave(ChildProcess& p) {
-  const auto sent = std::chrono::steady_clock::now();
-  p.signal(SIGTERM);
-  const auto until = sent + 10s;
-  while (p.running() && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(5ms);
-  const auto took = std::chrono::steady_clock::now() - sent;
-  if (p.running()) {
-    p.kill();
-    return 10s;
-  }
-  return took;
-}
-
 std::string seconds_text(std::chrono::steady_clock::duration d) {
   return std::to_string(std::chrono::duration<double>(d).count()) + " s";
 }

@@ -8,6 +8,7 @@
 #include <map>
 #include <regex>
 
+#include "campaign_support.hpp"
 #include "optimizer/output/campaign_store.hpp"
 #include "system_support.hpp"
 
@@ -17,36 +18,6 @@ namespace {
 // Domain ids: 160..169 for this file; every test has its own.
 using optimizer::CampaignStore;
 using optimizer::StoredEvaluation;
-
-/// A campaign of 3 studies x `evaluations` on the paper's PMA scenario, with a finer step h (5e-4: 6 000 steps an
-/// episode) so that it lasts long enough to kill something in the middle.
-fs::path write_campaign(const fs::path& dir, const std::string& name, int workers, int evaluations,
-                        const std::string& backend = "inproc", const std::string& h = "0.0005") {
-  fs::create_directories(dir);
-  const fs::path file = dir / (name + ".yaml");
-  std::ofstream out(file);
-  out << "campaign: {name: " << name << ", workers: " << workers
-      << ", worker_timeout: 1.0, request_timeout: 20, capacity: 2}\n"
-      << "defaults:\n"
-      << "  scenario: " << (source_dir() / "scenarios" / "03_pma_reference_1.yaml").string() << "\n"
-      << "  backend: " << backend << "\n"
-      << "  set: [\"h=" << h << "\"]\n"
-      << "  optimizer: {max_evaluations: " << evaluations << "}\n"
-      << "studies:\n"
-      << "  - name: ms\n"
-      << "    algorithm: multistart_bfo\n"
-      << "    seed: [1, 2]\n"
-      << "  - name: sbplx\n"
-      << "    algorithm: LN_SBPLX\n";
-  return file;
-}
-
-std::map<std::string, std::vector<StoredEvaluation>> read_all(const fs::path& db) {
-  CampaignStore store = CampaignStore::open(db);
-  std::map<std::string, std::vector<StoredEvaluation>> all;
-  for (const auto& s : store.studies()) all[s.id] = store.evaluations(s.id);
-  return all;
-}
 
 std::int64_t count_in(const fs::path& db) {
   if (!fs::exists(db)) return 0;

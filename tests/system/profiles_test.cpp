@@ -50,40 +50,6 @@ void expect_run_identical_to_simulate(const TestDir& dir, const std::string& dom
   EXPECT_EQ(sim["metrics"]["ise"].get<double>(), dds["plant_summary"]["ise"].get<double>());
 }
 
-/// A UDP-only profile on 127.0.0.1 whose well-known ports start at 17400 instead of 7400: its participants meet only
-/// participants of the same profile, so a run through it succeeds only if every process of the run took it.
-/// `default_profile` false: the file's default participant profile is another one, of the usual ports.
-void write_shifted_ports_profile(const fs::path& file, bool default_profile) {
-  std::ofstream(file) << R"(<?xml version="1.0" encoding="UTF-8"?>
-<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
-  <profiles>
-    <transport_descriptors>
-      <transport_descriptor>
-        <transport_id>test_udp_loopback</transport_id>
-        <type>UDPv4</type>
-        <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
-      </transport_descriptor>
-    </transport_descriptors>
-    <participant profile_name="usual_ports")"
-                      << (default_profile ? "" : R"( is_default_profile="true")") << R"(>
-      <rtps>
-        <userTransports><transport_id>test_udp_loopback</transport_id></userTransports>
-        <useBuiltinTransports>false</useBuiltinTransports>
-      </rtps>
-    </participant>
-    <participant profile_name="shifted_ports")"
-                      << (default_profile ? R"( is_default_profile="true")" : "") << R"(>
-      <rtps>
-        <userTransports><transport_id>test_udp_loopback</transport_id></userTransports>
-        <useBuiltinTransports>false</useBuiltinTransports>
-        <port><portBase>17400</portBase></port>
-      </rtps>
-    </participant>
-  </profiles>
-</dds>
-)";
-}
-
 TEST(Profiles, UdpOnlyProfileRunIsBitIdenticalToSimulate) {
   TestDir dir;
   expect_run_identical_to_simulate(dir, "110",

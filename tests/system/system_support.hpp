@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -97,6 +98,54 @@ inline std::vector<fs::path> shipped_scenarios() {
   }
   std::sort(files.begin(), files.end());
   return files;
+}
+
+/// Sends SIGTERM and returns how long the process took to exit (bounded: 10 s, then it is killed and 10 s returned).
+inline std::chrono::steady_clock::duration time_to_leave(ChildProcess& p) {
+  const auto sent = std::chrono::steady_clock::now();
+  p.signal(SIGTERM);
+  const auto until = sent + 10s;
+  while (p.running() && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(5ms);
+  const auto took = std::chrono::steady_clock::now() - sent;
+  if (p.running()) {
+    p.kill();
+    return 10s;
+  }
+  return took;
+}
+
+/// A UDP-only profile on 127.0.0.1 whose well-known ports start at 17400 instead of 7400: its participants meet only
+/// participants of the same profile, so a run through it succeeds only if every process of the run took it.
+/// `default_profile` false: the file's default participant profile is another one, of the usual ports.
+inline void write_shifted_ports_profile(const fs::path& file, bool default_profile) {
+  std::ofstream(file) << R"(<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>test_udp_loopback</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
+      </transport_descriptor>
+    </transport_descriptors>
+    <participant profile_name="usual_ports")"
+                      << (default_profile ? "" : R"( is_default_profile="true")") << R"(>
+      <rtps>
+        <userTransports><transport_id>test_udp_loopback</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+    <participant profile_name="shifted_ports")"
+                      << (default_profile ? R"( is_default_profile="true")" : "") << R"(>
+      <rtps>
+        <userTransports><transport_id>test_udp_loopback</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <port><portBase>17400</portBase></port>
+      </rtps>
+    </participant>
+  </profiles>
+</dds>
+)";
 }
 
 }  // namespace pma::system_test

@@ -9,6 +9,7 @@
 #include <regex>
 #include <set>
 
+#include "campaign_support.hpp"
 #include "optimizer/output/campaign_store.hpp"
 #include "system_support.hpp"
 
@@ -20,36 +21,6 @@ using optimizer::CampaignStore;
 using optimizer::StoredEvaluation;
 
 constexpr auto kPromise = 2s;
-
-/// Three studies at once (two multistart seeds and a simplex) on the paper's PMA scenario with step h, `capacity`
-/// requests in flight per worker, no local worker unless `workers` says so.
-fs::path write_campaign(const fs::path& dir, const std::string& name, int workers, int capacity, int evaluations,
-                        const std::string& backend, const std::string& h) {
-  fs::create_directories(dir);
-  const fs::path file = dir / (name + ".yaml");
-  std::ofstream out(file);
-  out << "campaign: {name: " << name << ", workers: " << workers
-      << ", worker_timeout: 1.0, request_timeout: 60, capacity: " << capacity << "}\n"
-      << "defaults:\n"
-      << "  scenario: " << (source_dir() / "scenarios" / "03_pma_reference_1.yaml").string() << "\n"
-      << "  backend: " << backend << "\n"
-      << "  set: [\"h=" << h << "\"]\n"
-      << "  optimizer: {max_evaluations: " << evaluations << "}\n"
-      << "studies:\n"
-      << "  - name: ms\n"
-      << "    algorithm: multistart_bfo\n"
-      << "    seed: [1, 2]\n"
-      << "  - name: sbplx\n"
-      << "    algorithm: LN_SBPLX\n";
-  return file;
-}
-
-std::map<std::string, std::vector<StoredEvaluation>> read_all(const fs::path& db) {
-  CampaignStore store = CampaignStore::open(db);
-  std::map<std::string, std::vector<StoredEvaluation>> all;
-  for (const auto& s : store.studies()) all[s.id] = store.evaluations(s.id);
-  return all;
-}
 
 std::int64_t answered_by(const fs::path& db, const std::string& worker) {
   if (!fs::exists(db)) return 0;
@@ -79,20 +50,6 @@ void expect_same_evaluations(const std::map<std::string, std::vector<StoredEvalu
       ASSERT_EQ(evaluations[i].failed, ref[i].failed) << study << " evaluation " << i;
     }
   }
-}
-
-/// Sends SIGTERM and returns how long the process took to exit (bounded: 10 s, then it is killed and 10 s returned).
-std::chrono::steady_clock::duration time_to_leave(ChildProcess& p) {
-  const auto sent = std::chrono::steady_clock::now();
-  p.signal(SIGTERM);
-  const auto until = sent + 10s;
-  while (p.running() && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(5ms);
-  const auto took = std::chrono::steady_clock::now() - sent;
-  if (p.running()) {
-    p.kill();
-    return 10s;
-  }
-  return took;
 }
 
 /// The number in the worker's "abandoned N request(s)" line; -1 without one.
@@ -145,10 +102,10 @@ TEST(WorkerExit, AnInprocWorkerHoldingRequestsLeavesWithinTwoSecondsAndTheCampai
   TestDir dir;
   // h = 1e-6: 3 million steps, about a second an episode; a worker holding 4 of them used to finish them first.
   const std::string h = "0.000001";
-  const fs::path file = write_campaign(dir.path(), "wexit_inproc", 0, 4, 4, "inproc", h);
+  const fs::path file = write_campaign(dir.path(), "wexit_inproc", 0, 4, "inproc", h, 4, 60);
   sigterm_a_busy_worker_then_finish_elsewhere(dir, "70", "inproc", file, "wexit_inproc", 4);
 
-  const fs::path reference = write_campaign(dir.path() / "ref", "wexit_inproc", 1, 4, 4, "inproc", h);
+  const fs::path reference = write_campaign(dir.path() / "ref", "wexit_inproc", 1, 4, "inproc", h, 4, 60);
   ASSERT_EQ(run_pma({"optimize", reference.string(), "--domain", "71", "--out", (dir.path() / "ref_out").string(),
                      "--no-plots", "-q"},
                     dir.path() / "reference.log", 300s),
@@ -162,7 +119,7 @@ TEST(WorkerExit, ADdsWorkerInAnEpisodeLeavesWithinTwoSecondsStopsItsPlantAndCont
   TestDir dir;
   // h = 7.5e-4: 4 000 lockstep steps an episode, within the 4096 samples a run's stream holds (docs/dds.md).
   const std::string h = "0.00075";
-  const fs::path file = write_campaign(dir.path(), "wexit_dds", 0, 2, 3, "dds", h);
+  const fs::path file = write_campaign(dir.path(), "wexit_dds", 0, 3, "dds", h, 2, 60);
   const std::string wa_log = sigterm_a_busy_worker_then_finish_elsewhere(dir, "72", "dds", file, "wexit_dds", 2);
   // Its plant and controller went with it (they are its children: reaped before it exited, so no pid reuse yet).
   std::smatch m;
@@ -172,7 +129,7 @@ TEST(WorkerExit, ADdsWorkerInAnEpisodeLeavesWithinTwoSecondsStopsItsPlantAndCont
   }
 
   // A one-worker campaign on the inproc backend: the dds backend gives its ISEs to the last bit.
-  const fs::path reference = write_campaign(dir.path() / "ref", "wexit_dds", 1, 2, 3, "inproc", h);
+  const fs::path reference = write_campaign(dir.path() / "ref", "wexit_dds", 1, 3, "inproc", h, 2, 60);
   ASSERT_EQ(run_pma({"optimize", reference.string(), "--domain", "73", "--out", (dir.path() / "ref_out").string(),
                      "--no-plots", "-q"},
                     dir.path() / "reference.log", 300s),
@@ -182,41 +139,10 @@ TEST(WorkerExit, ADdsWorkerInAnEpisodeLeavesWithinTwoSecondsStopsItsPlantAndCont
                           read_all(dir.path() / "ref_out" / "wexit_dds_campaign" / "campaign.sqlite"));
 }
 
-/// A UDP-only profile on 127.0.0.1 whose well-known ports start at 17400 instead of 7400, not the file's default: a
-/// participant meets another only if both took this profile by name.
-void write_shifted_ports_profile(const fs::path& file) {
-  std::ofstream(file) << R"(<?xml version="1.0" encoding="UTF-8"?>
-<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
-  <profiles>
-    <transport_descriptors>
-      <transport_descriptor>
-        <transport_id>test_udp_loopback</transport_id>
-        <type>UDPv4</type>
-        <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
-      </transport_descriptor>
-    </transport_descriptors>
-    <participant profile_name="usual_ports" is_default_profile="true">
-      <rtps>
-        <userTransports><transport_id>test_udp_loopback</transport_id></userTransports>
-        <useBuiltinTransports>false</useBuiltinTransports>
-      </rtps>
-    </participant>
-    <participant profile_name="shifted_ports">
-      <rtps>
-        <userTransports><transport_id>test_udp_loopback</transport_id></userTransports>
-        <useBuiltinTransports>false</useBuiltinTransports>
-        <port><portBase>17400</portBase></port>
-      </rtps>
-    </participant>
-  </profiles>
-</dds>
-)";
-}
-
 TEST(WorkerExit, OptimizeHandsItsDdsProfileToTheLocalWorkers) {
   TestDir dir;
-  write_shifted_ports_profile(dir.path() / "shifted.xml");
-  const fs::path file = write_campaign(dir.path(), "wexit_profile", 2, 2, 4, "inproc", "0.001");
+  write_shifted_ports_profile(dir.path() / "shifted.xml", false);
+  const fs::path file = write_campaign(dir.path(), "wexit_profile", 2, 4, "inproc", "0.001", 2, 60);
   // Local workers that did not take the profile would never meet this optimizer: the campaign would not end.
   const fs::path log = dir.path() / "optimizer.log";
   ASSERT_EQ(run_pma({"optimize", file.string(), "--workers", "2", "--domain", "74", "--dds-profile",
@@ -238,7 +164,7 @@ TEST(WorkerExit, OptimizeHandsItsDdsProfileToTheLocalWorkers) {
   // and the profile gives up after --worker-wait while such a worker runs.
   auto stranger = start_pma({"worker", "--domain", "74", "--name", "wexit-stranger", "--backends", "inproc"},
                             dir.path() / "stranger.log");
-  const fs::path lonely = write_campaign(dir.path() / "lonely", "wexit_lonely", 0, 2, 2, "inproc", "0.001");
+  const fs::path lonely = write_campaign(dir.path() / "lonely", "wexit_lonely", 0, 2, "inproc", "0.001", 2, 60);
   const fs::path lonely_log = dir.path() / "lonely.log";
   EXPECT_EQ(run_pma({"optimize", lonely.string(), "--worker-wait", "4", "--domain", "74", "--dds-profile",
                      "shifted_ports@" + (dir.path() / "shifted.xml").string(), "--out",
