@@ -377,9 +377,7 @@ int run_episode_over_dds(const RunOptions& o) {
   session_options.domain = o.dds.domain;
   session_options.transport = o.dds.parsed_transport();
   session_options.name = "pma-run";
-  session_options.protocol.interrupt_grace = kInterruptGrace;
-  session_options.protocol.stop_on_interrupt = true;
-  session_options.protocol.wind_down = kFailureWindDown;
+  session_options.protocol = interactive_run_protocol();
   session.emplace(std::move(session_options), std::move(participants));
   live_session.store(&*session);
   if (signals.count() > 0) session->interrupt();  // a signal that came while the session was being made
@@ -477,6 +475,14 @@ PreparedRun prepare_run(const RunScenarioOptions& o, const std::string& default_
   const double timeout_s = o.timeout_s > 0.0 ? o.timeout_s : 60.0 + 2.0 * expected_s;
   p.timeout = std::chrono::duration_cast<runtime::Orchestrator::Duration>(std::chrono::duration<double>(timeout_s));
   return p;
+}
+
+runtime::Orchestrator::Options interactive_run_protocol() {
+  runtime::Orchestrator::Options protocol;
+  protocol.interrupt_grace = kInterruptGrace;
+  protocol.stop_on_interrupt = true;
+  protocol.wind_down = kFailureWindDown;
+  return protocol;
 }
 
 int exit_code_of(const runtime::Orchestrator::Result& result, int signal) {

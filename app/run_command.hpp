@@ -43,6 +43,10 @@ PreparedRun prepare_run(const RunScenarioOptions& o, const std::string& default_
 /// The exit code of a run's result (app/exit_codes.hpp); `signal` the one that interrupted it, 0 for none.
 int exit_code_of(const runtime::Orchestrator::Result& result, int signal);
 
+/// How `pma run` and `pma start` drive a run's protocol: on SIGINT/SIGTERM STOP (interrupted) with a wind-down short
+/// enough that every process stops within 2 s of the signal; after a failure a longer wind-down for the record.
+runtime::Orchestrator::Options interactive_run_protocol();
+
 /// The result table of a run on stdout, as `pma run` and `pma start` print it.
 void print_run_summary(const runtime::RunSummary& r, const std::string& run_id, const std::string& mode, bool realtime);
 

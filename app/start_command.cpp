@@ -33,10 +33,6 @@ using Clock = std::chrono::steady_clock;
 using Outcome = runtime::Orchestrator::Outcome;
 using Participant = runtime::Orchestrator::Participant;
 
-/// As for `pma run`: STOP reaches the plant and the monitor writes its files within the 2 s of SIGTERM.
-constexpr auto kInterruptGrace = 1100ms;
-constexpr auto kFailureWindDown = 5s;
-
 struct StartOptions : RunScenarioOptions {
   double discovery_s = 2.0;
 };
@@ -151,9 +147,7 @@ int start_on_services(const StartOptions& o) {
   session_options.domain = o.dds.domain;
   session_options.transport = o.dds.parsed_transport();
   session_options.name = "pma-start";
-  session_options.protocol.interrupt_grace = kInterruptGrace;
-  session_options.protocol.stop_on_interrupt = true;
-  session_options.protocol.wind_down = kFailureWindDown;
+  session_options.protocol = interactive_run_protocol();  // as pma run's
   net::RunSession session(std::move(session_options), std::move(participants));
 
   // Listens the whole window: a second plant serving the run must be heard before START, not after.
