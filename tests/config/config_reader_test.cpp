@@ -90,6 +90,18 @@ TEST(ConfigReader, KeyGivenTwiceIsRefusedWithBothLines) {
             "resolved:1: h: expected each key once in a mapping, got it again (first on line 1)");
 }
 
+TEST(ConfigReader, ComplexKeyIsRefusedWhereItStands) {
+  // Found by the campaign fuzz target: a mapping used as a key reached the unknown-key check, which asked
+  // yaml-cpp for its text and died on the exception. It is refused at load, at its line, in every file.
+  TempDir dir;
+  EXPECT_EQ(error_of([&] { root_of(dir.write("flow.yaml", "studies:\n  - {scenario: a.yaml}: 1\n")); }),
+            dir.path().string() + "/flow.yaml:2: studies.0: expected a plain name as a key, got a mapping as a key");
+  EXPECT_THAT(error_of([&] { root_of(dir.write("list.yaml", "a: 1\n? [x, y]\n: 2\n")); }),
+              HasSubstr("list.yaml:2: (top level): expected a plain name as a key, got a list as a key"));
+  EXPECT_THAT(error_of([&] { root_of(dir.write("ok.yaml", "a: 1\n"), {"b={[1]: 2}"}); }),
+              HasSubstr("b: expected a plain name as a key, got a list as a key"));
+}
+
 TEST(ConfigReader, SecondDocumentIsRefusedAtItsMarker) {
   TempDir dir;
   EXPECT_EQ(error_of([&] { root_of(dir.write("two.yaml", "a: 1\n---\nb: 2\n")); }),
