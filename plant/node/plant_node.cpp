@@ -52,7 +52,7 @@ std::string_view run_id_of(const auto& sample) { return {sample.run_id().c_str()
 
 struct PlantNode::Impl {
   class Session;
-  struct Retired {  // a finished run whose instances are unregistered when the next run ends (see finish)
+  struct Retired {  // a finished run whose instances are unregistered when the next run starts (see retire)
     std::string id;
     std::set<std::uint32_t> acked_injections;
     std::set<std::string> acked_claims;  // participants
@@ -102,6 +102,7 @@ struct PlantNode::Impl {
   void write_stray_ack(const msg::DisturbanceAck& ack);
   void write_stray_claim_ack(const msg::ClaimAck& ack);
   void finish(Session& session);
+  void retire_previous();
   void unregister_run(const Retired& r);
   void unregister_summary(const std::string& id);
 };
@@ -195,6 +196,7 @@ PlantNode::Impl::Session::Session(Impl& node, std::string id, const msg::Episode
 void PlantNode::Impl::Session::serve() {
   RunSummary summary;
   if (refused_.empty()) {
+    node_.retire_previous();  // before step 0: see Impl::retire_previous
     summary = run();
   } else {
     spdlog::error("run {}: {}", id_, refused_);
@@ -607,13 +609,13 @@ void PlantNode::Impl::write_stray_claim_ack(const msg::ClaimAck& ack) {
   }
 }
 
-/// The end of a run, after its summary was written: unregisters the previous finished run's instances (this one's
-/// wait for the next run's end) and hands the run's thread over to be joined; the session itself is freed when its
-/// thread returns.
+/// The end of a run, after its summary was written: keeps the run's instances registered until the next run
+/// starts (retire_previous), unregisters an older finished run's still kept, and hands the run's thread over to be
+/// joined; the session itself is freed when its thread returns.
 void PlantNode::Impl::finish(Session& session) {
   Retired ended = session.close();
-  // The run's instances stay registered until the next run ends, so that a reader matching late (a monitor whose
-  // discovery of this plant lagged) still gets the whole run from the writers' history.
+  // A reader matching late (a monitor whose discovery of this plant lagged) still gets the whole run from the
+  // writers' history while no other run has begun.
   std::optional<Retired> previous;
   {
     std::lock_guard lock(retired_mutex);
@@ -627,6 +629,20 @@ void PlantNode::Impl::finish(Session& session) {
     exited.push_back(std::move(session.thread));  // assigned before this thread could take runs_mutex
   }
   run_ended.notify_all();
+}
+
+/// Unregisters the finished run still kept, before a new run writes its first sample. A stream writer keeps the
+/// last 4096 samples of each instance: were the finished run's kept on, a new run longer than that would drop its
+/// own oldest samples behind them, leaving a hole of sequence numbers that grows with every step, and Fast DDS 2.9.1
+/// walks such a hole one sequence number at a time at every heartbeat (docs/dds.md, "Runs longer than a stream's
+/// depth").
+void PlantNode::Impl::retire_previous() {
+  std::optional<Retired> previous;
+  {
+    std::lock_guard lock(retired_mutex);
+    previous.swap(retired);
+  }
+  if (previous) unregister_run(*previous);
 }
 
 /// Unregisters a finished run's instances: the writers drop its samples and free the slots. Holding off the other

@@ -135,6 +135,37 @@ TEST(RunLifecycle, OnePlantAndControllerServe400ConsecutiveRuns) {
   EXPECT_EQ(slurp(dir.path() / "controller.log").find("not written"), std::string::npos);
 }
 
+// A stream writer keeps the last 4096 samples of each run. When the plant kept a finished run's instances until the
+// next run ended, a next run longer than that dropped its own oldest samples behind the finished run's, leaving a
+// hole of sequence numbers that grew with every step; Fast DDS walks such a hole one number at a time at every
+// heartbeat, and the second run slowed from ~8000 to ~150 steps/s from step ~8600 on (measured: 30 000-step runs
+// ended "stopped" at the summary timeout). Three runs of 20 000 steps back to back: each ends ok with its in-process
+// ISE, well within a bound (measured: 2 to 4 s each) that the slowed runs overran many times over.
+TEST(RunLifecycle, RunsLongerThanAStreamsDepthFollowEachOtherAtFullSpeed) {
+  TestDir dir;
+  auto plant = start_pma({"plant", "--domain", "152"}, dir.path() / "plant.log");
+  auto controller = start_pma({"controller", "--domain", "152"}, dir.path() / "controller.log");
+  Orchestrator orchestrator(152);
+  ASSERT_TRUE(orchestrator.wait_matched(2, 20s));
+  for (int n = 0; n < 3; ++n) {
+    const Scenario s = load_scenario(source_dir() / "scenarios" / "03_pma_reference_1.yaml",
+                                     {"h=0.00015", "controller.kp=" + std::to_string(1.0 + 0.1 * n)});
+    ASSERT_EQ(s.steps, 20000);
+    const std::string id = "long-" + std::to_string(n);
+    const msg::EpisodeControl start = start_message(id, s);
+    ASSERT_TRUE(orchestrator.start(start)) << id;
+    const auto summary = orchestrator.wait_summary(id, 60s);
+    ASSERT_TRUE(summary.has_value()) << id << ": no summary within 60 s\nplant log tail:\n"
+                                     << tail(slurp(dir.path() / "plant.log"));
+    ASSERT_EQ(std::string(net::to_string(summary->status())), "ok") << id << ": " << summary->message().to_string();
+    ASSERT_EQ(summary->steps(), 20000u) << id;
+    EXPECT_EQ(summary->ise(), in_process_ise(s)) << id << ": differs from its in-process twin";
+    EXPECT_TRUE(orchestrator.unregister(start)) << id;
+  }
+  plant->stop(5s);
+  controller->stop(5s);
+}
+
 TEST(RunLifecycle, RunPrefixServesOnlyRunsWithThatPrefix) {
   TestDir dir;
   // The prefix is validated with the run-id rules.
