@@ -142,7 +142,8 @@ void RunRecorder::emit(std::int64_t k, std::span<const double> xi, std::span<con
                        std::span<const double> u, std::span<const double> d) {
   events_.on_row(RecordedRow{k, static_cast<double>(k) * h_, xi, reference, u, d});
   metrics_.add(k, xi, reference);
-  ++next_row_;
+  ++rows_;
+  last_row_ = k;
 }
 
 void RunRecorder::advance() {
@@ -154,6 +155,7 @@ void RunRecorder::advance() {
     const auto reference = reference_at(k);
     if (state == states_.end() || next == states_.end() || !reference) break;
     emit(k, state->second.xi, *reference, next->second.u, next->second.d);
+    ++next_row_;
     states_.erase(state);
     references_.erase(k);
   }
@@ -163,23 +165,42 @@ void RunRecorder::advance() {
 }
 
 void RunRecorder::finish(RunEnd end) {
-  // The row after the last complete one, with what arrived of it: its successor never came, so it ends the run.
-  if (reported_steps_ || end == RunEnd::plant_lost) {
-    const std::int64_t k = next_row_;
-    const auto state = states_.find(k);
-    const auto reference = reference_at(k);
-    if (state != states_.end() && reference) emit(k, state->second.xi, *reference, zeros_, zeros_);
-  }
   RunClosed result;
   result.end = end;
-  result.rows = next_row_;
   result.reported_steps = reported_steps_;
-  // A lost plant's run ends where its last state left it.
-  result.last_step = end == RunEnd::plant_lost ? std::max<std::int64_t>(next_row_ - 1, 0) : last_step();
+  // A lost plant's run ends where its latest state left it; a run closed early (no summary) at N, as far as known.
+  if (end == RunEnd::plant_lost) {
+    result.last_step = states_.empty() ? std::max<std::int64_t>(next_row_ - 1, 0) : states_.rbegin()->first;
+  } else {
+    result.last_step = last_step();
+  }
   for (std::int64_t k = next_row_; k <= result.last_step; ++k) {
     if (states_.count(k) == 0) result.missing_states.push_back(k);
     if (!reference_at(k)) result.missing_references.push_back(k);
   }
+  // The rows after the first gap that are still whole, in step order; the last row of a run whose end is known
+  // (its summary, or its plant gone) with u = d = 0, as u_N is never applied.
+  const bool end_known = reported_steps_ || end == RunEnd::plant_lost;
+  for (std::int64_t k = next_row_; k <= result.last_step; ++k) {
+    const auto state = states_.find(k);
+    const auto reference = reference_at(k);
+    if (state == states_.end() || !reference) {
+      result.missing_rows.push_back(k);
+      continue;
+    }
+    if (k == result.last_step && end_known) {
+      emit(k, state->second.xi, *reference, zeros_, zeros_);
+      continue;
+    }
+    const auto next = states_.find(k + 1);
+    if (next == states_.end()) {
+      result.missing_rows.push_back(k);
+      continue;
+    }
+    emit(k, state->second.xi, *reference, next->second.u, next->second.d);
+  }
+  result.rows = rows_;
+  result.last_row = last_row_;
   result.metrics = metrics_.result();
   result.rejected_samples = rejected_;
   closed_ = true;

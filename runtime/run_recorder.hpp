@@ -81,13 +81,19 @@ enum class RunEnd {
 /// How a run ended and what it recorded.
 struct RunClosed {
   RunEnd end = RunEnd::complete;
-  std::int64_t rows = 0;                       ///< rows 0..rows-1 were emitted
+  std::int64_t rows = 0;                       ///< how many rows were emitted (all of 0..last_step when complete)
+  std::int64_t last_row = -1;                  ///< the step of the last row emitted; -1 when none was
   std::optional<std::int64_t> reported_steps;  ///< the summary's step count, if a summary arrived
   std::int64_t last_step = 0;                  ///< the row the run should end with: min(reported_steps, N), else N
-  /// Steps rows..last_step whose state (resp. reference) never arrived, ascending: why the rows stop where they do.
+  /// Steps 0..last_step without a row, ascending: the record has gaps there (rows after a gap are kept).
+  std::vector<std::int64_t> missing_rows;
+  /// Steps 0..last_step whose state (resp. reference) never arrived, ascending: why those rows are missing.
   std::vector<std::int64_t> missing_states, missing_references;
   Metrics metrics;  ///< over the emitted rows
   std::uint64_t rejected_samples = 0;
+
+  /// Every row 0..last_step was emitted.
+  [[nodiscard]] bool complete() const { return missing_rows.empty(); }
 };
 
 /// Callbacks of a recorder, called synchronously from its methods; they must not call back into the recorder.
@@ -122,23 +128,27 @@ class RunRecorder {
   /// The plant's summary: its run ended after `reported_steps` steps. The run closes as soon as every sample up to
   /// min(reported_steps, N) arrived, or at the first check_grace() summary_grace after now. Only the first counts.
   void add_summary(std::int64_t reported_steps);
-  /// Closes the run if its summary arrived at least summary_grace ago: the partial row after the last complete
-  /// one (its xi_k and xi*_k, with u = d = 0 as a last row) if both arrived, then on_closed with what is missing.
+  /// Closes the run if its summary arrived at least summary_grace ago: every row still complete after the first
+  /// gap, in step order (a row k < last_step needs state k, state k+1 and reference k; the last row, state and
+  /// reference, with u = d = 0), then on_closed with what is missing. A row whose u_k never arrived is left out,
+  /// never filled in.
   void check_grace();
   /// Closes the run now: as check_grace() once the grace expired when a summary arrived, else with the rows
   /// emitted so far.
   void close_now();
   /// Closes the run of a plant that is gone without its summary (docs/dds.md, "Lost peers"): the plant stays at
-  /// its last published state, so that state ends the record as a last row (u = d = 0), as after a summary. Does
+  /// its last published state, so the latest state received ends the record as a last row (u = d = 0). Does
   /// nothing once the summary arrived (the plant said how the run ended) or the run is closed.
   void close_plant_lost();
 
   [[nodiscard]] bool closed() const { return closed_; }
+  /// The step of the last row emitted so far (-1: none); the rows are in step order, with gaps only once closed.
   [[nodiscard]] bool summary_arrived() const { return reported_steps_.has_value(); }
   [[nodiscard]] std::size_t dim() const { return dim_; }
   [[nodiscard]] std::int64_t steps() const { return steps_; }
-  /// Rows emitted so far: 0..rows()-1.
-  [[nodiscard]] std::int64_t rows() const { return next_row_; }
+  [[nodiscard]] std::int64_t last_row() const { return last_row_; }
+  /// How many rows were emitted so far: rows 0..rows()-1 while the run is open.
+  [[nodiscard]] std::int64_t rows() const { return rows_; }
   /// The metrics of the rows emitted so far.
   [[nodiscard]] Metrics metrics() const { return metrics_.result(); }
   [[nodiscard]] std::uint64_t rejected_samples() const { return rejected_; }
@@ -167,7 +177,9 @@ class RunRecorder {
   MetricsAccumulator metrics_;
   std::map<std::int64_t, StateValues> states_;              // by step, until their row is emitted
   std::map<std::int64_t, std::vector<double>> references_;  // the same, when not from the setup
-  std::int64_t next_row_ = 0;
+  std::int64_t next_row_ = 0;                               // the first row not emitted in order
+  std::int64_t rows_ = 0;                                   // rows emitted, in order and (at the close) after gaps
+  std::int64_t last_row_ = -1;                              // the step of the last one
   std::optional<std::int64_t> reported_steps_;
   Clock::time_point summary_arrival_{};
   std::uint64_t rejected_ = 0;

@@ -129,22 +129,6 @@ std::int64_t as_step(std::uint64_t step) {
              : static_cast<std::int64_t>(step);
 }
 
-/// "2, 5..7" for the steps {2, 5, 6, 7}: ascending steps as ranges, the first few only.
-std::string describe_steps(const std::vector<std::int64_t>& steps) {
-  constexpr int kShownRanges = 5;
-  std::string text;
-  int ranges = 0;
-  for (std::size_t i = 0; i < steps.size();) {
-    std::size_t j = i;
-    while (j + 1 < steps.size() && steps[j + 1] == steps[j] + 1) ++j;
-    if (ranges++ == kShownRanges) return text + ", ...";
-    text += (text.empty() ? "" : ", ") +
-            (i == j ? std::to_string(steps[i]) : std::to_string(steps[i]) + ".." + std::to_string(steps[j]));
-    i = j + 1;
-  }
-  return text;
-}
-
 }  // namespace
 
 struct MonitorNode::Impl {
@@ -640,9 +624,9 @@ struct MonitorNode::Impl {
       msg::EpisodeSummary account;
       account.run_id(run.id);
       account.status(msg::RUN_ABORTED);
-      account.steps(static_cast<std::uint64_t>(std::max<std::int64_t>(closed.rows - 1, 0)));
+      account.steps(static_cast<std::uint64_t>(std::max<std::int64_t>(closed.last_row, 0)));
       account.ise(closed.metrics.ise);
-      account.message(net::bounded("aborted after step " + std::to_string(std::max<std::int64_t>(closed.rows - 1, 0)) +
+      account.message(net::bounded("aborted after step " + std::to_string(std::max<std::int64_t>(closed.last_row, 0)) +
                                        ": its plant " + run.plant_source->hex() + " " +
                                        std::string(runtime::kPeerGone) +
                                        " and sent no summary; the monitor ended the record at its last state",
@@ -652,7 +636,7 @@ struct MonitorNode::Impl {
     if (!run.summary) {
       if (options.live)
         options.live->finish(run.id, {.status = "no summary",
-                                      .steps = closed.rows - 1,
+                                      .steps = closed.last_row,
                                       .ise = closed.metrics.ise,
                                       .faults = faults_of(run, closed.rejected_samples)});
       std::filesystem::path kept = csv_path.parent_path();
@@ -662,25 +646,26 @@ struct MonitorNode::Impl {
         status.log(spdlog::level::err, fmt::format("run {}: {}", run.id, ex.what()));
       }
       status.log(spdlog::level::warn,
-                 fmt::format("run {}: no summary arrived before shutdown: {} keeps rows 0..{}, no summary.json", run.id,
-                             (kept / "trajectory.csv").string(), closed.rows - 1));
+                 fmt::format("run {}: no summary arrived before shutdown: {} keeps {} rows (the last of step {}), no "
+                             "summary.json",
+                             run.id, (kept / "trajectory.csv").string(), closed.rows, closed.last_row));
       run.scenario.reset();
       return;
     }
     const std::int64_t reported = as_step(run.summary->steps());
-    if (!plant_lost && closed.rows - 1 != reported) {
+    if (!closed.complete()) {
       std::string missing;
       if (!closed.missing_states.empty()) missing += "states " + describe_steps(closed.missing_states);
       if (!closed.missing_references.empty()) {
         missing +=
             (missing.empty() ? "" : "; ") + std::string("references ") + describe_steps(closed.missing_references);
       }
-      status.log(
-          spdlog::level::warn,
-          fmt::format("run {}: trajectory.csv ends at step {} but the plant reported {} steps ({}): samples "
-                      "were lost or never published{}",
-                      run.id, closed.rows - 1, reported, net::to_string(run.summary->status()),
-                      missing.empty() ? "" : " (" + std::string(to_string(closed.end)) + "; missing " + missing + ")"));
+      status.log(spdlog::level::warn,
+                 fmt::format("run {}: record incomplete: trajectory.csv lacks {} of the {} rows the plant's {} run "
+                             "has (rows {}): samples were lost or never published ({}{})",
+                             run.id, closed.missing_rows.size(), closed.last_step + 1,
+                             net::to_string(run.summary->status()), describe_steps(closed.missing_rows),
+                             to_string(closed.end), missing.empty() ? "" : "; missing " + missing));
     }
     FinishedRun job;
     job.id = run.id;
@@ -689,6 +674,8 @@ struct MonitorNode::Impl {
     job.plant = *run.summary;
     job.metrics = closed.metrics;
     job.rows = closed.rows;
+    job.last_row = closed.last_row;
+    job.missing_rows = closed.missing_rows;
     job.gains_acks = run.gains_acks;
     job.disturbance_acks = run.disturbance_acks;
     job.rejected_samples = closed.rejected_samples;
@@ -699,7 +686,8 @@ struct MonitorNode::Impl {
     if (options.live) {
       const msg::LoopStatistics& loop = run.summary->loop();
       options.live->finish(run.id,
-                           {.status = std::string(net::to_string(run.summary->status())),
+                           {.status = std::string(net::to_string(run.summary->status())) +
+                                      (closed.complete() ? "" : " (record incomplete)"),
                             .steps = reported,
                             .ise = closed.metrics.ise,
                             .faults = faults_of(run, closed.rejected_samples) + run.summary->controller_faults(),
@@ -809,12 +797,12 @@ struct MonitorNode::Impl {
       status.log(spdlog::level::err, fmt::format("run {}: appending to {} failed", job.id, runs_csv.string()));
     }
     const Metrics& m = job.metrics;
-    status.print_finished(
-        fmt::format("{}: step {}/{}  ISE {:.4e}  {} -> {}", job.id, std::max<std::int64_t>(job.rows - 1, 0),
-                    job.scenario->steps, m.ise, plant_status, placed.string()),
-        fmt::format("run {}: {} after {} steps, ISE {:.6e}; wrote {}", job.id, plant_status, job.plant.steps(), m.ise,
-                    placed.string()),
-        results.next(job));
+    status.print_finished(fmt::format("{}: step {}/{}  ISE {:.4e}  {}{} -> {}", job.id,
+                                      std::max<std::int64_t>(job.last_row, 0), job.scenario->steps, m.ise, plant_status,
+                                      job.record_complete() ? "" : " (record incomplete)", placed.string()),
+                          fmt::format("run {}: {} after {} steps, ISE {:.6e}; wrote {}", job.id, plant_status,
+                                      job.plant.steps(), m.ise, placed.string()),
+                          results.next(job));
     health->report(runtime::ParticipantState::done, job.id, plant_status);
   }
 };

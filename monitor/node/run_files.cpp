@@ -221,6 +221,9 @@ void write_run_summary(const FinishedRun& run) {
         {"disturbance_acks", run.disturbance_acks},
         {"ise_matches_plant", run.plant_lost ? nlohmann::json(nullptr) : nlohmann::json(run.ise_matches_plant())},
         {"rows", run.rows},
+        {"record", run.record_complete() ? "complete" : "incomplete"},
+        {"missing_rows", run.missing_rows.size()},
+        {"missing_row_steps", describe_steps(run.missing_rows)},
         {"lost_peers", lost_peers},
         {"silences", run.silences},
         {"states_not_from_plant", run.states_not_from_plant}}},
@@ -253,7 +256,22 @@ void write_run_plots(const FinishedRun& run) {
 }
 
 std::filesystem::path place_run_files(const FinishedRun& run) {
-  return place_record(run.dir, run.id, completes_record(net::from_msg(run.plant.status())));
+  return place_record(run.dir, run.id, completes_record(net::from_msg(run.plant.status())) && run.record_complete());
+}
+
+std::string describe_steps(const std::vector<std::int64_t>& steps) {
+  constexpr int kShownRanges = 5;
+  std::string text;
+  int ranges = 0;
+  for (std::size_t i = 0; i < steps.size();) {
+    std::size_t j = i;
+    while (j + 1 < steps.size() && steps[j + 1] == steps[j] + 1) ++j;
+    if (ranges++ == kShownRanges) return text + ", ...";
+    text += (text.empty() ? "" : ", ") +
+            (i == j ? std::to_string(steps[i]) : std::to_string(steps[i]) + ".." + std::to_string(steps[j]));
+    i = j + 1;
+  }
+  return text;
 }
 
 bool append_runs_csv(const std::filesystem::path& path, const FinishedRun& run) {
@@ -262,14 +280,14 @@ bool append_runs_csv(const std::filesystem::path& path, const FinishedRun& run) 
   const Metrics& m = run.metrics;
   const msg::LoopStatistics& l = run.plant.loop();
   std::string text = fresh ? "run_id,status,controller,steps,ise,iae,itae,final_error,max_error,late_commands,"
-                             "missing_commands,rejected_samples\n"
+                             "missing_commands,rejected_samples,record\n"
                            : "";
   // Shortest round-trip numbers, like trajectory.csv.
-  text +=
-      fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_field(run.id),
-                  csv_field(std::string(net::to_string(run.plant.status()))),
-                  csv_field(controller_type(run.scenario->controller)), run.plant.steps(), m.ise, m.iae, m.itae,
-                  m.final_error, m.max_error, l.late_commands(), l.missing_commands(), run.plant.rejected_samples());
+  text += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_field(run.id),
+                      csv_field(std::string(net::to_string(run.plant.status()))),
+                      csv_field(controller_type(run.scenario->controller)), run.plant.steps(), m.ise, m.iae, m.itae,
+                      m.final_error, m.max_error, l.late_commands(), l.missing_commands(), run.plant.rejected_samples(),
+                      run.record_complete() ? "complete" : "incomplete");
   std::ofstream out(path, std::ios::app);
   out << text;
   return static_cast<bool>(out.flush());
@@ -286,7 +304,7 @@ std::string ResultsTable::next(const FinishedRun& run) {
   const Metrics& m = run.metrics;
   const msg::LoopStatistics& l = run.plant.loop();
   text += fmt::format("{:<28} {:<9} {:<10} {:>7} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>6} {:>7} {:>8}\n",
-                      run.id, std::string(net::to_string(run.plant.status())),
+                      run.id, std::string(net::to_string(run.plant.status())) + (run.record_complete() ? "" : "*"),
                       controller_type(run.scenario->controller), run.plant.steps(), m.ise, m.iae, m.itae, m.final_error,
                       m.max_error, l.late_commands(), l.missing_commands(), run.plant.rejected_samples());
   return text;

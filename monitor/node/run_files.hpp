@@ -85,8 +85,11 @@ struct FinishedRun {
   std::shared_ptr<const Scenario> scenario;
   std::filesystem::path dir;  ///< the recording folder
   msg::EpisodeSummary plant;
-  Metrics metrics;  ///< the monitor's, over the rows of trajectory.csv
-  std::int64_t rows = 0;
+  Metrics metrics;             ///< the monitor's, over the rows of trajectory.csv
+  std::int64_t rows = 0;       ///< rows in trajectory.csv
+  std::int64_t last_row = -1;  ///< the step of its last row
+  /// Steps of the plant's run without a row (samples lost or never published): the record is incomplete.
+  std::vector<std::int64_t> missing_rows;
   std::uint64_t gains_acks = 0;
   std::uint64_t disturbance_acks = 0;
   std::uint64_t rejected_samples = 0;
@@ -99,7 +102,12 @@ struct FinishedRun {
 
   /// Same accumulator, same order: exact equality when nothing was lost.
   [[nodiscard]] bool ise_matches_plant() const { return metrics.ise == plant.ise(); }
+  /// Every row of the plant's run is in trajectory.csv.
+  [[nodiscard]] bool record_complete() const { return missing_rows.empty(); }
 };
+
+/// Ascending steps as ranges, "3, 7..9, 12", at most five ranges then "...".
+[[nodiscard]] std::string describe_steps(const std::vector<std::int64_t>& steps);
 
 /// dir/summary.json: the keys of `pma simulate`, plus `plant_summary` (the plant's EpisodeSummary) and `monitor`
 /// (its counts, rows and ise_matches_plant); it appears whole or not at all. Throws std::runtime_error.
@@ -107,8 +115,9 @@ void write_run_summary(const FinishedRun& run);
 /// dir/time.png and phase.png from dir/trajectory.csv, with the disturbance windows shaded; staged. Throws
 /// std::runtime_error (gnuplot missing or failing).
 void write_run_plots(const FinishedRun& run);
-/// Places the finished run's recording (place_record): into OUT/<run>/ when the plant's status completes the record,
-/// else into a failed folder. Returns where its files are now. Throws std::filesystem::filesystem_error.
+/// Places the finished run's recording (place_record): into OUT/<run>/ when the plant's status completes the record
+/// and no row is missing, else into a failed folder, so that an incomplete record never replaces a whole one. Returns
+/// where its files are now. Throws std::filesystem::filesystem_error.
 std::filesystem::path place_run_files(const FinishedRun& run);
 /// Appends the run's line to `path` (OUT/runs.csv), with the header first when the file is new or empty, in one
 /// write so that lines of concurrent monitors do not interleave. False when appending failed.

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "scenario/scenario.hpp"
 
 namespace pma {
 namespace {
@@ -124,6 +127,52 @@ TEST_F(RunFilesTest, TrajectoryFileWritesIntoTheRecordingAndLeavesTheEarlierRun)
   ASSERT_TRUE(kept.has_value());
   EXPECT_EQ(slurp(*kept / "trajectory.csv"), "left over");
   expect_earlier_run_untouched();
+}
+
+// An ok run whose monitor lost samples: its record says incomplete everywhere it is read, and it never replaces
+// the earlier whole record of its id.
+TEST_F(RunFilesTest, AnIncompleteRecordSaysSoAndNeverReplacesAWholeOne) {
+  FinishedRun run;
+  run.id = "r1";
+  run.scenario = std::make_shared<const Scenario>(load_scenario_text("name: r1\nt_final: 0.05\n", "r1"));
+  run.dir = recording(4242, {"trajectory.csv"});
+  run.plant.run_id("r1");
+  run.plant.status(msg::RUN_OK);
+  run.plant.steps(5);
+  run.rows = 3;
+  run.last_row = 5;
+  run.missing_rows = {1, 2, 3};
+  EXPECT_FALSE(run.record_complete());
+  write_run_summary(run);
+  const nlohmann::json summary = nlohmann::json::parse(slurp(run.dir / "summary.json"));
+  EXPECT_EQ(summary["status"], "ok");
+  EXPECT_EQ(summary["monitor"]["record"], "incomplete");
+  EXPECT_EQ(summary["monitor"]["missing_rows"], 3);
+  EXPECT_EQ(summary["monitor"]["missing_row_steps"], "1..3");
+  ASSERT_TRUE(append_runs_csv(out / "runs.csv", run));
+  const std::string csv = slurp(out / "runs.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')).substr(csv.find('\n') - 7), ",record");
+  EXPECT_EQ(csv.substr(csv.size() - 12), ",incomplete\n");
+  ResultsTable table;
+  const std::string text = table.next(run);
+  EXPECT_NE(text.find("\nr1                           ok*"), std::string::npos) << text;
+  const fs::path placed = place_run_files(run);
+  EXPECT_NE(placed, out / "r1");
+  EXPECT_TRUE(fs::exists(placed / "summary.json"));
+  expect_earlier_run_untouched();
+  // The same run whole goes to OUT/r1.
+  run.missing_rows.clear();
+  run.dir = recording(4243, {"trajectory.csv"});
+  write_run_summary(run);
+  EXPECT_EQ(nlohmann::json::parse(slurp(run.dir / "summary.json"))["monitor"]["record"], "complete");
+  EXPECT_EQ(place_run_files(run), out / "r1");
+}
+
+TEST(DescribeSteps, GivesRangesAndStopsAfterFive) {
+  EXPECT_EQ(describe_steps({}), "");
+  EXPECT_EQ(describe_steps({3}), "3");
+  EXPECT_EQ(describe_steps({3, 7, 8, 9, 12}), "3, 7..9, 12");
+  EXPECT_EQ(describe_steps({1, 3, 5, 7, 9, 11, 13}), "1, 3, 5, 7, 9, ...");
 }
 
 }  // namespace

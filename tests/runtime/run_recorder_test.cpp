@@ -164,20 +164,60 @@ TEST(RunRecorder, TheGraceExpiringClosesTheRunAndReportsWhatIsMissing) {
   ASSERT_TRUE(r.closed());
   const RunClosed& c = *rec.closed;
   EXPECT_EQ(c.end, RunEnd::grace_expired);
-  // Row 1 has its state and reference but no successor: it ends the CSV, with u = d = 0.
-  ASSERT_EQ(rec.rows.size(), 2u);
-  EXPECT_EQ(rec.rows[1].xi, kXi[1]);
-  EXPECT_EQ(rec.rows[1].u, V({0, 0}));
-  EXPECT_EQ(c.rows, 2);
+  // Row 1 lacks u_1 (carried by state 2), row 2 its state, row 3 its reference: none is made up.
+  ASSERT_EQ(rec.rows.size(), 1u);
+  EXPECT_EQ(c.rows, 1);
+  EXPECT_EQ(c.last_row, 0);
   EXPECT_EQ(c.last_step, 3);
+  EXPECT_FALSE(c.complete());
+  EXPECT_EQ(c.missing_rows, std::vector<std::int64_t>({1, 2, 3}));
   EXPECT_EQ(c.missing_states, std::vector<std::int64_t>({2}));
   EXPECT_EQ(c.missing_references, std::vector<std::int64_t>({3}));
-  EXPECT_EQ(c.metrics.ise, 0.5 * (5.0 + 29.0));
-  EXPECT_EQ(c.metrics.samples, 2);
+  EXPECT_EQ(c.metrics.ise, 0.5 * 5.0);
+  EXPECT_EQ(c.metrics.samples, 1);
   // Closed: nothing more is taken.
   EXPECT_EQ(r.add_state(state(2)), SampleOutcome::ignored);
-  EXPECT_EQ(rec.rows.size(), 2u);
+  EXPECT_EQ(rec.rows.size(), 1u);
   EXPECT_EQ(rec.closed_calls, 1);
+}
+
+// A state lost mid-run: the rows after the gap are kept at the close, in step order with their own u and d, and
+// the metrics cover exactly the rows written (so they differ from the plant's, which the record then says).
+TEST(RunRecorder, RowsAfterAGapAreKeptAtTheClose) {
+  Recording rec;
+  RunRecorderSetup setup = small_setup();
+  setup.steps = 5;
+  RunRecorder r = rec.recorder(setup);
+  const std::vector<V> xi = {{1, 0}, {2, 0}, {3, 0}, {4, 0}, {5, 0}, {6, 0}};
+  for (std::int64_t k : {0, 1, 3, 4, 5}) {  // state 2 is lost
+    const double kd = static_cast<double>(k);
+    r.add_state({k, xi[k], {0.1 * kd, 0}, {-0.1 * kd, 0}});
+    r.add_reference({k, {0, 0}});
+  }
+  r.add_reference({2, {0, 0}});
+  r.add_summary(5);
+  ASSERT_EQ(rec.rows.size(), 1u) << "rows wait in order while the gap may still fill";
+  rec.now += 2s;
+  r.check_grace();
+  ASSERT_TRUE(r.closed());
+  const RunClosed& c = *rec.closed;
+  ASSERT_EQ(rec.rows.size(), 4u);
+  EXPECT_EQ(rec.rows[0].k, 0);
+  EXPECT_EQ(rec.rows[1].k, 3);
+  EXPECT_EQ(rec.rows[1].u, V({0.4, 0}));  // u_3, from state 4
+  EXPECT_EQ(rec.rows[1].d, V({-0.4, 0}));
+  EXPECT_EQ(rec.rows[2].k, 4);
+  EXPECT_EQ(rec.rows[2].u, V({0.5, 0}));
+  EXPECT_EQ(rec.rows[3].k, 5);
+  EXPECT_EQ(rec.rows[3].t, 2.5);
+  EXPECT_EQ(rec.rows[3].u, V({0, 0})) << "the last row: u_N is never applied";
+  EXPECT_EQ(c.rows, 4);
+  EXPECT_EQ(c.last_row, 5);
+  EXPECT_EQ(c.missing_rows, std::vector<std::int64_t>({1, 2}));
+  EXPECT_EQ(c.missing_states, std::vector<std::int64_t>({2}));
+  EXPECT_TRUE(c.missing_references.empty());
+  EXPECT_EQ(c.metrics.samples, 4);
+  EXPECT_EQ(c.metrics.ise, 0.5 * (1.0 + 16.0 + 25.0 + 36.0));
 }
 
 TEST(RunRecorder, ASummaryOfFewerStepsEndsTheRunAtItsLastStep) {

@@ -34,8 +34,9 @@ TEST(Monitor, SummaryTableAndIseEqualToThePlant) {
   const std::string table = slurp(dir.path() / "out" / "runs.csv");
   EXPECT_EQ(table.substr(0, table.find('\n')),
             "run_id,status,controller,steps,ise,iae,itae,final_error,max_error,late_commands,missing_commands,"
-            "rejected_samples");
+            "rejected_samples,record");
   EXPECT_NE(table.find("\n03_pma_reference_1,ok,pma,300,"), std::string::npos) << table;
+  EXPECT_NE(table.find(",complete\n"), std::string::npos) << table;
 }
 
 TEST(Monitor, KilledMonitorLosesAtMostTheLastSecond) {
