@@ -106,6 +106,9 @@ schema::Table<IpiParams> ipi_table() {
   // The error obeys e' = -K_P e - K_I integral(e) (docs/math.md §4): a negative gain makes it grow.
   t.number("kp", &IpiParams::kp).describe("K_P").range(Range::at_least(0));
   t.number("ki", &IpiParams::ki).describe("K_I").range(Range::at_least(0));
+  t.choice("reference_derivative", &IpiParams::reference_derivative,
+           {{"backward", ReferenceDerivative::backward}, {"forward", ReferenceDerivative::forward}})
+      .describe("y*'_k: (y*_k - y*_{k-1}) / h, causal; or (y*_{k+1} - y*_k) / h, for a reference known ahead");
   return t;
 }
 

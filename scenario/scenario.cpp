@@ -258,7 +258,10 @@ std::unique_ptr<Controller> make_controller(const Scenario& s) {
           [&](const ClfParams& p) -> std::unique_ptr<Controller> {
             return std::make_unique<ClfController>(s.model, p);
           },
-          [&](const IpiParams& p) -> std::unique_ptr<Controller> { return std::make_unique<IpiController>(d, p); },
+          [&](const IpiParams& p) -> std::unique_ptr<Controller> {
+            return std::make_unique<IpiController>(
+                d, p, p.reference_derivative == ReferenceDerivative::forward ? s.reference_samples : Eigen::MatrixXd());
+          },
           [&](const PidParams& p) -> std::unique_ptr<Controller> { return std::make_unique<PidController>(d, p); },
           [&](const OpenLoopParams&) -> std::unique_ptr<Controller> {
             return std::make_unique<OpenLoopController>(d);

@@ -37,6 +37,7 @@ PmaController::PmaController(std::size_t dim, PmaParams params) : Controller(dim
   config_.integral = params_.integral;
   axes_.assign(dim, PmaAxisState{});
   y_prev_.assign(dim, 0.0);
+  ref_prev_.assign(dim, 0.0);
 }
 
 void PmaController::set_gains(std::vector<PmaGains> gains) {
@@ -56,6 +57,7 @@ void PmaController::restore_axis_states(std::span<const PmaAxisState> states) {
 void PmaController::reset_state() {
   std::fill(axes_.begin(), axes_.end(), PmaAxisState{});
   std::fill(y_prev_.begin(), y_prev_.end(), 0.0);
+  std::fill(ref_prev_.begin(), ref_prev_.end(), 0.0);
   have_prev_ = false;
 }
 
@@ -63,22 +65,29 @@ void PmaController::compute(std::int64_t k, std::span<const double> reference, s
                             std::span<double> u) {
   const std::size_t n = u.size();
   std::span<const double> y = measurement;
+  std::span<const double> y_ref = reference;
   if (params_.measurement_delay == 1) {
-    // The literal reading: u_k is computed from xi_{k-1}; with no earlier measurement u_0 = 0.
+    // The literal reading: u_k is computed from eps_{k-1} = xi*_{k-1} - xi_{k-1} and y_{k-1} = xi_{k-1}, with the
+    // exponent of step k; with no earlier sample u_0 = 0.
     if (!have_prev_) {
       std::copy(measurement.begin(), measurement.end(), y_prev_.begin());
+      std::copy(reference.begin(), reference.end(), ref_prev_.begin());
       have_prev_ = true;
       std::fill(u.begin(), u.end(), 0.0);
       return;
     }
     y = y_prev_;
+    y_ref = ref_prev_;
   }
   const double s = pma_decay_clock(config_, k);
   for (std::size_t i = 0; i < n; ++i) {
     const PmaGains& g = axis_gains_[i];
-    u[i] = pma_axis_step(g, config_, axes_[i], reference[i], y[i], pma_decay(g, s));
+    u[i] = pma_axis_step(g, config_, axes_[i], y_ref[i], y[i], pma_decay(g, s));
   }
-  if (params_.measurement_delay == 1) std::copy(measurement.begin(), measurement.end(), y_prev_.begin());
+  if (params_.measurement_delay == 1) {
+    std::copy(measurement.begin(), measurement.end(), y_prev_.begin());
+    std::copy(reference.begin(), reference.end(), ref_prev_.begin());
+  }
 }
 
 }  // namespace pma

@@ -116,6 +116,7 @@ class PmaController final : public Controller {
   std::vector<PmaGains> axis_gains_;  // always dim() entries
   std::vector<PmaAxisState> axes_;    // always dim() entries
   std::vector<double> y_prev_;        // xi_{k-1}, for measurement_delay 1
+  std::vector<double> ref_prev_;      // xi*_{k-1}, for measurement_delay 1
   bool have_prev_ = false;
 };
 

@@ -54,14 +54,19 @@ TEST(Pma, TrapezoidalIntegral) {
   EXPECT_NEAR(u[1], 22.822049016431517, 1e-12);  // S = 0.04 + h K_i (0.4 + 0.4) / 2 = 0.12
 }
 
-TEST(Pma, MeasurementDelayOneUsesPreviousSample) {
+TEST(Pma, MeasurementDelayOneUsesThePreviousSamplePair) {
   PmaParams p = paper_params();
   p.measurement_delay = 1;
   PmaController c(1, p);
   const auto u = two_steps(c);
-  EXPECT_EQ(u[0], 0.0);  // u_0 = 0: no earlier measurement
-  // k=1 from y_0 = 0.1 and y*_1 = 0.6: S = 0.01*20*0.5 = 0.1, U = 100 e^-0.1 - 0.1
-  EXPECT_NEAR(u[1], 9.038374180359595, 1e-12);
+  EXPECT_EQ(u[0], 0.0);  // u_0 = 0: no earlier sample
+  // k=1 from eps_0 = y*_0 - y_0 = 0.5 - 0.1 and y_0 = 0.1, with the exponent of step 1:
+  // S = 0.01*20*0.4 = 0.08, U = 100 e^-0.1 - 0.1 = 90.38374180359595, u = 0.08 U
+  EXPECT_NEAR(u[1], 7.230699344287676, 1e-12);
+  // A third step uses (y*_1, y_1) = (0.6, 0.2): S = 0.08 + 0.01*20*0.4 = 0.16, U += 100 e^-0.2 - 0.2.
+  std::array<double, 1> u2{};
+  c.update(2, std::array{0.9}, std::array{0.7}, u2);
+  EXPECT_NEAR(u2[0], 0.16 * (90.38374180359595 + 100.0 * std::exp(-0.2) - 0.2), 1e-11);
 }
 
 TEST(Pma, OutputScaleDivides) {
