@@ -95,8 +95,12 @@ schema::Table<DisturbanceSpec> make_disturbance_table() {
   });
   t.path("path", &DisturbanceSpec::values_file)
       .describe("a CSV with 1 column (every axis) or d columns")
-      .only_when([](const DisturbanceSpec& d) { return std::holds_alternative<ValuesProfile>(d.profile); },
-                 "profile values only");
+      .only_when(
+          [](const DisturbanceSpec& d) { return std::holds_alternative<ValuesProfile>(d.profile) && !d.carried; },
+          "profile values only, without rows");
+  t.documented(schema::FieldDoc{"rows", "list of lists of 1 or d numbers", "", false, "finite", "",
+                                "profile values only: the rows of path as data, as a START carries them "
+                                "(docs/dds.md, \"START\")"});
   return t;
 }
 

@@ -55,7 +55,11 @@ schema::Table<GmrDsSpec> gmr_table() {
   schema::Table<GmrDsSpec> t("GMR", "f_hat(xi) = E[xi_dot | xi] of a Gaussian mixture fitted to demonstrations.");
   t.embed(gmm_fit_table(), &GmrDsSpec::fit);
   t.path("demonstrations", &GmrDsSpec::demonstrations)
-      .describe("a CSV (demo,t,x0..) or LASA .mat file of demonstrations");
+      .describe("a CSV (demo,t,x0..) or LASA .mat file of demonstrations")
+      .only_when([](const GmrDsSpec& g) { return !g.fitted; }, "without fitted");
+  t.documented(schema::FieldDoc{"fitted", "mapping", "", false, "dim, components: [{prior, mean, covariance}]", "",
+                                "the fitted joint mixture in place of demonstrations, as a START carries it "
+                                "(docs/dds.md, \"START\"); the fit keys then only record how it was fitted"});
   return t;
 }
 

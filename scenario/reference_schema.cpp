@@ -39,16 +39,33 @@ schema::Table<MinimumJerkReference> minimum_jerk_table() {
   return t;
 }
 
+/// The resampled reference as data, in place of the file it was made from: what a START carries.
+schema::FieldDoc samples_doc() {
+  return schema::FieldDoc{"samples",
+                          "list of N + 1 lists of d numbers",
+                          "",
+                          false,
+                          "finite",
+                          "",
+                          "xi*_k for k = 0..N in place of path, as a START carries it (docs/dds.md, \"START\")"};
+}
+
 schema::Table<DemonstrationReference> demonstration_table() {
   schema::Table<DemonstrationReference> t("demonstration", "One demonstration of a file, resampled to the step h.");
-  t.path("path", &DemonstrationReference::path).describe("a CSV (demo,t,x0..) or LASA .mat file");
+  t.path("path", &DemonstrationReference::path)
+      .describe("a CSV (demo,t,x0..) or LASA .mat file")
+      .only_when([](const DemonstrationReference& r) { return !r.carried; }, "without samples");
   t.integer("demo", &DemonstrationReference::demo).describe("which demonstration (an index below their number)");
+  t.documented(samples_doc());
   return t;
 }
 
 schema::Table<CsvReference> csv_reference_table() {
   schema::Table<CsvReference> t("CSV", "A file with the columns t, x0 .. x{d-1}, resampled to the step h.");
-  t.path("path", &CsvReference::path).describe("the CSV file, t strictly increasing");
+  t.path("path", &CsvReference::path)
+      .describe("the CSV file, t strictly increasing")
+      .only_when([](const CsvReference& r) { return !r.carried; }, "without samples");
+  t.documented(samples_doc());
   return t;
 }
 

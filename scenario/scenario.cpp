@@ -10,6 +10,7 @@
 #include "plant/core/linear_ds.hpp"
 #include "reference/reference.hpp"
 #include "scenario/demonstration_io.hpp"
+#include "scenario/gmr_model.hpp"
 #include "scenario/schemas.hpp"
 
 namespace pma {
@@ -41,8 +42,15 @@ std::vector<Demonstration> read_demonstrations(ConfigMap& map, std::string_view 
   return demos;
 }
 
+/// What a key that names a file expects in a START's scenario, which carries the data instead.
+std::string carried_instead(std::string_view data_key) {
+  return "no file path in a START's scenario but the data itself (" + std::string(data_key) +
+         "): a participant builds its run from START alone and opens no file it names";
+}
+
 /// The model f_hat, built once: its own checks (a Hurwitz A, a GMM that fits) are reported against their key.
-void build_model(ConfigMap& p, Scenario& s) {
+/// `files`: whether the demonstrations may be read (not for a START's scenario, which carries the fitted model).
+void build_model(ConfigMap& p, Scenario& s, bool files) {
   std::visit(Overloaded{[&](const LinearDsSpec& linear) {
                           try {
                             s.model = std::make_shared<const LinearDs>(linear.a, linear.attractor);
@@ -51,6 +59,12 @@ void build_model(ConfigMap& p, Scenario& s) {
                           }
                         },
                         [&](const GmrDsSpec& gmr) {
+                          if (gmr.fitted) {
+                            ConfigMap fitted = p.map("fitted");
+                            s.model = std::make_shared<const GmrDs>(gmr_model_from_config(fitted, s.dim()));
+                            return;
+                          }
+                          if (!files) p.fail("demonstrations", carried_instead("plant.fitted"));
                           const auto demos = read_demonstrations(p, "demonstrations", gmr.demonstrations, s.dim());
                           try {
                             s.model = std::make_shared<const GmrDs>(GmrDs::fit(demos, gmr.fit));
@@ -90,8 +104,14 @@ Eigen::MatrixXd csv_reference(ConfigMap& r, const std::filesystem::path& path, c
   return resampled_reference(t, x, s.h, s.steps);
 }
 
+/// Samples carried as data (`samples`: N + 1 points of d numbers), in place of the file they were made from.
+Eigen::MatrixXd carried_samples(ConfigMap& r, const Scenario& s) {
+  return r.matrix("samples", static_cast<std::size_t>(s.steps) + 1, s.dim()).transpose();
+}
+
 /// The reference samples, computed once; a file or an A that cannot give them is reported against its key.
-void build_reference(ConfigMap& r, Scenario& s) {
+/// `files` as for build_model.
+void build_reference(ConfigMap& r, Scenario& s, bool files) {
   s.reference_samples = std::visit(
       Overloaded{[&](const ExactDsReference& exact) {
                    Eigen::MatrixXd samples;
@@ -106,13 +126,19 @@ void build_reference(ConfigMap& r, Scenario& s) {
                    return minimum_jerk_reference(s.xi0, s.target, jerk.duration, s.h, s.steps);
                  },
                  [&](const DemonstrationReference& demo) {
+                   if (demo.carried) return carried_samples(r, s);
+                   if (!files) r.fail("path", carried_instead("reference.samples"));
                    const auto demos = read_demonstrations(r, "path", demo.path, s.dim());
                    r.require(demo.demo >= 0 && demo.demo < static_cast<std::int64_t>(demos.size()), "demo",
                              "an index below " + std::to_string(demos.size()));
                    const Demonstration& chosen = demos[static_cast<std::size_t>(demo.demo)];
                    return resampled_reference(chosen.t, chosen.pos, s.h, s.steps);
                  },
-                 [&](const CsvReference& csv) { return csv_reference(r, csv.path, s); }},
+                 [&](const CsvReference& csv) {
+                   if (csv.carried) return carried_samples(r, s);
+                   if (!files) r.fail("path", carried_instead("reference.samples"));
+                   return csv_reference(r, csv.path, s);
+                 }},
       s.reference);
 }
 
@@ -127,8 +153,9 @@ void read_section(ConfigMap& top, std::string_view key, const std::shared_ptr<co
   }
 }
 
+/// `files`: whether keys that name files are read (a scenario file) or refused (a START's scenario).
 Scenario build_scenario(const YAML::Node& root, ConfigSource raw_source, const std::filesystem::path& file,
-                        const std::string& default_name) {
+                        const std::string& default_name, bool files) {
   auto source = std::make_shared<const ConfigSource>(std::move(raw_source));
   ConfigMap top(root, "", source);
 
@@ -140,8 +167,14 @@ Scenario build_scenario(const YAML::Node& root, ConfigSource raw_source, const s
   s.steps = std::llround(s.t_final / s.h);
 
   read_section(top, "plant", source, [&](ConfigMap& p) {
-    plant_table().read(p, s.plant, ctx);
-    build_model(p, s);
+    schema::Context pc = ctx;
+    if (p.has("fitted")) {
+      if (p.has("demonstrations"))
+        p.fail("demonstrations", "no demonstrations beside plant.fitted, which replaces them");
+      pc.prototypes.emplace_back(GmrDsSpec{{}, {}, true});
+    }
+    plant_table().read(p, s.plant, pc);
+    build_model(p, s, files);
     read_section(p, "safety", source, [&](ConfigMap& safety) {
       read_plant_safety(safety, s.plant.safety, ctx);
       safety.finish();
@@ -155,8 +188,13 @@ Scenario build_scenario(const YAML::Node& root, ConfigSource raw_source, const s
     const auto* linear = std::get_if<LinearDsSpec>(&s.plant.model);
     rc.prototypes = {ExactDsReference{linear != nullptr ? linear->a : Eigen::MatrixXd(), 1.0},
                      MinimumJerkReference{s.t_final}};
+    if (r.has("samples")) {
+      if (r.has("path")) r.fail("path", "no path beside reference.samples, which replace it");
+      rc.prototypes.emplace_back(DemonstrationReference{{}, 0, true});
+      rc.prototypes.emplace_back(CsvReference{{}, true});
+    }
     reference_table().read(r, s.reference, rc);
-    build_reference(r, s);
+    build_reference(r, s, files);
     r.finish();
   });
   read_section(top, "controller", source, [&](ConfigMap& c) {
@@ -177,7 +215,7 @@ Scenario build_scenario(const YAML::Node& root, ConfigSource raw_source, const s
 
   auto schedule = std::make_shared<DisturbanceSchedule>(s.dim(), s.h);
   for (ConfigMap m : top.map_list("disturbances")) {
-    DisturbanceSpec spec = read_disturbance(m, s.dim(), s.h);
+    DisturbanceSpec spec = read_disturbance(m, s.dim(), s.h, files);
     schedule->add(to_event(spec, s.h));
     s.disturbances.push_back(std::move(spec));
   }
@@ -200,18 +238,75 @@ ValuesProfile read_values(ConfigMap& m, const std::filesystem::path& path, std::
   return ValuesProfile{table.rows};
 }
 
+/// The rows of a `values` profile carried as data: as read_values, without the file.
+ValuesProfile carried_values(ConfigMap& m, std::size_t dim) {
+  const Eigen::MatrixXd rows = m.matrix("rows", std::nullopt, std::nullopt);
+  if (rows.cols() != 1 && rows.cols() != static_cast<Eigen::Index>(dim)) {
+    m.fail("rows", "rows of 1 or " + std::to_string(dim) + " numbers");
+  }
+  ValuesProfile profile;
+  for (Eigen::Index r = 0; r < rows.rows(); ++r) {
+    std::vector<double> row(static_cast<std::size_t>(rows.cols()));
+    for (Eigen::Index c = 0; c < rows.cols(); ++c) row[static_cast<std::size_t>(c)] = rows(r, c);
+    profile.rows.push_back(std::move(row));
+  }
+  return profile;
+}
+
+nlohmann::json rows_json(const Eigen::MatrixXd& m) {
+  nlohmann::json j = nlohmann::json::array();
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
+    j.push_back(std::move(row));
+  }
+  return j;
+}
+
+/// The scenario with every file-borne datum marked as carried and its path dropped (start_scenario_text).
+Scenario carrying_its_data(Scenario s) {
+  if (auto* gmr = std::get_if<GmrDsSpec>(&s.plant.model)) {
+    gmr->fitted = true;
+    gmr->demonstrations.clear();
+  }
+  if (auto* demo = std::get_if<DemonstrationReference>(&s.reference)) {
+    demo->carried = true;
+    demo->path.clear();
+  }
+  if (auto* csv = std::get_if<CsvReference>(&s.reference)) {
+    csv->carried = true;
+    csv->path.clear();
+  }
+  for (DisturbanceSpec& d : s.disturbances) {
+    if (std::holds_alternative<ValuesProfile>(d.profile)) {
+      d.carried = true;
+      d.values_file.clear();
+    }
+  }
+  return s;
+}
+
 }  // namespace
 
 DisturbanceEvent to_event(const DisturbanceSpec& spec, double h) {
   return DisturbanceEvent{step_window(spec.t_alpha, spec.t_beta, h, spec.window_mode), spec.profile, spec.axes};
 }
 
-DisturbanceSpec read_disturbance(ConfigMap& m, std::size_t dim, double h) {
+DisturbanceSpec read_disturbance(ConfigMap& m, std::size_t dim, double h, bool files) {
   DisturbanceSpec spec;
+  spec.carried = m.has("rows");
+  if (spec.carried && m.has("path")) m.fail("path", "no path beside rows, which replace it");
   schema::Context ctx;
   ctx.dim = dim;
   disturbance_table().read(m, spec, ctx);
-  if (std::holds_alternative<ValuesProfile>(spec.profile)) spec.profile = read_values(m, spec.values_file, dim);
+  if (std::holds_alternative<ValuesProfile>(spec.profile)) {
+    if (spec.carried) {
+      spec.profile = carried_values(m, dim);
+    } else {
+      if (!files) m.fail("path", carried_instead("rows"));
+      spec.profile = read_values(m, spec.values_file, dim);
+    }
+  }
   try {
     DisturbanceSchedule probe(dim, h);
     probe.add(to_event(spec, h));
@@ -225,22 +320,58 @@ DisturbanceSpec read_disturbance(ConfigMap& m, std::size_t dim, double h) {
 Scenario load_scenario(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
   ConfigSource source;
   YAML::Node root = load_yaml_with_overrides(file, overrides, source);
-  return build_scenario(root, std::move(source), file, file.stem().string());
+  return build_scenario(root, std::move(source), file, file.stem().string(), true);
 }
 
 Scenario load_scenario_text(const std::string& text, const std::string& label) {
   ConfigSource source;
   YAML::Node root = load_yaml_text(text, label, source);
-  return build_scenario(root, std::move(source), label, label);
+  return build_scenario(root, std::move(source), label, label, true);
 }
 
-nlohmann::json disturbance_to_json(const DisturbanceSpec& d) { return disturbance_table().to_json(d); }
+Scenario load_start_scenario(const std::string& text, const std::string& label) {
+  if (text.size() > kMaxStartScenarioBytes) {
+    throw ConfigError(label + ": expected a START scenario of at most " + std::to_string(kMaxStartScenarioBytes) +
+                      " bytes, got " + std::to_string(text.size()));
+  }
+  ConfigSource source;
+  YAML::Node root = load_yaml_text(text, label, source);
+  return build_scenario(root, std::move(source), label, label, false);
+}
+
+std::string start_scenario_text(const Scenario& s) {
+  std::string text = scenario_to_json(carrying_its_data(s)).dump();
+  if (text.size() > kMaxStartScenarioBytes) {
+    throw ConfigError("scenario " + s.name + ": its START (the resolved scenario with its data) would have " +
+                      std::to_string(text.size()) + " bytes, more than the limit of " +
+                      std::to_string(kMaxStartScenarioBytes) + " (docs/dds.md, \"START\"): shorten the run");
+  }
+  return text;
+}
+
+nlohmann::json disturbance_to_json(const DisturbanceSpec& d) {
+  nlohmann::json j = disturbance_table().to_json(d);
+  if (const auto* values = std::get_if<ValuesProfile>(&d.profile); values != nullptr && d.carried) {
+    nlohmann::json rows = nlohmann::json::array();
+    for (const auto& row : values->rows) rows.push_back(row);
+    j["rows"] = std::move(rows);
+  }
+  return j;
+}
 
 nlohmann::json scenario_to_json(const Scenario& s) {
   nlohmann::json j = scenario_table().to_json(s);
   j["plant"] = plant_table().to_json(s.plant);
   j["plant"]["safety"] = plant_safety_to_json(s.plant.safety);
+  if (const auto* gmr = std::get_if<GmrDsSpec>(&s.plant.model); gmr != nullptr && gmr->fitted) {
+    j["plant"]["fitted"] = gmr_model_to_json(dynamic_cast<const GmrDs&>(*s.model));
+  }
   j["reference"] = reference_table().to_json(s.reference);
+  const auto* demo = std::get_if<DemonstrationReference>(&s.reference);
+  const auto* csv = std::get_if<CsvReference>(&s.reference);
+  if ((demo != nullptr && demo->carried) || (csv != nullptr && csv->carried)) {
+    j["reference"]["samples"] = rows_json(s.reference_samples.transpose());
+  }
   j["controller"] = controller_table().to_json(s.controller);
   nlohmann::json disturbances = nlohmann::json::array();
   for (const DisturbanceSpec& d : s.disturbances) disturbances.push_back(disturbance_to_json(d));

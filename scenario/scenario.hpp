@@ -35,10 +35,12 @@ struct LinearDsSpec {
   Eigen::VectorXd attractor;  ///< xi_a
 };
 
-/// The GMR plant model: a Gaussian mixture fitted to demonstrations (docs/math.md §1).
+/// The GMR plant model: a Gaussian mixture fitted to demonstrations (docs/math.md §1), or the fitted mixture itself
+/// (`plant.fitted`, scenario/gmr_model.hpp), as a self-contained START carries it.
 struct GmrDsSpec {
-  std::filesystem::path demonstrations;  ///< CSV or LASA .mat file
+  std::filesystem::path demonstrations;  ///< CSV or LASA .mat file; empty when `fitted` is given
   GmmFitOptions fit;
+  bool fitted = false;  ///< the model came as data (plant.fitted), not from the demonstrations
 };
 
 /// `plant.model`: linear | gmr.
@@ -62,15 +64,18 @@ struct MinimumJerkReference {
   double duration = 0.0;  ///< T; defaults to t_final
 };
 
-/// One demonstration of a file, resampled to the scenario's step.
+/// One demonstration of a file, resampled to the scenario's step. `carried`: the resampled samples came as data
+/// (reference.samples, a self-contained START) and `path` is empty.
 struct DemonstrationReference {
   std::filesystem::path path;
   std::int64_t demo = 0;  ///< which one
+  bool carried = false;
 };
 
-/// A CSV file with the columns t, x0 .. x{d-1}, resampled to the scenario's step.
+/// A CSV file with the columns t, x0 .. x{d-1}, resampled to the scenario's step; `carried` as above.
 struct CsvReference {
   std::filesystem::path path;
+  bool carried = false;
 };
 
 /// `reference.type`: exact_ds | minimum_jerk | demonstration | csv.
@@ -94,7 +99,8 @@ struct DisturbanceSpec {
   WindowMode window_mode = WindowMode::strict;
   std::vector<std::size_t> axes;  ///< empty: all
   DisturbanceProfile profile;
-  std::filesystem::path values_file;  ///< profile "values": the CSV its rows came from
+  std::filesystem::path values_file;  ///< profile "values": the CSV its rows came from; empty when `carried`
+  bool carried = false;               ///< profile "values": the rows came as data (`rows`), not from a file
 };
 
 struct Scenario {
@@ -123,19 +129,37 @@ struct Scenario {
 /// the file (or override), the key and what was expected.
 Scenario load_scenario(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
 
-/// The same from YAML or JSON text, e.g. the resolved scenario of an EpisodeControl sample; `label` names the
-/// source in messages, and the scenario's name defaults to it.
+/// The same from YAML or JSON text, e.g. a campaign's stored scenario; `label` names the source in messages, and the
+/// scenario's name defaults to it.
 Scenario load_scenario_text(const std::string& text, const std::string& label);
+
+/// The largest self-contained scenario a START carries, in bytes (docs/dds.md, "START"): a long CSV reference's
+/// samples can pass 64 KiB, and a participant refuses a larger one before parsing it.
+inline constexpr std::size_t kMaxStartScenarioBytes = 4 * 1024 * 1024;
+
+/// The self-contained form of a resolved scenario, the text START carries: scenario_to_json with every file-borne
+/// datum in place of its path, so that no participant opens a file: a GMR model as its fitted mixture
+/// (`plant.fitted`, scenario/gmr_model.hpp), a demonstration or CSV reference as its resampled samples
+/// (`reference.samples`), a `values` disturbance as its rows (`rows`). Throws ConfigError naming the size and
+/// kMaxStartScenarioBytes when the text would be larger.
+std::string start_scenario_text(const Scenario& scenario);
+
+/// Reads a START's scenario (start_scenario_text's form). Refuses, with ConfigError naming the key, a text larger
+/// than kMaxStartScenarioBytes and any key that names a file (the form of an orchestrator that sent paths): a
+/// participant builds its run from START alone and never opens a file named in it.
+Scenario load_start_scenario(const std::string& text, const std::string& label);
 
 /// One disturbance entry, read through disturbance_table() (profile, window, window_mode, axes and the profile's
 /// keys) and validated: its values over the window are computed, and the refusal of a profile (e.g. strict log of a
-/// negative number) names the step. Used for scenario files and for runtime injection alike. Calls m.finish().
-DisturbanceSpec read_disturbance(ConfigMap& m, std::size_t dim, double h);
+/// negative number) names the step. Used for scenario files and for runtime injection alike; without `files`, a
+/// `values` profile must carry its `rows` (a START's scenario). Calls m.finish().
+DisturbanceSpec read_disturbance(ConfigMap& m, std::size_t dim, double h, bool files = true);
 DisturbanceEvent to_event(const DisturbanceSpec& spec, double h);
 nlohmann::json disturbance_to_json(const DisturbanceSpec& spec);
 
 /// The fully resolved configuration, defaults included, in the scenario file's own schema (JSON is YAML, so
-/// load_scenario reads it back to the same scenario).
+/// load_scenario reads it back to the same scenario). File-borne data are written as their paths when they came
+/// from files, as data when they came as data (a scenario read from START).
 nlohmann::json scenario_to_json(const Scenario& scenario);
 
 /// A fresh plant and controller for one run (each run owns its state).
