@@ -463,11 +463,7 @@ PreparedRun prepare_run(const RunScenarioOptions& o, const std::string& default_
   if (p.run_id.front() == '.') {
     throw ConfigError("run id: it names the output folder, so it must not start with '.', got '" + p.run_id + "'");
   }
-  p.json = scenario_to_json(s).dump();
-  if (p.json.size() >= msg::MAX_SCENARIO_BYTES) {
-    throw ConfigError("scenario: the resolved configuration has " + std::to_string(p.json.size()) +
-                      " bytes, expected fewer than " + std::to_string(msg::MAX_SCENARIO_BYTES));
-  }
+  p.json = start_scenario_text(s);
   p.realtime = o.mode == "realtime";
   double expected_s = 0.0;
   if (p.realtime) expected_s = static_cast<double>(s.steps) * s.h * o.time_scale;

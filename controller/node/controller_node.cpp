@@ -244,7 +244,7 @@ struct ControllerNode::Impl {
     }
     try {
       ControllerRun run;
-      run.scenario = load_scenario_text(e.scenario_json().to_string(), id);
+      run.scenario = load_start_scenario(e.scenario_json(), id);
       run.controller = make_controller(run.scenario);
       run.u.assign(run.scenario.dim(), 0.0);
       run.intake.emplace(run.scenario.dim());

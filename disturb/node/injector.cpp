@@ -64,7 +64,7 @@ std::vector<InjectionResult> inject_disturbances(const InjectorOptions& o, const
     if (e.run_id().to_string() != o.run_id) return;
     std::lock_guard lock(mutex);
     if (e.command() == msg::EPISODE_START) {
-      scenario_json = e.scenario_json().to_string();
+      scenario_json = e.scenario_json();
     }
     changed.notify_all();
   });
@@ -87,7 +87,7 @@ std::vector<InjectionResult> inject_disturbances(const InjectorOptions& o, const
                              std::to_string(o.timeout.count()) + " ms (" +
                              std::to_string(episode_reader.matches().count()) + " episode publishers matched)");
   }
-  const Scenario s = load_scenario_text(*scenario_json, o.run_id);
+  const Scenario s = load_start_scenario(*scenario_json, o.run_id);
   lock.unlock();
   // Judge "in the past" against the run's latest state: wait for the plant to hear us, then for its state history
   // (TRANSIENT_LOCAL delivers it right after the match; a run that has not stepped yet has none).

@@ -335,7 +335,7 @@ struct MonitorNode::Impl {
     }
     if (error.empty()) {
       try {
-        scenario = std::make_shared<const Scenario>(load_scenario_text(e.scenario_json().to_string(), id));
+        scenario = std::make_shared<const Scenario>(load_start_scenario(e.scenario_json(), id));
       } catch (const std::exception& ex) {
         error = std::string("its scenario is invalid: ") + ex.what();
       }

@@ -68,7 +68,7 @@ class DdsEpisodes {
   runtime::Orchestrator::Summary run(const Scenario& scenario) {
     using Outcome = runtime::Orchestrator::Outcome;
     const std::string run_id = options_.name + "-" + std::to_string(++runs_);
-    const msg::EpisodeControl start = net::episode_start(run_id, scenario_to_json(scenario).dump());
+    const msg::EpisodeControl start = net::episode_start(run_id, start_scenario_text(scenario));
     const runtime::Orchestrator::Result r = session_.run(start, seconds(options_.episode_timeout_s));
     if (r.outcome == Outcome::completed) return *r.summary;
     if (!r.started) {  // the plant and controller did not come up

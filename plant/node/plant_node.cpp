@@ -164,7 +164,7 @@ PlantNode::Impl::Session::Session(Impl& node, std::string id, const msg::Episode
   reference_.run_id(id_);
   Scenario s;
   try {
-    s = load_scenario_text(start.scenario_json().to_string(), id_);
+    s = load_start_scenario(start.scenario_json(), id_);
   } catch (const std::exception& ex) {
     refused_ = std::string("invalid scenario: ") + ex.what();
     return;

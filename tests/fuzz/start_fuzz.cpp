@@ -1,5 +1,5 @@
 // Fuzz target: START as a plant takes it (plant/node): the run's mode, time scale, deadline fraction and pace, then
-// the resolved scenario text (load_scenario_text, as the plant, the controller and the monitor decode it); a START
+// the resolved scenario text (load_start_scenario, as the plant, the controller and the monitor decode it); a START
 // that passes is built into a PlantLoop and played a few fuzzed operations. Input: 1 byte of mode, three numbers,
 // then the text.
 
@@ -24,7 +24,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   c.pace_steps_per_s = in.number();
   Scenario s;
   try {
-    s = load_scenario_text(in.rest(), "fuzz");
+    s = load_start_scenario(in.rest(), "fuzz");
   } catch (const ConfigError&) {
     return 0;
   }

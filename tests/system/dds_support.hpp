@@ -87,7 +87,7 @@ class Observer {
 };
 
 inline msg::EpisodeControl start_message(const std::string& run_id, const Scenario& s, double pace_steps_per_s = 0) {
-  return net::episode_start(run_id, scenario_to_json(s).dump(), true, 1.0, 1.0, pace_steps_per_s);
+  return net::episode_start(run_id, start_scenario_text(s), true, 1.0, 1.0, pace_steps_per_s);
 }
 
 /// The shortest text of x, as the plant writes times in its messages.
