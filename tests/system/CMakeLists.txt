@@ -3,7 +3,7 @@
 pma_add_test(system_test SERIAL
   SOURCES lockstep_test.cpp runtime_test.cpp monitor_test.cpp run_lifecycle_test.cpp campaign_test.cpp worker_pool_test.cpp
     latency_test.cpp supervision_test.cpp safety_test.cpp fault_matrix_test.cpp bad_input_test.cpp
-    realtime_scheduling_test.cpp start_test.cpp
+    realtime_scheduling_test.cpp start_test.cpp self_contained_start_test.cpp
   DEPS pma::process pma::optimizer_output pma::optimizer_node pma::transport pma::scenario pma::controller pma::episode
        nlohmann_json::nlohmann_json)
 target_compile_definitions(system_test PRIVATE PMA_BINARY="$<TARGET_FILE:pma>")
