@@ -25,3 +25,11 @@ pma_add_test(deployment_test SERIAL
   DEPS pma::process pma::optimizer_output pma::transport pma::scenario nlohmann_json::nlohmann_json)
 target_compile_definitions(deployment_test PRIVATE PMA_BINARY="$<TARGET_FILE:pma>")
 add_dependencies(deployment_test pma)
+# Across hosts: participants in network namespaces on a bridge that floods no multicast, UDP only, meeting through
+# discovery servers (one of two killed mid-run) or initial peers; lockstep runs bit-identical to `pma simulate`, a
+# runtime disturbance, a campaign over remote workers, bounded waits. Skipped without root or `ip netns`.
+pma_add_test(multihost_test SERIAL
+  SOURCES multihost_test.cpp
+  DEPS pma::process pma::optimizer_output nlohmann_json::nlohmann_json)
+target_compile_definitions(multihost_test PRIVATE PMA_BINARY="$<TARGET_FILE:pma>")
+add_dependencies(multihost_test pma)

@@ -1,0 +1,437 @@
+// Participants on different hosts of a network where multicast does not pass, each host a network namespace
+// (netns_support.hpp): discovery through one or two `fastdds discovery` servers, or through initial peers; lockstep
+// runs on services bit-identical to `pma simulate`, a runtime disturbance at exactly its steps, a tuning campaign
+// over remote workers equal to a local one, and bounded waits when nothing is reachable (docs/dds.md, "Across
+// hosts"). Every participant uses UDP only: /dev/shm is shared by every namespace, and shared memory would carry
+// what the network does not.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <cstdint>
+#include <iostream>
+#include <set>
+
+#include "campaign_support.hpp"
+#include "netns_support.hpp"
+#include "system_support.hpp"
+
+namespace pma::system_test {
+namespace {
+
+// Domain ids: 80..89 for this file; every test has its own. Inside the namespaces, a discovery server listens on the
+// usual 11811: no other test can reach it there.
+
+const fs::path kScenario = source_dir() / "scenarios" / "03_pma_reference_1.yaml";
+const std::string kServerPort = "11811";
+constexpr auto kPromise = 2s;  // every participant leaves within 2 s of SIGTERM
+
+std::string udp_only() { return (source_dir() / "profiles" / "udp_only.xml").string(); }
+std::string discovery_client() { return (source_dir() / "profiles" / "discovery_client.xml").string(); }
+
+std::string seconds_text(std::chrono::steady_clock::duration d) {
+  return std::to_string(std::chrono::duration<double>(d).count()) + " s";
+}
+
+#define PMA_SKIP_WITHOUT_NAMESPACES()                                                                \
+  do {                                                                                               \
+    if (const std::string why = NetnsHosts::unavailable_reason(); !why.empty()) GTEST_SKIP() << why; \
+  } while (false)
+
+/// The server `fastdds discovery -i ID -l IP -p PORT` starts, started directly: stopping that wrapper by PID would
+/// leave the server running.
+ChildProcess& start_server(NetnsHosts& hosts, int host, int id, const TestDir& dir) {
+  return hosts.start(host, "/usr/bin/fast-discovery-server",
+                     {"-i", std::to_string(id), "-l", hosts.address(host), "-p", kServerPort},
+                     dir.path() / ("server" + std::to_string(id) + ".log"));
+}
+
+/// A trajectory and ISE of `pma simulate`, the witness of a lockstep run.
+struct Simulated {
+  std::string csv;
+  double ise = 0.0;
+};
+
+Simulated simulate(const TestDir& dir, const std::string& name, const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> args{"simulate", kScenario.string(),          "--no-plots", "-q",
+                                "--out",    (dir.path() / name).string()};
+  args.insert(args.end(), extra.begin(), extra.end());
+  EXPECT_EQ(run_pma(args, dir.path() / (name + ".log")), 0) << slurp(dir.path() / (name + ".log"));
+  const fs::path run = dir.path() / name / kScenario.stem();
+  Simulated s{slurp(run / "trajectory.csv"), 0.0};
+  if (fs::exists(run / "summary.json")) s.ise = read_json(run / "summary.json")["metrics"]["ise"].get<double>();
+  EXPECT_FALSE(s.csv.empty());
+  return s;
+}
+
+/// The monitor's record of run `id` in `out` equals the simulation, bit for bit, and the run ended ok.
+void expect_recorded_as_simulated(const fs::path& out, const std::string& id, const Simulated& sim) {
+  ASSERT_TRUE(fs::exists(out / id / "summary.json")) << id;
+  EXPECT_TRUE(slurp(out / id / "trajectory.csv") == sim.csv) << id << ": differs from the in-process run";
+  const auto summary = read_json(out / id / "summary.json");
+  EXPECT_EQ(summary["metrics"]["ise"].get<double>(), sim.ise) << id;
+  EXPECT_EQ(summary["plant_summary"]["ise"].get<double>(), sim.ise) << id;
+  EXPECT_EQ(summary["plant_summary"]["status"], "ok") << id;
+}
+
+std::size_t count_of(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+/// The plant, controller and monitor services, one host each, with the same DDS options and environment.
+struct Services {
+  ChildProcess* plant = nullptr;
+  ChildProcess* controller = nullptr;
+  ChildProcess* monitor = nullptr;
+};
+
+Services start_services(NetnsHosts& hosts, const TestDir& dir, int first_host, const std::string& domain,
+                        const std::vector<std::string>& dds, const std::vector<std::string>& env, const fs::path& out) {
+  auto args = [&](const std::string& role, std::vector<std::string> extra) {
+    std::vector<std::string> a{role, "--domain", domain};
+    a.insert(a.end(), dds.begin(), dds.end());
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  Services s;
+  s.plant = &hosts.start_pma(first_host, args("plant", {}), dir.path() / "plant.log", env);
+  s.controller = &hosts.start_pma(first_host + 1, args("controller", {}), dir.path() / "controller.log", env);
+  s.monitor = &hosts.start_pma(first_host + 2, args("monitor", {"--out", out.string(), "--no-plots", "--no-status"}),
+                               dir.path() / "monitor.log", env);
+  return s;
+}
+
+/// `pma start` of the scenario on `domain` from `host`; its exit code.
+int start_run(NetnsHosts& hosts, int host, const TestDir& dir, const std::string& domain, const std::string& id,
+              const std::vector<std::string>& dds, const std::vector<std::string>& env,
+              const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> args{"start", kScenario.string(), "--domain", domain, "--run-id", id};
+  args.insert(args.end(), dds.begin(), dds.end());
+  args.insert(args.end(), extra.begin(), extra.end());
+  return hosts.run_pma(host, args, dir.path() / (id + ".log"), env);
+}
+
+void expect_services_leave_on_sigterm(const Services& s) {
+  for (ChildProcess* p : {s.monitor, s.controller, s.plant}) {
+    const auto took = time_to_leave(*p);
+    EXPECT_LE(took, kPromise) << seconds_text(took) << "\n" << slurp(p->log());
+  }
+}
+
+// Hosts: 0 the discovery server, 1 plant, 2 controller, 3 monitor, 4 `pma start`, 5 `pma disturb`.
+TEST(Multihost, DiscoveryServerRunsOnServicesAreBitIdenticalAndADisturbanceLandsAtItsSteps) {
+  PMA_SKIP_WITHOUT_NAMESPACES();
+  TestDir dir;
+  NetnsHosts hosts(6, dir.path());
+  const std::string domain = "80";
+  const fs::path out = dir.path() / "out";
+  const std::vector<std::string> dds{"--dds-profile", udp_only()};
+  const std::vector<std::string> env{"ROS_DISCOVERY_SERVER=" + hosts.address(0) + ":" + kServerPort};
+  const Services services = start_services(hosts, dir, 1, domain, dds, env, out);
+
+  // Before the server: nothing matches, so neither multicast nor shared memory reaches across the hosts.
+  EXPECT_EQ(start_run(hosts, 4, dir, domain, "mh_before_server", dds, env, {"--discovery", "2"}), 2);
+  EXPECT_NE(slurp(dir.path() / "mh_before_server.log").find("no plant on domain 80"), std::string::npos)
+      << slurp(dir.path() / "mh_before_server.log");
+
+  ChildProcess& server = start_server(hosts, 0, 0, dir);
+  const Simulated sim = simulate(dir, "sim");
+  const std::uint64_t plant_sent = hosts.packets(1, "tx");
+  const std::uint64_t controller_sent = hosts.packets(2, "tx");
+  const std::uint64_t monitor_received = hosts.packets(3, "rx");
+  ASSERT_EQ(start_run(hosts, 4, dir, domain, "mh_lockstep", dds, env, {"--discovery", "3"}), 0)
+      << slurp(dir.path() / "mh_lockstep.log");
+  // The 300 steps crossed the bridge: a state to the controller and one to the monitor, a command back, each step.
+  std::cerr << "packets: plant sent " << hosts.packets(1, "tx") - plant_sent << ", controller sent "
+            << hosts.packets(2, "tx") - controller_sent << ", monitor received "
+            << hosts.packets(3, "rx") - monitor_received << "\n";
+  EXPECT_GE(hosts.packets(1, "tx") - plant_sent, 600u);
+  EXPECT_GE(hosts.packets(2, "tx") - controller_sent, 300u);
+  EXPECT_GE(hosts.packets(3, "rx") - monitor_received, 300u);
+  EXPECT_NE(slurp(dir.path() / "mh_lockstep.log").find("(pid " + std::to_string(services.plant->pid()) + ")"),
+            std::string::npos)
+      << slurp(dir.path() / "mh_lockstep.log");
+  expect_recorded_as_simulated(out, "mh_lockstep", sim);
+
+  // Paced at 50 steps/s (6 s), time for `pma disturb` on another host to join through the server before step 270.
+  const std::string id = "mh_disturbed";
+  ChildProcess& run = hosts.start_pma(4,
+                                      {"start", kScenario.string(), "--domain", domain, "--run-id", id, "--discovery",
+                                       "3", "--pace", "50", "--dds-profile", udp_only()},
+                                      dir.path() / (id + ".log"), env);
+  ASSERT_TRUE(eventually(
+      [&] { return count_of(slurp(services.plant->log()), "stepping from step 0") >= 2 || !run.running(); }, 30s))
+      << slurp(services.plant->log());
+  ASSERT_EQ(hosts.run_pma(5,
+                          {"disturb", "--domain", domain, "--run", id, "--profile", "log", "--window", "2.7:2.8",
+                           "--axes", "0,1", "--dds-profile", udp_only()},
+                          dir.path() / "disturb.log", env, 30s),
+            0)
+      << slurp(dir.path() / "disturb.log");
+  ASSERT_EQ(wait_exit(run, 60s), 0) << slurp(dir.path() / (id + ".log"));
+  const Simulated disturbed = simulate(dir, "sim_disturbed",
+                                       {"--set",
+                                        "disturbances=[{profile: log, window: [2.7, "
+                                        "2.8], axes: [0, 1]}]"});
+  ASSERT_NE(disturbed.csv, sim.csv);
+  expect_recorded_as_simulated(out, id, disturbed);
+  EXPECT_NE(disturbed.csv.find(",1.1,1.1\n"), std::string::npos);  // d_0 = 1.1 on both axes at the first window step
+
+  EXPECT_TRUE(server.running()) << slurp(server.log());
+  expect_services_leave_on_sigterm(services);
+}
+
+// Hosts: 0 and 1 the discovery servers 0 and 1, 2 plant, 3 controller, 4 monitor, 5 `pma start`. Every participant
+// takes the shipped discovery_client.xml, its server list replaced by ROS_DISCOVERY_SERVER.
+TEST(Multihost, WithTwoServersOneKilledMidRunTheRunAndTheNextOneAreServed) {
+  PMA_SKIP_WITHOUT_NAMESPACES();
+  TestDir dir;
+  NetnsHosts hosts(6, dir.path());
+  const std::string domain = "81";
+  const fs::path out = dir.path() / "out";
+  const std::vector<std::string> dds{"--dds-profile", discovery_client()};
+  const std::vector<std::string> env{"ROS_DISCOVERY_SERVER=" + hosts.address(0) + ":" + kServerPort + ";" +
+                                     hosts.address(1) + ":" + kServerPort};
+  ChildProcess& first = start_server(hosts, 0, 0, dir);
+  ChildProcess& second = start_server(hosts, 1, 1, dir);
+  const Services services = start_services(hosts, dir, 2, domain, dds, env, out);
+  const Simulated sim = simulate(dir, "sim");
+
+  // Paced at 60 steps/s (5 s): the first server is killed while the run steps.
+  ChildProcess& run = hosts.start_pma(5,
+                                      {"start", kScenario.string(), "--domain", domain, "--run-id", "mh_killed_server",
+                                       "--discovery", "3", "--pace", "60", "--dds-profile", discovery_client()},
+                                      dir.path() / "mh_killed_server.log", env);
+  ASSERT_TRUE(eventually(
+      [&] { return slurp(services.plant->log()).find("stepping from step 0") != std::string::npos || !run.running(); },
+      30s))
+      << slurp(services.plant->log());
+  ASSERT_TRUE(run.running()) << slurp(run.log());
+  first.kill();
+  ASSERT_EQ(wait_exit(run, 60s), 0) << slurp(run.log());
+  expect_recorded_as_simulated(out, "mh_killed_server", sim);
+
+  // A new `pma start` after the kill finds the services through the second server alone.
+  ASSERT_EQ(start_run(hosts, 5, dir, domain, "mh_after_kill", dds, env, {"--discovery", "3"}), 0)
+      << slurp(dir.path() / "mh_after_kill.log");
+  expect_recorded_as_simulated(out, "mh_after_kill", sim);
+  EXPECT_TRUE(second.running()) << slurp(second.log());
+  expect_services_leave_on_sigterm(services);
+}
+
+/// initial_peers.xml for one host of `hosts`: every host's address a peer, its own the unicast discovery locator
+/// (which leaves the participant without a multicast one), no interface whitelist.
+fs::path write_initial_peers_profile(const fs::path& dir, const NetnsHosts& hosts, int host) {
+  const fs::path file = dir / ("peers_" + std::to_string(host) + ".xml");
+  std::ofstream out(file);
+  out << R"(<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>pma_peers_udp</transport_id>
+        <type>UDPv4</type>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
+      </transport_descriptor>
+    </transport_descriptors>
+    <participant profile_name="pma_initial_peers" is_default_profile="true">
+      <rtps>
+        <userTransports><transport_id>pma_peers_udp</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <initialPeersList>
+)";
+  for (int n = 0; n < hosts.size(); ++n) {
+    out << "            <locator><udpv4><address>" << hosts.address(n) << "</address></udpv4></locator>\n";
+  }
+  out << R"(          </initialPeersList>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>)"
+      << hosts.address(host) << R"(</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+        </builtin>
+      </rtps>
+    </participant>
+  </profiles>
+</dds>
+)";
+  return file;
+}
+
+// Hosts: 0 plant, 1 controller, 2 monitor, 3 `pma start`; no server.
+TEST(Multihost, InitialPeersWithoutMulticastServeALockstepRunBitIdenticalToSimulate) {
+  PMA_SKIP_WITHOUT_NAMESPACES();
+  TestDir dir;
+  NetnsHosts hosts(4, dir.path());
+  const std::string domain = "82";
+  const fs::path out = dir.path() / "out";
+
+  // Multicast discovery (udp_only.xml) finds nobody across the bridge.
+  {
+    const Services multicast = start_services(hosts, dir, 0, domain, {"--dds-profile", udp_only()}, {}, out);
+    EXPECT_EQ(start_run(hosts, 3, dir, domain, "mh_multicast", {"--dds-profile", udp_only()}, {}, {"--discovery", "2"}),
+              2);
+    EXPECT_NE(slurp(dir.path() / "mh_multicast.log").find("no plant on domain 82"), std::string::npos)
+        << slurp(dir.path() / "mh_multicast.log");
+    expect_services_leave_on_sigterm(multicast);
+  }
+
+  // The control: with multicast let through, the same services are found (the failure above was the bridge's).
+  {
+    hosts.flood_multicast(true);
+    const Services multicast = start_services(hosts, dir, 0, domain, {"--dds-profile", udp_only()}, {}, out);
+    EXPECT_EQ(
+        start_run(hosts, 3, dir, domain, "mh_multicast_on", {"--dds-profile", udp_only()}, {}, {"--discovery", "3"}), 0)
+        << slurp(dir.path() / "mh_multicast_on.log");
+    expect_services_leave_on_sigterm(multicast);
+    hosts.flood_multicast(false);
+  }
+
+  auto profile = [&](int host) {
+    return std::vector<std::string>{"--dds-profile", write_initial_peers_profile(dir.path(), hosts, host).string()};
+  };
+  Services s;
+  s.plant = &hosts.start_pma(
+      0,
+      [&] {
+        auto a = std::vector<std::string>{"plant", "--domain", domain};
+        for (auto& x : profile(0)) a.push_back(x);
+        return a;
+      }(),
+      dir.path() / "plant_peers.log");
+  s.controller = &hosts.start_pma(
+      1,
+      [&] {
+        auto a = std::vector<std::string>{"controller", "--domain", domain};
+        for (auto& x : profile(1)) a.push_back(x);
+        return a;
+      }(),
+      dir.path() / "controller_peers.log");
+  s.monitor = &hosts.start_pma(
+      2,
+      [&] {
+        auto a =
+            std::vector<std::string>{"monitor", "--domain", domain, "--out", out.string(), "--no-plots", "--no-status"};
+        for (auto& x : profile(2)) a.push_back(x);
+        return a;
+      }(),
+      dir.path() / "monitor_peers.log");
+  const Simulated sim = simulate(dir, "sim");
+  ASSERT_EQ(start_run(hosts, 3, dir, domain, "mh_peers", profile(3), {}, {"--discovery", "3"}), 0)
+      << slurp(dir.path() / "mh_peers.log");
+  expect_recorded_as_simulated(out, "mh_peers", sim);
+  expect_services_leave_on_sigterm(s);
+}
+
+// Hosts: 0 the discovery server, 1 `pma optimize --workers 0`, 2 and 3 a `pma worker` each. The reference: the same
+// campaign with one local worker, in host 1 on another domain.
+TEST(Multihost, ACampaignOverRemoteWorkersGivesTheEvaluationsOfALocalOne) {
+  PMA_SKIP_WITHOUT_NAMESPACES();
+  TestDir dir;
+  NetnsHosts hosts(4, dir.path());
+  const std::vector<std::string> env{"ROS_DISCOVERY_SERVER=" + hosts.address(0) + ":" + kServerPort};
+  ChildProcess& server = start_server(hosts, 0, 0, dir);
+  constexpr int kEvaluations = 6;
+  const fs::path file = write_campaign(dir.path() / "remote", "mh_campaign", 0, kEvaluations, "inproc", "0.001", 2, 30);
+  std::vector<ChildProcess*> workers;
+  for (int host : {2, 3}) {
+    const std::string name = "mh-w" + std::to_string(host);
+    workers.push_back(&hosts.start_pma(
+        host, {"worker", "--domain", "83", "--name", name, "--backends", "inproc", "--dds-profile", udp_only()},
+        dir.path() / (name + ".log"), env));
+  }
+  const fs::path log = dir.path() / "optimizer.log";
+  ASSERT_EQ(hosts.run_pma(1,
+                          {"optimize", file.string(), "--workers", "0", "--worker-wait", "30", "--domain", "83",
+                           "--dds-profile", udp_only(), "--out", (dir.path() / "out").string(), "--no-plots", "-q"},
+                          log, env, 180s),
+            0)
+      << slurp(log);
+  const auto remote = read_all(dir.path() / "out" / "mh_campaign_campaign" / "campaign.sqlite");
+  std::set<std::string> answered_by;
+  for (const auto& [study, evaluations] : remote) {
+    for (const auto& e : evaluations) answered_by.insert(e.worker);
+  }
+  EXPECT_EQ(answered_by, (std::set<std::string>{"mh-w2", "mh-w3"}));  // both remote workers, nobody else
+
+  const fs::path reference =
+      write_campaign(dir.path() / "local", "mh_campaign", 1, kEvaluations, "inproc", "0.001", 2, 30);
+  const fs::path ref_log = dir.path() / "reference.log";
+  ASSERT_EQ(hosts.run_pma(1,
+                          {"optimize", reference.string(), "--domain", "84", "--dds-profile", udp_only(), "--out",
+                           (dir.path() / "ref_out").string(), "--no-plots", "-q"},
+                          ref_log, {}, 180s),
+            0)
+      << slurp(ref_log);
+  const auto local = read_all(dir.path() / "ref_out" / "mh_campaign_campaign" / "campaign.sqlite");
+  ASSERT_EQ(remote.size(), 3u);
+  ASSERT_EQ(remote.size(), local.size());
+  for (const auto& [study, evaluations] : remote) {
+    const auto& ref = local.at(study);
+    ASSERT_EQ(evaluations.size(), ref.size()) << study;
+    ASSERT_EQ(evaluations.size(), static_cast<std::size_t>(kEvaluations)) << study;
+    for (std::size_t i = 0; i < evaluations.size(); ++i) {
+      EXPECT_EQ(evaluations[i].id, static_cast<std::int64_t>(i)) << study;
+      EXPECT_EQ(evaluations[i].x, ref[i].x) << study << " evaluation " << i;
+      EXPECT_EQ(evaluations[i].f, ref[i].f) << study << " evaluation " << i;  // the ISE to the last bit
+      EXPECT_EQ(evaluations[i].failed, ref[i].failed) << study << " evaluation " << i;
+    }
+  }
+  for (ChildProcess* w : workers) {
+    const auto took = time_to_leave(*w);
+    EXPECT_LE(took, kPromise) << seconds_text(took) << "\n" << slurp(w->log());
+  }
+  EXPECT_TRUE(server.running()) << slurp(server.log());
+}
+
+// Hosts: 0 the discovery server, 1 `pma optimize`, 2 a worker that only announces itself by multicast (unreachable),
+// 3 to 5 plant, controller and monitor services waiting for a run, 6 a `pma disturb` waiting for its run.
+TEST(Multihost, WithNoWorkerReachableOptimizeGivesUpAfterItsWaitAndEveryParticipantLeavesOnSigterm) {
+  PMA_SKIP_WITHOUT_NAMESPACES();
+  TestDir dir;
+  NetnsHosts hosts(7, dir.path());
+  const std::string domain = "85";
+  const std::vector<std::string> env{"ROS_DISCOVERY_SERVER=" + hosts.address(0) + ":" + kServerPort};
+  start_server(hosts, 0, 0, dir);
+  ChildProcess& stranger = hosts.start_pma(
+      2,
+      {"worker", "--domain", domain, "--name", "mh-unreachable", "--backends", "inproc", "--dds-profile", udp_only()},
+      dir.path() / "stranger.log");
+  const Services services =
+      start_services(hosts, dir, 3, domain, {"--dds-profile", udp_only()}, env, dir.path() / "out");
+  ChildProcess& disturb = hosts.start_pma(6,
+                                          {"disturb", "--domain", domain, "--run", "mh_nobody", "--profile", "step",
+                                           "--window", "1:2", "--dds-profile", udp_only()},
+                                          dir.path() / "disturb.log", env);
+
+  const fs::path file = write_campaign(dir.path(), "mh_lonely", 0, 2, "inproc", "0.001", 2, 30);
+  auto optimize = [&](const std::string& out, const std::string& wait) {
+    return std::vector<std::string>{"optimize",      file.string(),
+                                    "--workers",     "0",
+                                    "--domain",      domain,
+                                    "--dds-profile", udp_only(),
+                                    "--out",         (dir.path() / out).string(),
+                                    "--worker-wait", wait,
+                                    "--no-plots",    "-q"};
+  };
+  const fs::path log = dir.path() / "gives_up.log";
+  const auto started = std::chrono::steady_clock::now();
+  EXPECT_EQ(hosts.run_pma(1, optimize("out_gives_up", "3"), log, env, 60s), 1) << slurp(log);
+  EXPECT_GE(std::chrono::steady_clock::now() - started, 3s);
+  EXPECT_NE(slurp(log).find("no worker joined domain 85 within 3 s"), std::string::npos) << slurp(log);
+  EXPECT_EQ(slurp(stranger.log()).find("mh_lonely"), std::string::npos) << "the unreachable worker heard the campaign";
+
+  // SIGTERM to each, while it waits for peers across the network.
+  ChildProcess& waiting = hosts.start_pma(1, optimize("out_waiting", "60"), dir.path() / "waiting.log", env);
+  ASSERT_TRUE(eventually([&] { return slurp(waiting.log()).find("waiting for workers") != std::string::npos; }, 20s))
+      << slurp(waiting.log());
+  for (ChildProcess* p : {&waiting, &disturb, &stranger, services.monitor, services.controller, services.plant}) {
+    ASSERT_TRUE(p->running()) << slurp(p->log());
+    const auto took = time_to_leave(*p);
+    EXPECT_LE(took, kPromise) << seconds_text(took) << "\n" << slurp(p->log());
+  }
+}
+
+}  // namespace
+}  // namespace pma::system_test
