@@ -9,6 +9,7 @@
 #include <csignal>
 #include <cstdint>
 #include <iostream>
+#include <map>
 #include <set>
 
 #include "campaign_support.hpp"
@@ -73,12 +74,6 @@ void expect_recorded_as_simulated(const fs::path& out, const std::string& id, co
   EXPECT_EQ(summary["plant_summary"]["status"], "ok") << id;
 }
 
-std::size_t count_of(const std::string& text, const std::string& what) {
-  std::size_t n = 0;
-  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
-  return n;
-}
-
 /// The plant, controller and monitor services, one host each, with the same DDS options and environment.
 struct Services {
   ChildProcess* plant = nullptr;
@@ -140,7 +135,7 @@ TEST(Multihost, DiscoveryServerRunsOnServicesAreBitIdenticalAndADisturbanceLands
   const std::uint64_t plant_sent = hosts.packets(1, "tx");
   const std::uint64_t controller_sent = hosts.packets(2, "tx");
   const std::uint64_t monitor_received = hosts.packets(3, "rx");
-  ASSERT_EQ(start_run(hosts, 4, dir, domain, "mh_lockstep", dds, env, {"--discovery", "3"}), 0)
+  ASSERT_EQ(start_run(hosts, 4, dir, domain, "mh_lockstep", dds, env, {"--discovery", "4"}), 0)
       << slurp(dir.path() / "mh_lockstep.log");
   // The 300 steps crossed the bridge: a state to the controller and one to the monitor, a command back, each step.
   std::cerr << "packets: plant sent " << hosts.packets(1, "tx") - plant_sent << ", controller sent "
@@ -154,21 +149,19 @@ TEST(Multihost, DiscoveryServerRunsOnServicesAreBitIdenticalAndADisturbanceLands
       << slurp(dir.path() / "mh_lockstep.log");
   expect_recorded_as_simulated(out, "mh_lockstep", sim);
 
-  // Paced at 50 steps/s (6 s), time for `pma disturb` on another host to join through the server before step 270.
+  // Paced at 50 steps/s (6 s). `pma disturb` starts with the run, on another host, and waits for it: it has the
+  // discovery window and 5.4 s of steps to join through the server before step 270.
   const std::string id = "mh_disturbed";
   ChildProcess& run = hosts.start_pma(4,
                                       {"start", kScenario.string(), "--domain", domain, "--run-id", id, "--discovery",
-                                       "3", "--pace", "50", "--dds-profile", udp_only()},
+                                       "4", "--pace", "50", "--dds-profile", udp_only()},
                                       dir.path() / (id + ".log"), env);
-  ASSERT_TRUE(eventually(
-      [&] { return count_of(slurp(services.plant->log()), "stepping from step 0") >= 2 || !run.running(); }, 30s))
-      << slurp(services.plant->log());
   ASSERT_EQ(hosts.run_pma(5,
                           {"disturb", "--domain", domain, "--run", id, "--profile", "log", "--window", "2.7:2.8",
-                           "--axes", "0,1", "--dds-profile", udp_only()},
-                          dir.path() / "disturb.log", env, 30s),
+                           "--axes", "0,1", "--timeout-ms", "30000", "--dds-profile", udp_only()},
+                          dir.path() / "disturb.log", env, 40s),
             0)
-      << slurp(dir.path() / "disturb.log");
+      << slurp(dir.path() / "disturb.log") << slurp(run.log());
   ASSERT_EQ(wait_exit(run, 60s), 0) << slurp(dir.path() / (id + ".log"));
   const Simulated disturbed = simulate(dir, "sim_disturbed",
                                        {"--set",
@@ -201,7 +194,7 @@ TEST(Multihost, WithTwoServersOneKilledMidRunTheRunAndTheNextOneAreServed) {
   // Paced at 60 steps/s (5 s): the first server is killed while the run steps.
   ChildProcess& run = hosts.start_pma(5,
                                       {"start", kScenario.string(), "--domain", domain, "--run-id", "mh_killed_server",
-                                       "--discovery", "3", "--pace", "60", "--dds-profile", discovery_client()},
+                                       "--discovery", "4", "--pace", "60", "--dds-profile", discovery_client()},
                                       dir.path() / "mh_killed_server.log", env);
   ASSERT_TRUE(eventually(
       [&] { return slurp(services.plant->log()).find("stepping from step 0") != std::string::npos || !run.running(); },
@@ -213,7 +206,7 @@ TEST(Multihost, WithTwoServersOneKilledMidRunTheRunAndTheNextOneAreServed) {
   expect_recorded_as_simulated(out, "mh_killed_server", sim);
 
   // A new `pma start` after the kill finds the services through the second server alone.
-  ASSERT_EQ(start_run(hosts, 5, dir, domain, "mh_after_kill", dds, env, {"--discovery", "3"}), 0)
+  ASSERT_EQ(start_run(hosts, 5, dir, domain, "mh_after_kill", dds, env, {"--discovery", "4"}), 0)
       << slurp(dir.path() / "mh_after_kill.log");
   expect_recorded_as_simulated(out, "mh_after_kill", sim);
   EXPECT_TRUE(second.running()) << slurp(second.log());
@@ -282,7 +275,7 @@ TEST(Multihost, InitialPeersWithoutMulticastServeALockstepRunBitIdenticalToSimul
     hosts.flood_multicast(true);
     const Services multicast = start_services(hosts, dir, 0, domain, {"--dds-profile", udp_only()}, {}, out);
     EXPECT_EQ(
-        start_run(hosts, 3, dir, domain, "mh_multicast_on", {"--dds-profile", udp_only()}, {}, {"--discovery", "3"}), 0)
+        start_run(hosts, 3, dir, domain, "mh_multicast_on", {"--dds-profile", udp_only()}, {}, {"--discovery", "4"}), 0)
         << slurp(dir.path() / "mh_multicast_on.log");
     expect_services_leave_on_sigterm(multicast);
     hosts.flood_multicast(false);
@@ -318,64 +311,84 @@ TEST(Multihost, InitialPeersWithoutMulticastServeALockstepRunBitIdenticalToSimul
       }(),
       dir.path() / "monitor_peers.log");
   const Simulated sim = simulate(dir, "sim");
-  ASSERT_EQ(start_run(hosts, 3, dir, domain, "mh_peers", profile(3), {}, {"--discovery", "3"}), 0)
+  ASSERT_EQ(start_run(hosts, 3, dir, domain, "mh_peers", profile(3), {}, {"--discovery", "4"}), 0)
       << slurp(dir.path() / "mh_peers.log");
   expect_recorded_as_simulated(out, "mh_peers", sim);
   expect_services_leave_on_sigterm(s);
 }
 
-// Hosts: 0 the discovery server, 1 `pma optimize --workers 0`, 2 and 3 a `pma worker` each. The reference: the same
-// campaign with one local worker, in host 1 on another domain.
+/// One study on both backends (studies mh-inproc and mh-dds: the same algorithm, seed and budget), `workers` local
+/// workers. A worker offering one backend only can take only its study.
+fs::path write_two_backend_campaign(const fs::path& dir, int workers, int evaluations) {
+  fs::create_directories(dir);
+  const fs::path file = dir / "mh_campaign.yaml";
+  std::ofstream(file) << "campaign: {name: mh_campaign, workers: " << workers
+                      << ", worker_timeout: 1.0, request_timeout: 60, capacity: 2}\n"
+                      << "defaults:\n"
+                      << "  scenario: " << kScenario.string() << "\n"
+                      << "  set: [\"h=0.001\"]\n"
+                      << "  algorithm: multistart_bfo\n"
+                      << "  seed: 1\n"
+                      << "  optimizer: {max_evaluations: " << evaluations << "}\n"
+                      << "studies:\n"
+                      << "  - name: mh\n"
+                      << "    backend: [inproc, dds]\n";
+  return file;
+}
+
+// Hosts: 0 the discovery server, 1 `pma optimize --workers 0`, 2 a `pma worker` of the inproc backend, 3 one of the
+// dds backend (its private plant and controller in its host). Each study can only go to its worker, so both take
+// part. The reference: the same campaign with one local worker of both backends, in host 1 on another domain.
 TEST(Multihost, ACampaignOverRemoteWorkersGivesTheEvaluationsOfALocalOne) {
   PMA_SKIP_WITHOUT_NAMESPACES();
   TestDir dir;
   NetnsHosts hosts(4, dir.path());
   const std::vector<std::string> env{"ROS_DISCOVERY_SERVER=" + hosts.address(0) + ":" + kServerPort};
   ChildProcess& server = start_server(hosts, 0, 0, dir);
-  constexpr int kEvaluations = 6;
-  const fs::path file = write_campaign(dir.path() / "remote", "mh_campaign", 0, kEvaluations, "inproc", "0.001", 2, 30);
+  constexpr int kEvaluations = 4;
+  const std::map<std::string, std::string> worker_of_study{{"mh-inproc", "mh-inproc-worker"},
+                                                           {"mh-dds", "mh-dds-worker"}};
   std::vector<ChildProcess*> workers;
-  for (int host : {2, 3}) {
-    const std::string name = "mh-w" + std::to_string(host);
+  for (const auto& [host, backend] : std::vector<std::pair<int, std::string>>{{2, "inproc"}, {3, "dds"}}) {
+    const std::string name = "mh-" + backend + "-worker";
     workers.push_back(&hosts.start_pma(
-        host, {"worker", "--domain", "83", "--name", name, "--backends", "inproc", "--dds-profile", udp_only()},
+        host, {"worker", "--domain", "83", "--name", name, "--backends", backend, "--dds-profile", udp_only()},
         dir.path() / (name + ".log"), env));
   }
   const fs::path log = dir.path() / "optimizer.log";
   ASSERT_EQ(hosts.run_pma(1,
-                          {"optimize", file.string(), "--workers", "0", "--worker-wait", "30", "--domain", "83",
-                           "--dds-profile", udp_only(), "--out", (dir.path() / "out").string(), "--no-plots", "-q"},
+                          {"optimize", write_two_backend_campaign(dir.path() / "remote", 0, kEvaluations).string(),
+                           "--workers", "0", "--worker-wait", "30", "--domain", "83", "--dds-profile", udp_only(),
+                           "--out", (dir.path() / "out").string(), "--no-plots", "-q"},
                           log, env, 180s),
             0)
       << slurp(log);
   const auto remote = read_all(dir.path() / "out" / "mh_campaign_campaign" / "campaign.sqlite");
-  std::set<std::string> answered_by;
-  for (const auto& [study, evaluations] : remote) {
-    for (const auto& e : evaluations) answered_by.insert(e.worker);
-  }
-  EXPECT_EQ(answered_by, (std::set<std::string>{"mh-w2", "mh-w3"}));  // both remote workers, nobody else
 
-  const fs::path reference =
-      write_campaign(dir.path() / "local", "mh_campaign", 1, kEvaluations, "inproc", "0.001", 2, 30);
   const fs::path ref_log = dir.path() / "reference.log";
-  ASSERT_EQ(hosts.run_pma(1,
-                          {"optimize", reference.string(), "--domain", "84", "--dds-profile", udp_only(), "--out",
-                           (dir.path() / "ref_out").string(), "--no-plots", "-q"},
-                          ref_log, {}, 180s),
-            0)
+  ASSERT_EQ(
+      hosts.run_pma(1,
+                    {"optimize", write_two_backend_campaign(dir.path() / "local", 1, kEvaluations).string(), "--domain",
+                     "84", "--dds-profile", udp_only(), "--out", (dir.path() / "ref_out").string(), "--no-plots", "-q"},
+                    ref_log, {}, 180s),
+      0)
       << slurp(ref_log);
   const auto local = read_all(dir.path() / "ref_out" / "mh_campaign_campaign" / "campaign.sqlite");
-  ASSERT_EQ(remote.size(), 3u);
-  ASSERT_EQ(remote.size(), local.size());
+  ASSERT_EQ(remote.size(), 2u);
+  ASSERT_EQ(local.size(), 2u);
   for (const auto& [study, evaluations] : remote) {
+    ASSERT_EQ(worker_of_study.count(study), 1u) << study;
     const auto& ref = local.at(study);
-    ASSERT_EQ(evaluations.size(), ref.size()) << study;
+    const auto& other_backend = remote.at(study == "mh-dds" ? "mh-inproc" : "mh-dds");
     ASSERT_EQ(evaluations.size(), static_cast<std::size_t>(kEvaluations)) << study;
+    ASSERT_EQ(ref.size(), evaluations.size()) << study;
     for (std::size_t i = 0; i < evaluations.size(); ++i) {
       EXPECT_EQ(evaluations[i].id, static_cast<std::int64_t>(i)) << study;
+      EXPECT_EQ(evaluations[i].worker, worker_of_study.at(study)) << study << " evaluation " << i;
       EXPECT_EQ(evaluations[i].x, ref[i].x) << study << " evaluation " << i;
       EXPECT_EQ(evaluations[i].f, ref[i].f) << study << " evaluation " << i;  // the ISE to the last bit
       EXPECT_EQ(evaluations[i].failed, ref[i].failed) << study << " evaluation " << i;
+      EXPECT_EQ(evaluations[i].f, other_backend[i].f) << study << " evaluation " << i;  // dds = inproc
     }
   }
   for (ChildProcess* w : workers) {
