@@ -12,6 +12,9 @@
   first participants of each host (participant ids 0 to maxInitialPeersRange-1; raised to 32 here, as a
   `pma run` starts several participants per host). Data over UDP only. Multicast is off: a participant whose
   metatrafficUnicastLocatorList is set gets no default multicast locator, so it neither listens on nor announces one.
+  Announcements as the program's own discovery (docs/dds.md, "Transports"): 10 at start 50 ms apart, then one a
+  second. With Fast DDS's default of one every 3 s a newcomer often heard a peer only after `pma start`'s 2 s window
+  (docs/dds.md, "Across hosts").
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -32,6 +35,14 @@
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
+          <discovery_config>
+            <leaseDuration><sec>10</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+            <initialAnnouncements>
+              <count>10</count>
+              <period><sec>0</sec><nanosec>50000000</nanosec></period>
+            </initialAnnouncements>
+          </discovery_config>
           <initialPeersList>
             <locator>
               <udpv4>

@@ -8,6 +8,10 @@
     pma run --dds-profile profiles/udp_only.xml
     FASTRTPS_DEFAULT_PROFILES_FILE=/etc/pma/udp_only.xml pma controller
 
+  Announcements as the program's own discovery (docs/dds.md, "Transports"): 10 at start 50 ms apart, then one a
+  second; with Fast DDS's default of one every 3 s a newcomer sometimes heard a peer only after `pma start`'s 2 s
+  window (docs/dds.md, "Across hosts").
+
   Profile pma_udp_loopback keeps every participant on 127.0.0.1 (this machine only, no traffic on any other
   interface): pma run --dds-profile pma_udp_loopback@profiles/udp_only.xml
 -->
@@ -32,6 +36,16 @@
           <transport_id>pma_udp</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>10</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+            <initialAnnouncements>
+              <count>10</count>
+              <period><sec>0</sec><nanosec>50000000</nanosec></period>
+            </initialAnnouncements>
+          </discovery_config>
+        </builtin>
       </rtps>
     </participant>
     <participant profile_name="pma_udp_loopback">

@@ -61,6 +61,20 @@ int count_of(const fdds::DomainParticipantQos& qos) {
   return n;
 }
 
+/// The announcements of the program's own discovery (docs/dds.md, "Transports"), which profiles without a server
+/// repeat: with Fast DDS's defaults a newcomer across hosts often heard a peer after `pma start`'s 2 s window.
+int check_announcements(const fdds::DomainParticipantQos& qos) {
+  using eprosima::fastrtps::Duration_t;
+  const auto& discovery = qos.wire_protocol().builtin.discovery_config;
+  if (!(discovery.leaseDuration_announcementperiod == Duration_t(1, 0))) return fail("not one announcement a second");
+  if (discovery.initial_announcements.count != 10 ||
+      !(discovery.initial_announcements.period == Duration_t(0, 50'000'000))) {
+    return fail("not 10 initial announcements 50 ms apart");
+  }
+  if (!(discovery.leaseDuration == Duration_t(10, 0))) return fail("not a 10 s lease");
+  return 0;
+}
+
 int check_local() {
   std::string name;
   const auto qos = default_profile_qos(shipped("local"), &name);
@@ -80,6 +94,7 @@ int check_udp_only() {
       count_of<rtps::UDPv4TransportDescriptor>(qos) != 1) {
     return fail("not UDP only");
   }
+  if (check_announcements(qos) != 0) return 1;
   fdds::DomainParticipantQos loopback;
   fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile("pma_udp_loopback", loopback);
   const auto* udp =
@@ -121,7 +136,7 @@ int check_initial_peers() {
   if (qos.transport().use_builtin_transports || count_of<rtps::UDPv4TransportDescriptor>(qos) != 1) {
     return fail("not UDP only");
   }
-  return 0;
+  return check_announcements(qos);
 }
 
 TEST(Profiles, EveryShippedProfileLoadsWithWhatItsHeaderSays) {
