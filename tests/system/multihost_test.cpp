@@ -8,6 +8,7 @@
 
 #include <csignal>
 #include <cstdint>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <set>
@@ -81,20 +82,31 @@ struct Services {
   ChildProcess* monitor = nullptr;
 };
 
+/// The DDS options of the processes on a host.
+using DdsOfHost = std::function<std::vector<std::string>(int host)>;
+
 Services start_services(NetnsHosts& hosts, const TestDir& dir, int first_host, const std::string& domain,
-                        const std::vector<std::string>& dds, const std::vector<std::string>& env, const fs::path& out) {
-  auto args = [&](const std::string& role, std::vector<std::string> extra) {
+                        const DdsOfHost& dds, const std::vector<std::string>& env, const fs::path& out,
+                        const std::string& log_prefix = "") {
+  auto start = [&](int host, const std::string& role, std::vector<std::string> extra) {
     std::vector<std::string> a{role, "--domain", domain};
-    a.insert(a.end(), dds.begin(), dds.end());
+    const auto options = dds(host);
+    a.insert(a.end(), options.begin(), options.end());
     a.insert(a.end(), extra.begin(), extra.end());
-    return a;
+    return &hosts.start_pma(host, a, dir.path() / (log_prefix + role + ".log"), env);
   };
   Services s;
-  s.plant = &hosts.start_pma(first_host, args("plant", {}), dir.path() / "plant.log", env);
-  s.controller = &hosts.start_pma(first_host + 1, args("controller", {}), dir.path() / "controller.log", env);
-  s.monitor = &hosts.start_pma(first_host + 2, args("monitor", {"--out", out.string(), "--no-plots", "--no-status"}),
-                               dir.path() / "monitor.log", env);
+  s.plant = start(first_host, "plant", {});
+  s.controller = start(first_host + 1, "controller", {});
+  s.monitor = start(first_host + 2, "monitor", {"--out", out.string(), "--no-plots", "--no-status"});
   return s;
+}
+
+Services start_services(NetnsHosts& hosts, const TestDir& dir, int first_host, const std::string& domain,
+                        const std::vector<std::string>& dds, const std::vector<std::string>& env, const fs::path& out,
+                        const std::string& log_prefix = "") {
+  return start_services(
+      hosts, dir, first_host, domain, [&](int) { return dds; }, env, out, log_prefix);
 }
 
 /// `pma start` of the scenario on `domain` from `host`; its exit code.
@@ -135,7 +147,7 @@ TEST(Multihost, DiscoveryServerRunsOnServicesAreBitIdenticalAndADisturbanceLands
   const std::uint64_t plant_sent = hosts.packets(1, "tx");
   const std::uint64_t controller_sent = hosts.packets(2, "tx");
   const std::uint64_t monitor_received = hosts.packets(3, "rx");
-  ASSERT_EQ(start_run(hosts, 4, dir, domain, "mh_lockstep", dds, env, {"--discovery", "4"}), 0)
+  ASSERT_EQ(start_run(hosts, 4, dir, domain, "mh_lockstep", dds, env, {"--discovery", "3"}), 0)
       << slurp(dir.path() / "mh_lockstep.log");
   // The 300 steps crossed the bridge: a state to the controller and one to the monitor, a command back, each step.
   std::cerr << "packets: plant sent " << hosts.packets(1, "tx") - plant_sent << ", controller sent "
@@ -154,7 +166,7 @@ TEST(Multihost, DiscoveryServerRunsOnServicesAreBitIdenticalAndADisturbanceLands
   const std::string id = "mh_disturbed";
   ChildProcess& run = hosts.start_pma(4,
                                       {"start", kScenario.string(), "--domain", domain, "--run-id", id, "--discovery",
-                                       "4", "--pace", "50", "--dds-profile", udp_only()},
+                                       "3", "--pace", "50", "--dds-profile", udp_only()},
                                       dir.path() / (id + ".log"), env);
   ASSERT_EQ(hosts.run_pma(5,
                           {"disturb", "--domain", domain, "--run", id, "--profile", "log", "--window", "2.7:2.8",
@@ -191,10 +203,10 @@ TEST(Multihost, WithTwoServersOneKilledMidRunTheRunAndTheNextOneAreServed) {
   const Services services = start_services(hosts, dir, 2, domain, dds, env, out);
   const Simulated sim = simulate(dir, "sim");
 
-  // Paced at 60 steps/s (5 s): the first server is killed while the run steps.
+  // Paced at 100 steps/s (3 s): the first server is killed (SIGKILL) while the run steps.
   ChildProcess& run = hosts.start_pma(5,
                                       {"start", kScenario.string(), "--domain", domain, "--run-id", "mh_killed_server",
-                                       "--discovery", "4", "--pace", "60", "--dds-profile", discovery_client()},
+                                       "--discovery", "3", "--pace", "100", "--dds-profile", discovery_client()},
                                       dir.path() / "mh_killed_server.log", env);
   ASSERT_TRUE(eventually(
       [&] { return slurp(services.plant->log()).find("stepping from step 0") != std::string::npos || !run.running(); },
@@ -206,114 +218,78 @@ TEST(Multihost, WithTwoServersOneKilledMidRunTheRunAndTheNextOneAreServed) {
   expect_recorded_as_simulated(out, "mh_killed_server", sim);
 
   // A new `pma start` after the kill finds the services through the second server alone.
-  ASSERT_EQ(start_run(hosts, 5, dir, domain, "mh_after_kill", dds, env, {"--discovery", "4"}), 0)
+  ASSERT_EQ(start_run(hosts, 5, dir, domain, "mh_after_kill", dds, env, {"--discovery", "3"}), 0)
       << slurp(dir.path() / "mh_after_kill.log");
   expect_recorded_as_simulated(out, "mh_after_kill", sim);
   EXPECT_TRUE(second.running()) << slurp(second.log());
   expect_services_leave_on_sigterm(services);
 }
 
-/// initial_peers.xml for one host of `hosts`: every host's address a peer, its own the unicast discovery locator
-/// (which leaves the participant without a multicast one), no interface whitelist.
+/// The shipped initial_peers.xml edited for one host of `hosts` as its header says: a locator per host in
+/// initialPeersList, this host's address in metatrafficUnicastLocatorList, the interface whitelist removed.
 fs::path write_initial_peers_profile(const fs::path& dir, const NetnsHosts& hosts, int host) {
+  std::string xml = slurp(source_dir() / "profiles" / "initial_peers.xml");
+  auto replace_element = [&](const std::string& element, const std::string& inner) {
+    const std::string open = "<" + element + ">";
+    const std::string close = "</" + element + ">";
+    const auto from = xml.find(open);
+    const auto to = xml.find(close, from);
+    if (from == std::string::npos || to == std::string::npos) {
+      throw std::runtime_error("profiles/initial_peers.xml has no <" + element + ">");
+    }
+    xml.replace(from, to + close.size() - from, inner.empty() ? "" : open + inner + close);
+  };
+  auto locator = [](const std::string& address) {
+    return "<locator><udpv4><address>" + address + "</address></udpv4></locator>";
+  };
+  std::string peers;
+  for (int n = 0; n < hosts.size(); ++n) peers += locator(hosts.address(n));
+  replace_element("initialPeersList", peers);
+  replace_element("metatrafficUnicastLocatorList", locator(hosts.address(host)));
+  replace_element("interfaceWhiteList", "");
   const fs::path file = dir / ("peers_" + std::to_string(host) + ".xml");
-  std::ofstream out(file);
-  out << R"(<?xml version="1.0" encoding="UTF-8"?>
-<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
-  <profiles>
-    <transport_descriptors>
-      <transport_descriptor>
-        <transport_id>pma_peers_udp</transport_id>
-        <type>UDPv4</type>
-        <maxInitialPeersRange>32</maxInitialPeersRange>
-      </transport_descriptor>
-    </transport_descriptors>
-    <participant profile_name="pma_initial_peers" is_default_profile="true">
-      <rtps>
-        <userTransports><transport_id>pma_peers_udp</transport_id></userTransports>
-        <useBuiltinTransports>false</useBuiltinTransports>
-        <builtin>
-          <initialPeersList>
-)";
-  for (int n = 0; n < hosts.size(); ++n) {
-    out << "            <locator><udpv4><address>" << hosts.address(n) << "</address></udpv4></locator>\n";
-  }
-  out << R"(          </initialPeersList>
-          <metatrafficUnicastLocatorList>
-            <locator><udpv4><address>)"
-      << hosts.address(host) << R"(</address></udpv4></locator>
-          </metatrafficUnicastLocatorList>
-        </builtin>
-      </rtps>
-    </participant>
-  </profiles>
-</dds>
-)";
+  std::ofstream(file) << xml;
   return file;
 }
 
 // Hosts: 0 plant, 1 controller, 2 monitor, 3 `pma start`; no server.
-TEST(Multihost, InitialPeersWithoutMulticastServeALockstepRunBitIdenticalToSimulate) {
+TEST(Multihost, InitialPeersWithoutMulticastServeLockstepRunsBitIdenticalToSimulate) {
   PMA_SKIP_WITHOUT_NAMESPACES();
   TestDir dir;
   NetnsHosts hosts(4, dir.path());
   const std::string domain = "82";
   const fs::path out = dir.path() / "out";
+  const std::vector<std::string> multicast{"--dds-profile", udp_only()};
 
   // Multicast discovery (udp_only.xml) finds nobody across the bridge.
   {
-    const Services multicast = start_services(hosts, dir, 0, domain, {"--dds-profile", udp_only()}, {}, out);
-    EXPECT_EQ(start_run(hosts, 3, dir, domain, "mh_multicast", {"--dds-profile", udp_only()}, {}, {"--discovery", "2"}),
-              2);
-    EXPECT_NE(slurp(dir.path() / "mh_multicast.log").find("no plant on domain 82"), std::string::npos)
-        << slurp(dir.path() / "mh_multicast.log");
-    expect_services_leave_on_sigterm(multicast);
+    const Services s = start_services(hosts, dir, 0, domain, multicast, {}, out, "multicast_off_");
+    EXPECT_EQ(start_run(hosts, 3, dir, domain, "mh_multicast_off", multicast, {}), 2);
+    EXPECT_NE(slurp(dir.path() / "mh_multicast_off.log").find("no plant on domain 82"), std::string::npos)
+        << slurp(dir.path() / "mh_multicast_off.log");
+    expect_services_leave_on_sigterm(s);
   }
-
   // The control: with multicast let through, the same services are found (the failure above was the bridge's).
   {
     hosts.flood_multicast(true);
-    const Services multicast = start_services(hosts, dir, 0, domain, {"--dds-profile", udp_only()}, {}, out);
-    EXPECT_EQ(
-        start_run(hosts, 3, dir, domain, "mh_multicast_on", {"--dds-profile", udp_only()}, {}, {"--discovery", "4"}), 0)
+    const Services s = start_services(hosts, dir, 0, domain, multicast, {}, out, "multicast_on_");
+    EXPECT_EQ(start_run(hosts, 3, dir, domain, "mh_multicast_on", multicast, {}), 0)
         << slurp(dir.path() / "mh_multicast_on.log");
-    expect_services_leave_on_sigterm(multicast);
+    expect_services_leave_on_sigterm(s);
     hosts.flood_multicast(false);
   }
 
-  auto profile = [&](int host) {
+  // Multicast blocked again; every host its own edit of the shipped file. Two runs in the default discovery window
+  // (2 s): a newcomer hears the services within it (with Fast DDS's default announcements, one run in three did not).
+  const DdsOfHost peers = [&](int host) {
     return std::vector<std::string>{"--dds-profile", write_initial_peers_profile(dir.path(), hosts, host).string()};
   };
-  Services s;
-  s.plant = &hosts.start_pma(
-      0,
-      [&] {
-        auto a = std::vector<std::string>{"plant", "--domain", domain};
-        for (auto& x : profile(0)) a.push_back(x);
-        return a;
-      }(),
-      dir.path() / "plant_peers.log");
-  s.controller = &hosts.start_pma(
-      1,
-      [&] {
-        auto a = std::vector<std::string>{"controller", "--domain", domain};
-        for (auto& x : profile(1)) a.push_back(x);
-        return a;
-      }(),
-      dir.path() / "controller_peers.log");
-  s.monitor = &hosts.start_pma(
-      2,
-      [&] {
-        auto a =
-            std::vector<std::string>{"monitor", "--domain", domain, "--out", out.string(), "--no-plots", "--no-status"};
-        for (auto& x : profile(2)) a.push_back(x);
-        return a;
-      }(),
-      dir.path() / "monitor_peers.log");
+  const Services s = start_services(hosts, dir, 0, domain, peers, {}, out, "peers_");
   const Simulated sim = simulate(dir, "sim");
-  ASSERT_EQ(start_run(hosts, 3, dir, domain, "mh_peers", profile(3), {}, {"--discovery", "4"}), 0)
-      << slurp(dir.path() / "mh_peers.log");
-  expect_recorded_as_simulated(out, "mh_peers", sim);
+  for (const std::string id : {"mh_peers_a", "mh_peers_b"}) {
+    ASSERT_EQ(start_run(hosts, 3, dir, domain, id, peers(3), {}), 0) << slurp(dir.path() / (id + ".log"));
+    expect_recorded_as_simulated(out, id, sim);
+  }
   expect_services_leave_on_sigterm(s);
 }
 

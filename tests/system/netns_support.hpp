@@ -7,10 +7,12 @@
 #include <unistd.h>
 #include <nlohmann/json.hpp>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -49,6 +51,7 @@ class NetnsHosts {
     const int k = instance++;
     const std::string stem = "pma" + std::to_string(::getpid()) + "x" + std::to_string(k);
     subnet_ = "10." + std::to_string(100 + k % 100) + "." + std::to_string(1 + ::getpid() % 250) + ".";
+    delete_stale_namespaces();
     try {
       bridge_ns_ = stem + "br";
       ip({"netns", "add", bridge_ns_});
@@ -83,11 +86,13 @@ class NetnsHosts {
   [[nodiscard]] std::string address(int host) const { return subnet_ + std::to_string(host + 1); }
 
   /// Starts `program args...` in the namespace of `host`, with `env` (NAME=VALUE) added to its environment. `ip netns
-  /// exec` and `env` replace themselves with the program, so the pid is the program's. Owned here: killed by PID
-  /// before the namespaces go.
+  /// exec`, `setpriv` and `env` replace themselves with the program, so the pid is the program's. Owned here: killed
+  /// by PID before the namespaces go; and SIGKILLed by the kernel if this process dies first (a discovery server
+  /// does not watch its parent as `pma` does).
   ChildProcess& start(int host, const fs::path& program, const std::vector<std::string>& args, const fs::path& log,
                       const std::vector<std::string>& env = {}) {
-    std::vector<std::string> all{"netns", "exec", name(host), "/usr/bin/env"};
+    std::vector<std::string> all{"netns",       "exec",    name(host),    "/usr/bin/setpriv",
+                                 "--pdeathsig", "SIGKILL", "/usr/bin/env"};
     all.insert(all.end(), env.begin(), env.end());
     all.push_back(program.string());
     all.insert(all.end(), args.begin(), args.end());
@@ -155,6 +160,29 @@ class NetnsHosts {
     for (pid_t pid = 0; in >> pid;) pids.push_back(pid);
     fs::remove(out);
     return pids;
+  }
+
+  // What an instance in a process that no longer runs left (it was killed before its destructor): namespaces of
+  // this class's names only, their processes killed by PID first.
+  void delete_stale_namespaces() {
+    const fs::path list = log_.parent_path() / "netns.list";
+    fs::remove(list);
+    ChildProcess p(kIp, {"netns", "list"}, list);
+    wait_exit(p, 10s);
+    static const std::regex ours("^pma([0-9]+)x[0-9]+(br|h[0-9]+)$");
+    std::istringstream in(slurp(list));
+    fs::remove(list);
+    for (std::string line; std::getline(in, line);) {
+      const std::string ns = line.substr(0, line.find(' '));  // "NAME (id: N)"
+      std::smatch m;
+      if (!std::regex_match(ns, m, ours)) continue;
+      const pid_t creator = static_cast<pid_t>(std::stol(m[1].str()));
+      if (creator == ::getpid() || ::kill(creator, 0) == 0 || errno != ESRCH) continue;
+      for (pid_t pid : pids_in_namespace(ns)) ::kill(pid, SIGKILL);
+      std::ofstream(log_, std::ios::app) << "deleting the stale namespace " << ns << '\n';
+      ChildProcess del(kIp, {"netns", "del", ns}, log_);
+      wait_exit(del, 10s);
+    }
   }
 
   // Every process this object started, then any process they left in a namespace (a child of one of them), is
