@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -21,6 +22,7 @@
 #include "process/child_process.hpp"
 #include "process/unique_id.hpp"
 #include "transport/health.hpp"
+#include "transport/transport_options.hpp"
 
 namespace pma {
 namespace {
@@ -200,6 +202,24 @@ class ProgressBoard {
 std::string session_id(const std::string& name) { return name.substr(0, 47) + "-" + random_id_hex(); }
 
 /// Waits for a first worker to join the pool: true when one did, false after `wait` or on a stop request.
+/// The command that starts a worker this optimizer meets: its participant profile and discovery servers when it has
+/// them (on another host, `--transport` alone would not reach it), else its --transport.
+std::string worker_command(const DdsCliOptions& dds) {
+  const net::ProfileChoice choice = net::profile_choice();
+  std::string command;
+  if (!choice.discovery_servers.empty()) {
+    command += fmt::format("{}=\"{}\" ", net::kDiscoveryServerEnv, choice.discovery_servers);
+  }
+  command += fmt::format("pma worker --domain {}", dds.domain);
+  if (choice.participant_profile.empty()) command += " --transport " + dds.transport;
+  if (!choice.file.empty()) {
+    const char* name = std::getenv(net::kProfileNameEnv);
+    command += fmt::format(" --dds-profile {}{}", name != nullptr && *name != '\0' ? std::string(name) + "@" : "",
+                           choice.file);
+  }
+  return command;
+}
+
 bool wait_for_a_worker(const WorkerPool& pool, std::chrono::duration<double> wait) {
   const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(wait);
   while (pool.workers().empty()) {
@@ -319,19 +339,17 @@ int run_campaign_command(const CampaignCliOptions& o) {
     local.push_back(std::make_unique<ChildProcess>(self_executable(), args, logs / (name + ".log")));
   }
   if (workers == 0) {
-    std::cerr << fmt::format(
-        "waiting for workers (up to {} s): start `pma worker --domain {} --transport {}` on any machine of "
-        "the domain\n",
-        o.worker_wait_s, o.dds.domain, o.dds.transport);
+    std::cerr << fmt::format("waiting for workers (up to {} s): start `{}` on any machine of the domain\n",
+                             o.worker_wait_s, worker_command(o.dds));
     if (!wait_for_a_worker(pool, std::chrono::duration<double>(o.worker_wait_s))) {
       const bool interrupted = net::shutdown_requested();
       if (interrupted) {
         std::cerr << "interrupted while waiting for workers";
       } else {
         std::cerr << fmt::format(
-            "error: no worker joined domain {} within {} s (--worker-wait): start `pma worker --domain {} "
-            "--transport {}` where the domain is reachable, or check the transport and discovery",
-            o.dds.domain, o.worker_wait_s, o.dds.domain, o.dds.transport);
+            "error: no worker joined domain {} within {} s (--worker-wait): start `{}` where the domain is "
+            "reachable, or check the transport and discovery",
+            o.dds.domain, o.worker_wait_s, worker_command(o.dds));
       }
       std::cerr << fmt::format("; the campaign is stored: continue with `pma optimize --resume {}`\n", r.dir.string());
       return interrupted ? 130 : 1;

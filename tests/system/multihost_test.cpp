@@ -409,6 +409,11 @@ TEST(Multihost, WithNoWorkerReachableOptimizeGivesUpAfterItsWaitAndEveryParticip
   EXPECT_EQ(hosts.run_pma(1, optimize("out_gives_up", "3"), log, env, 60s), 1) << slurp(log);
   EXPECT_GE(std::chrono::steady_clock::now() - started, 3s);
   EXPECT_NE(slurp(log).find("no worker joined domain 85 within 3 s"), std::string::npos) << slurp(log);
+  // What to start on another host is a worker of the same profile and servers, which would meet it.
+  const std::string worker = "`ROS_DISCOVERY_SERVER=\"" + hosts.address(0) + ":" + kServerPort +
+                             "\" pma worker --domain 85 --dds-profile " + udp_only() + "`";
+  EXPECT_NE(slurp(log).find("waiting for workers (up to 3 s): start " + worker), std::string::npos) << slurp(log);
+  EXPECT_NE(slurp(log).find("(--worker-wait): start " + worker), std::string::npos) << slurp(log);
   EXPECT_EQ(slurp(stranger.log()).find("mh_lonely"), std::string::npos) << "the unreachable worker heard the campaign";
 
   // SIGTERM to each, while it waits for peers across the network.
