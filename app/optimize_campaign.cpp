@@ -205,7 +205,11 @@ std::string session_id(const std::string& name) { return name.substr(0, 47) + "-
 /// The command that starts a worker this optimizer meets: its participant profile and discovery servers when it has
 /// them (on another host, `--transport` alone would not reach it), else its --transport.
 std::string worker_command(const DdsCliOptions& dds) {
-  const net::ProfileChoice choice = net::profile_choice();
+  net::ProfileChoice choice;
+  try {
+    choice = net::profile_choice();  // checked at start-up; only a file gone since then fails here
+  } catch (const net::DdsError&) {
+  }
   std::string command;
   if (!choice.discovery_servers.empty()) {
     command += fmt::format("{}=\"{}\" ", net::kDiscoveryServerEnv, choice.discovery_servers);
