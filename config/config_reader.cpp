@@ -63,8 +63,8 @@ void check_unique_keys(const YAML::Node& node, const std::string& path, const Te
     if (entry.first.IsMap() || entry.first.IsSequence()) {
       // A complex key ("? [a, b]: 1", or "{a: 1}: 2" in a flow mapping): no reader has a name for it.
       throw ConfigError(origin.at(entry.first.Mark().line + 1) + ": " + (path.empty() ? "(top level)" : path) +
-                        ": expected a plain name as a key, got a " +
-                        (entry.first.IsMap() ? "mapping" : "list") + " as a key");
+                        ": expected a plain name as a key, got a " + (entry.first.IsMap() ? "mapping" : "list") +
+                        " as a key");
     }
     if (!entry.first.IsScalar()) continue;
     const std::string key = entry.first.Scalar();
