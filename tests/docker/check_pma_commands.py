@@ -194,6 +194,9 @@ def check_lines(pma, path, lines, services, errors):
             words = shell_words("pma " + m.group(1))
             if len(words) > 1 and re.match(r"^[a-z]", words[1]):
                 check_command(pma, words, f"{path}:{number}", errors)
+        m = re.match(r"^\s*(fastdds discovery\b.*)", joined)
+        if m:
+            check_command(pma, shell_words(m.group(1)), f"{path}:{number}", errors)
         m = re.search(r"(?:docker-compose|compose)\b(.*?)(?<![-\w])run\s+(.*)", joined)
         if m and services is not None:
             words = shell_words(m.group(2))
