@@ -26,9 +26,9 @@ COPY scripts/install-deps.sh /src/scripts/install-deps.sh
 RUN bash /src/scripts/install-deps.sh --image-build && rm -rf /var/lib/apt/lists/*
 COPY . /src
 WORKDIR /src
-# Same flags as a developer's build (docs/architecture.md), without tests and benchmarks. CCACHE_BASEDIR makes the
-# cache entries independent of where the tree lies, and ccache hashes the locale, so with a host's LANG a host
-# cache mounted at /ccache serves this build too.
+# Same flags as a developer's build (docs/architecture.md), without tests and benchmarks. CCACHE_BASEDIR and LANG
+# (ccache hashes the locale) make the entries those of a host's build in any folder, so a host cache mounted at
+# /ccache also serves this build where the host has the image's package versions.
 ENV CCACHE_DIR=/ccache CCACHE_BASEDIR=/src LANG=C.UTF-8
 RUN rm -rf build-image \
  && cmake -S . -B build-image -G Ninja -DCMAKE_BUILD_TYPE=Release -DPMA_WERROR=ON -DPMA_BUILD_TESTS=OFF \

@@ -51,7 +51,7 @@ services:
 
   optimizer:
     <<: *pma
-    command: ["optimize", "${PMA_CAMPAIGN:-scenarios/campaigns/dds_check.yaml}", "--workers", "0",
+    command: ["optimize", "${PMA_CAMPAIGN:-/usr/share/pma/scenarios/campaigns/dds_check.yaml}", "--workers", "0",
               "--worker-wait", "300", "--domain", "${PMA_DOMAIN:-0}", "--out", "/data/campaign"]
     volumes: ["campaign:/data/campaign"]
     restart: "no"
@@ -59,7 +59,7 @@ services:
   start:
     <<: *pma
     entrypoint: ["pma", "start", "--domain", "${PMA_DOMAIN:-0}"]
-    command: ["scenarios/03_pma_reference_1.yaml"]
+    command: ["/usr/share/pma/scenarios/03_pma_reference_1.yaml"]
     profiles: [tools]
     restart: "no"
 

@@ -11,7 +11,7 @@
 #   PMA_SUBNET     the stack's /24 network, its first     (default 172.30.85: 172.30.85.0/24, the server on
 #                  three numbers                            172.30.85.2)
 #   PMA_DISCOVERY  the server list of every participant   (default 172.30.85.2:11811: set it with PMA_SUBNET)
-#   PMA_CAMPAIGN   the optimizer's campaign file          (default scenarios/campaigns/dds_check.yaml, shipped)
+#   PMA_CAMPAIGN   the optimizer's campaign file          (default the shipped dds_check.yaml)
 
 x-pma: &pma
   image: ${PMA_IMAGE:-localhost/pma:latest}
@@ -60,7 +60,7 @@ services:
     # One campaign per volume over the stack's workers; it exits when the campaign is done (restart: no). Started
     # again on the same volume it refuses (the database exists): `docker-compose run --rm optimizer optimize
     # --resume /data/campaign/<name>_campaign` continues it, `docker-compose down -v` starts over.
-    command: ["optimize", "${PMA_CAMPAIGN:-scenarios/campaigns/dds_check.yaml}", "--workers", "0",
+    command: ["optimize", "${PMA_CAMPAIGN:-/usr/share/pma/scenarios/campaigns/dds_check.yaml}", "--workers", "0",
               "--worker-wait", "300", "--domain", "${PMA_DOMAIN:-0}", "--out", "/data/campaign"]
     volumes: ["campaign:/data/campaign"]
     restart: "no"
@@ -70,7 +70,7 @@ services:
   start:
     <<: *pma
     entrypoint: ["pma", "start", "--domain", "${PMA_DOMAIN:-0}"]
-    command: ["scenarios/03_pma_reference_1.yaml"]
+    command: ["/usr/share/pma/scenarios/03_pma_reference_1.yaml"]
     profiles: [tools]
     restart: "no"
 

@@ -3,19 +3,23 @@
 # docker/docker-compose.yml up with docker-compose (against a `podman system service` of its own), and checks that
 # a run through the plant, controller and monitor containers gives the ISE of `pma simulate` bit for bit, that a
 # disturbance injected into a live run reaches it, that the optimizer's campaign over two scaled workers finishes
-# with its two backends equal, and that every service stops on SIGTERM before its grace period. Prints a PASS/FAIL
-# summary with timings; exit 0 on PASS, 1 on FAIL, 2 when the set-up fails.
+# with its two backends equal, and that every service stops on SIGTERM before its grace period; then the same run
+# and campaign with docker/docker-compose.hosts.yml (host networking, the "hosts" being this machine's loopback).
+# Prints a PASS/FAIL summary with timings; exit 0 on PASS, 1 on FAIL, 2 when the set-up fails.
 #
 #   bash scripts/container_smoke.sh            # as root (podman rootful); the first image build takes minutes
 #
 # Too slow for CI (the image build); README.md "Deploy across machines" quotes its last run. Everything it makes
-# is named pmasmoke (the compose project: containers, network, volumes) or localhost/pma-smoke (the image,
-# labelled org.pma.smoke=1); it removes them, its service socket and its temporary folder on every exit, and
-# leaves the base image and the build cache for the next run. DDS traffic stays on the stack's own network
-# (domain 85); only the package installs and the image build reach the Debian mirror.
+# is named pmasmoke (the compose projects pmasmoke and pmasmokeh: containers, networks, volumes) or
+# localhost/pma-smoke (the image, labelled org.pma.smoke=1). On every exit it removes the containers, networks and
+# volumes, its podman service and its temporary folder; it keeps the image and the base image for the next run
+# (`podman image rm localhost/pma-smoke` removes it). DDS traffic stays on the stack's own network and on
+# 127.0.0.1 (domain 85, discovery server port 11885); only the package installs and the image build reach the
+# Debian mirror.
 # Settings: PMA_SMOKE_CCACHE (a ccache folder for the build stage; default $CCACHE_DIR or ~/.ccache),
 # PMA_SMOKE_SUBNET (the stack's /24, default 172.30.85), PMA_SMOKE_MIRROR (debootstrap's mirror),
-# PMA_SMOKE_WORKERS (default 2), PMA_SMOKE_TIMEOUT (seconds for the campaign, default 900).
+# PMA_SMOKE_WORKERS (default 2), PMA_SMOKE_TIMEOUT (seconds for the campaign, default 900), PMA_SMOKE_SKIP_BUILD=1
+# (use the image of an earlier run as it is).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 repo=$(pwd)
@@ -68,7 +72,8 @@ cleanup() {
       podman network ls -q --filter "label=com.docker.compose.project=$p" | xargs -r podman network rm -f \
         >/dev/null 2>&1 || true
     done
-    podman image rm "$image" >/dev/null 2>&1 || true
+    # The image stays (with the engine's layer cache it makes the next run's build cheap); only the untagged images
+    # of earlier smoke builds go.
     podman image prune -f --filter "label=$label" >/dev/null 2>&1 || true
   fi
   [ -n "$work" ] && rm -rf "$work"
@@ -115,10 +120,15 @@ else
 fi
 
 log "3/9 image $image (podman build, ccache $ccache_dir)"
-mkdir -p "$ccache_dir"
 t_build=$(date +%s)
-podman build --pull=never --network=host -v "$ccache_dir:/ccache" --label "$label" -f docker/Dockerfile \
-  -t "$image" . >"$work/build.log" 2>&1 || die "the image build failed: $(tail -20 "$work/build.log")"
+if [ "${PMA_SMOKE_SKIP_BUILD:-0}" = 1 ] && podman image exists "$image"; then
+  log "PMA_SMOKE_SKIP_BUILD=1: the image as it is"
+else
+  mkdir -p "$ccache_dir"
+  log "building (log: $work/build.log; with a warm ccache a few minutes, else about 15)"
+  podman build --pull=never --network=host -v "$ccache_dir:/ccache" --label "$label" -f docker/Dockerfile \
+    -t "$image" . >"$work/build.log" 2>&1 || die "the image build failed: $(tail -20 "$work/build.log")"
+fi
 build_s=$(($(date +%s) - t_build))
 log "built in ${build_s} s ($(podman image inspect -f '{{.Size}}' "$image" | awk '{printf "%.0f MB", $1 / 1e6}'))"
 if podman run --rm --entrypoint sh "$image" -c 'command -v g++ || command -v cc || ls /usr/include/fastrtps' \
@@ -151,7 +161,7 @@ log "6/9 a run on the services: docker-compose run --rm start --run-id smoke-ref
 start_rc=1
 for attempt in 1 2 3 4 5 6; do
   set +e
-  compose run --rm -T start scenarios/03_pma_reference_1.yaml --run-id smoke-ref --discovery 3 >"$work/start.log" 2>&1
+  compose run --rm -T start /usr/share/pma/scenarios/03_pma_reference_1.yaml --run-id smoke-ref --discovery 3 >"$work/start.log" 2>&1
   start_rc=$?
   set -e
   [ "$start_rc" -eq 2 ] || break
@@ -161,7 +171,7 @@ done
 sed 's/^/    /' "$work/start.log" | tail -8
 out_dir=$(volume_dir monitor-out)
 expected=$(podman run --rm --entrypoint sh "$image" -c \
-  'pma simulate scenarios/03_pma_reference_1.yaml --out /tmp/s --no-plots -q >/dev/null &&
+  'pma simulate /usr/share/pma/scenarios/03_pma_reference_1.yaml --out /tmp/s --no-plots -q >/dev/null &&
    cat /tmp/s/03_pma_reference_1/summary.json' | python3 -c 'import json,sys; print(repr(json.load(sys.stdin)["metrics"]["ise"]))')
 for _ in $(seq 100); do [ -f "$out_dir/smoke-ref/summary.json" ] && break; sleep 0.2; done
 if [ "$start_rc" -ne 0 ]; then
@@ -178,7 +188,7 @@ else
 fi
 
 log "7/9 a disturbance into a live run (paced 50 steps/s): docker-compose run --rm disturb --run smoke-dist ..."
-compose run --rm -T start scenarios/03_pma_reference_1.yaml --run-id smoke-dist --pace 50 --discovery 3 \
+compose run --rm -T start /usr/share/pma/scenarios/03_pma_reference_1.yaml --run-id smoke-dist --pace 50 --discovery 3 \
   >"$work/start-dist.log" 2>&1 &
 dist_start_pid=$!
 set +e
