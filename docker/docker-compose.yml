@@ -4,8 +4,8 @@
 # Every container has a /dev/shm and a network namespace of its own, so the participants talk UDP only
 # (profiles/udp_only.xml, the image's FASTRTPS_DEFAULT_PROFILES_FILE) and find each other through one Fast DDS
 # discovery server (ROS_DISCOVERY_SERVER) instead of multicast. The server has a fixed address on the stack's
-# network because container names are not resolvable on every engine; the other containers take theirs from the
-# upper half of the subnet, so that a scaled worker never takes the server's. Settings (all optional):
+# network because container names are not resolvable on every engine; every other service depends on it, so it is
+# created first and no other container takes its address. Settings (all optional):
 #   PMA_IMAGE      image of every service                 (default localhost/pma:latest)
 #   PMA_DOMAIN     DDS domain id                          (default 0)
 #   PMA_SUBNET     the stack's /24 network, its first     (default 172.30.85: 172.30.85.0/24, the server on
@@ -84,9 +84,12 @@ services:
 networks:
   pma:
     ipam:
+      # podman reports its IPAM driver as this option, and docker-compose 1.29 refuses to reuse a network (as every
+      # `docker-compose run` does) whose IPAM options differ from the file's; Docker's default driver ignores it.
+      options:
+        driver: host-local
       config:
         - subnet: ${PMA_SUBNET:-172.30.85}.0/24
-          ip_range: ${PMA_SUBNET:-172.30.85}.128/25
 
 volumes:
   monitor-out:

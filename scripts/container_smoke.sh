@@ -262,18 +262,25 @@ print(("same" if same else "differ") + " " + " ".join(k + "=" + v for k, v in so
   fi
 }
 
-# Stops a stack and checks that no container needed the SIGKILL at the end of its grace period (exit 137).
+# Stops a stack one container at a time (SIGTERM, SIGKILL after 5 s: podman stop -t 5) and checks that none needed
+# the SIGKILL (exit 137); reports the longest time from SIGTERM to a container's end. Then the stack's own stop.
 check_stop() {
-  local fn=$1 proj=$2 t_stop stop_s c killed=()
-  log "stopping every service of $proj (SIGTERM; SIGKILL only after the 5 s grace period)"
-  t_stop=$(date +%s.%N)
-  $fn stop >"$work/stop-$proj.log" 2>&1 || fail "$proj: docker-compose stop failed: $(tail -3 "$work/stop-$proj.log")"
-  stop_s=$(python3 -c "import sys; print(f'{float(sys.argv[2]) - float(sys.argv[1]):.1f}')" "$t_stop" "$(date +%s.%N)")
+  local fn=$1 proj=$2 c t ms slowest=0 slow_name="" killed=()
+  log "stopping every service of $proj, one at a time (SIGTERM; SIGKILL only after 5 s)"
   for c in $($fn ps -q); do
+    [ "$(podman inspect -f '{{.State.Status}}' "$c")" = running ] || continue
+    t=$(date +%s%N)
+    podman stop -t 5 "$c" >/dev/null 2>&1 || true
+    ms=$((($(date +%s%N) - t) / 1000000))
     [ "$(podman inspect -f '{{.State.ExitCode}}' "$c")" = 137 ] && killed+=("$(podman inspect -f '{{.Name}}' "$c")")
+    if [ "$ms" -gt "$slowest" ]; then
+      slowest=$ms
+      slow_name=$(podman inspect -f '{{.Name}}' "$c")
+    fi
   done
+  $fn stop >"$work/stop-$proj.log" 2>&1 || fail "$proj: docker-compose stop failed: $(tail -3 "$work/stop-$proj.log")"
   if [ ${#killed[@]} -eq 0 ]; then
-    pass "$proj: every service stopped on SIGTERM, none killed ($stop_s s for the whole stack)"
+    pass "$proj: every service stopped on SIGTERM, none killed (the slowest, $slow_name, in $slowest ms)"
   else
     fail "$proj: killed after the grace period: ${killed[*]}"
   fi

@@ -14,7 +14,7 @@ foreach(file docker-compose docker-compose.hosts)
     set_tests_properties(docker_config_${file} PROPERTIES SKIP_REGULAR_EXPRESSION "skipped")
   endif()
   # The hosts file requires the server's address; the value is never contacted.
-  set_tests_properties(docker_config_${file} PROPERTIES TIMEOUT 60 ENVIRONMENT "PMA_DISCOVERY=192.0.2.1:11811")
+  set_tests_properties(docker_config_${file} PROPERTIES TIMEOUT 60 ENVIRONMENT "PMA_DISCOVERY=198.51.100.1:11811")
 endforeach()
 
 if(PMA_PYTHON3)
