@@ -192,7 +192,8 @@ def check_lines(pma, path, lines, services, errors):
             continue  # a comment or a message, not a command
         for m in re.finditer(r"(?:^|[\s'\"(`])pma ([a-z].*)", joined):
             words = shell_words("pma " + m.group(1))
-            if len(words) > 1 and re.match(r"^[a-z]", words[1]):
+            # "pma simulate's ISE" is prose (quoted output), "pma simulat ..." a command with a wrong name
+            if len(words) > 1 and re.match(r"^[a-z][a-z-]*$", words[1]):
                 check_command(pma, words, f"{path}:{number}", errors)
         m = re.match(r"^\s*(fastdds discovery\b.*)", joined)
         if m:
