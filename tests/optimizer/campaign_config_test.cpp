@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "config/config_error.hpp"
+#include "tests/support/demonstrations.hpp"
 #include "tests/support/test_files.hpp"
 
 namespace pma::optimizer {
@@ -21,6 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::HasSubstr;
 using testing_support::TempDir;
+using testing_support::write_linear_ds_demonstrations;
 
 const fs::path kScenarios = fs::path(PMA_SOURCE_DIR) / "scenarios";
 
@@ -289,22 +291,6 @@ TEST(CampaignConfig, AbsoluteScenarioPathsAndAStringSet) {
 // ---------------------------------------------------------------------------------------------------------------
 // JSON
 
-/// Demonstrations of x' = -2 (x - (0.6, 0.2)) from four starts, for a GMR plant.
-void write_demonstrations(const fs::path& file) {
-  std::ostringstream csv;
-  csv << "demo,t,x0,x1\n";
-  const double starts[4][2] = {{0.0, 0.0}, {1.0, 0.6}, {-0.2, 0.5}, {0.9, -0.3}};
-  for (int d = 0; d < 4; ++d) {
-    for (int k = 0; k <= 60; ++k) {
-      const double t = 0.02 * k;
-      const double decay = std::exp(-2.0 * t);
-      csv << d << ',' << t << ',' << 0.6 + (starts[d][0] - 0.6) * decay << ',' << 0.2 + (starts[d][1] - 0.2) * decay
-          << '\n';
-    }
-  }
-  std::ofstream(file) << csv.str();
-}
-
 TEST(CampaignJson, StudyShapeIsExact) {
   const CampaignConfig c = read_campaign_config(kScenarios / "campaigns" / "paper_tuning.yaml");
   const StudyConfig& s = c.studies[4];
@@ -321,7 +307,7 @@ TEST(CampaignJson, StudyShapeIsExact) {
 
 TEST(CampaignJson, StudiesRoundTripExactlyIncludingAGmrPlantAndDisturbances) {
   CampaignFiles files;
-  write_demonstrations(files.path() / "demos.csv");
+  write_linear_ds_demonstrations(files.path() / "demos.csv", 6);  // the stream's default precision
   std::ofstream(files.path() / "gmr.yaml")
       << "name: gmr_plant\nt_final: 1\nplant: {model: gmr, demonstrations: demos.csv, components: 3, seed: 2}\n"
          "reference: {type: minimum_jerk, duration: 0.8}\n"

@@ -17,6 +17,7 @@
 #include "scenario/demonstration_io.hpp"
 #include "scenario/gmr_model.hpp"
 #include "scenario/scenario.hpp"
+#include "tests/support/demonstrations.hpp"
 #include "tests/support/test_files.hpp"
 
 namespace pma {
@@ -26,23 +27,7 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
 using testing_support::TempDir;
-
-/// Four demonstrations of xi_dot = -2 (xi - (0.6, 0.2)), as a CSV file (demo, t, x0, x1).
-void write_demonstrations(const fs::path& file) {
-  std::ostringstream csv;
-  csv.precision(17);
-  csv << "demo,t,x0,x1\n";
-  const double starts[4][2] = {{0.0, 0.0}, {1.0, 0.6}, {-0.2, 0.5}, {0.9, -0.3}};
-  for (int d = 0; d < 4; ++d) {
-    for (int k = 0; k <= 60; ++k) {
-      const double t = 0.02 * k;
-      const double decay = std::exp(-2.0 * t);
-      csv << d << ',' << t << ',' << 0.6 + (starts[d][0] - 0.6) * decay << ',' << 0.2 + (starts[d][1] - 0.2) * decay
-          << '\n';
-    }
-  }
-  std::ofstream(file) << csv.str();
-}
+using testing_support::write_linear_ds_demonstrations;
 
 /// Every double of `a` and `b` has the same bits.
 void expect_same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const std::string& what) {
@@ -82,7 +67,7 @@ std::string model_error(const std::string& text, std::size_t d) {
 
 TEST(GmrModel, AFittedModelRoundTripsBitForBitAndEvaluatesTheSame) {
   TempDir dir;
-  write_demonstrations(dir.path() / "demos.csv");
+  write_linear_ds_demonstrations(dir.path() / "demos.csv");
   GmmFitOptions options;
   options.components = 3;
   const GmrDs fitted = GmrDs::fit(load_demonstrations(dir.path() / "demos.csv"), options);
@@ -137,7 +122,7 @@ struct FileBorneScenario {
   TempDir dir;
   fs::path scenario;
   FileBorneScenario() {
-    write_demonstrations(dir.path() / "demos.csv");
+    write_linear_ds_demonstrations(dir.path() / "demos.csv");
     std::ofstream(dir.path() / "reference.csv") << "t,x0,x1\n0,0,0\n0.5,0.7,0.3\n1.5,1,0.6\n";
     std::ofstream(dir.path() / "values.csv") << "d\n0.25\n-0.5\n0.125\n";
     scenario = dir.write("files.yaml",

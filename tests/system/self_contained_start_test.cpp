@@ -8,6 +8,7 @@
 #include "dds_support.hpp"
 #include "scenario/scenario.hpp"
 #include "system_support.hpp"
+#include "tests/support/demonstrations.hpp"
 #include "transport/dds_node.hpp"
 
 namespace pma::system_test {
@@ -15,27 +16,12 @@ namespace {
 
 // Domain ids: 86..89 for this file; every test has its own.
 
-/// Four demonstrations of xi_dot = -2 (xi - (0.6, 0.2)), as a CSV file (demo, t, x0, x1).
-void write_demonstrations(const fs::path& file) {
-  std::ostringstream csv;
-  csv.precision(17);
-  csv << "demo,t,x0,x1\n";
-  const double starts[4][2] = {{0.0, 0.0}, {1.0, 0.6}, {-0.2, 0.5}, {0.9, -0.3}};
-  for (int d = 0; d < 4; ++d) {
-    for (int k = 0; k <= 60; ++k) {
-      const double t = 0.02 * k;
-      const double decay = std::exp(-2.0 * t);
-      csv << d << ',' << t << ',' << 0.6 + (starts[d][0] - 0.6) * decay << ',' << 0.2 + (starts[d][1] - 0.2) * decay
-          << '\n';
-    }
-  }
-  std::ofstream(file) << csv.str();
-}
+using testing_support::write_linear_ds_demonstrations;
 
 /// A GMR plant fitted to the demonstrations, tracking one of them under the PMA law.
 fs::path write_gmr_scenario(const fs::path& folder) {
   fs::create_directories(folder);
-  write_demonstrations(folder / "demos.csv");
+  write_linear_ds_demonstrations(folder / "demos.csv");
   const fs::path file = folder / "gmr_start.yaml";
   std::ofstream(file) << "name: gmr_start\nt_final: 1\nxi0: [0, 0]\ntarget: [0.6, 0.2]\n"
                          "plant: {model: gmr, demonstrations: demos.csv, components: 3, seed: 2}\n"
